@@ -1,0 +1,314 @@
+"""The GP-WADV velocity law (paper eq 12-20, METHOD.md sections 4-5), one compiled kernel.
+
+Every method sidestep ships (``gp-wadv``, ``paper-literal``, ``pinv``) is this kernel under a
+different `LawParams`; there is no second copy of the maths.
+
+For every (link i, sphere j) pair inside the safety zone (d < d_m) the kernel takes the closest
+point x0 on the link, n0 = (x0 - c) / d, J_d = n0^T J0(x0) (eq 12), the escape speed
+alpha v0 (eq 13-14), the priority lambda(d) (eq 17) and the weight w (eq 19), and returns
+
+    qd = qd_primary + sum_ij w_ij lambda_ij a_ij^+ (xd0_ij - J_d,ij qd_ref),   a = g J_d P
+
+with P = I - J^+ J, and
+
+* ``literal_gain`` (the paper's (J_d N)^+ with N = k P, eq 15-20 as printed): g = k, which scales
+  the avoidance term by 1/k; otherwise g = 1, the form obtained by substituting eq 10 into eq 7,
+  where k cancels (METHOD.md section 4);
+* ``eps_a``: a^+ = a^T / (a a^T + eps_a^2), the damped inverse that keeps the algorithmic
+  singularity a -> 0 bounded (METHOD.md section 5.1); 0 gives the literal a^T / (a a^T);
+* ``compensate_actual``: qd_ref is the primary velocity actually applied, so the closest point moves
+  at exactly xd0 for a single pair; otherwise qd_ref = J^+ xd_ee as printed;
+* ``ee_deviation``: where the tip itself is inside a zone, the primary command leaves the path: in
+  proportion to lambda, a command aimed into the zone is turned along the zone's surface at the
+  same speed, and an escape velocity alpha v0 n is added (METHOD.md section 5.2);
+* ``feedforward``: an obstacle's approach speed along n0 is added to the escape speed (section 5.3);
+* ``priority_by_contact``: d_i is at least the sphere's radius, so lambda = 1 before contact.
+
+The primary velocity is qd_primary = J^+ (1 - Lambda) xd_ee (plus the deviation), with
+Lambda = sum w lambda, the paper's (1 - lambda) factor made well defined for many pairs.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from sidestep.control.pinv import pinv_and_projector
+from sidestep.geometry.distance import segment_parameter
+from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
+from sidestep.robots.kinematics import joint_frames, point_jacobian, tip_jacobian
+
+
+class LawParams(NamedTuple):
+    """Numeric configuration of the velocity law (see the module docstring for each switch).
+
+    Fields:
+        avoid: False gives plain pseudo-inverse path following.
+        escape_speed: v0, length/s.
+        nullspace_gain: k of eq 6.
+        literal_gain: use (J_d N)^+ with N = k P as printed.
+        sigma0: singular values of J below this are damped (length unit).
+        eps_j: damping of J^+ at a zero singular value (length unit).
+        eps_a: damping of a^+ (length unit).
+        compensate_actual: compensate the primary motion actually applied.
+        ee_deviation: let the tip leave the path inside a safety zone.
+        feedforward: add the obstacle's approach speed to the escape speed.
+        priority_by_contact: full priority no later than contact: d_i is raised to at least the
+            sphere's radius where a scenario sets it smaller (the paper's multiple-obstacle case
+            has d_i = 0.3 < r = 0.5, which leaves lambda = 0.5 at contact).
+    """
+
+    avoid: bool
+    escape_speed: float
+    nullspace_gain: float
+    literal_gain: bool
+    sigma0: float
+    eps_j: float
+    eps_a: float
+    compensate_actual: bool
+    ee_deviation: bool
+    feedforward: bool
+    priority_by_contact: bool
+
+
+class SphereArrays(NamedTuple):
+    """Spheres at one instant, as arrays (s spheres, 3-D centres, the chain's length unit).
+
+    Fields:
+        centers: shape (s, 3).
+        velocities: shape (s, 3), length/s.
+        radii: shape (s,).
+        safety_radii: d_m, shape (s,), measured from the centre.
+        full_priority_radii: d_i, shape (s,), measured from the centre.
+    """
+
+    centers: FloatArray
+    velocities: FloatArray
+    radii: FloatArray
+    safety_radii: FloatArray
+    full_priority_radii: FloatArray
+
+
+@njit(cache=True)
+def priority(d: float, d_full: float, d_safe: float) -> float:
+    """lambda(d) of eq 17: 1 up to d_full, a half-cosine down to 0 at d_safe, 0 beyond."""
+    if d <= d_full:
+        return 1.0
+    if d >= d_safe:
+        return 0.0
+    return 0.5 * (1.0 + np.cos(np.pi * (d - d_full) / (d_safe - d_full)))
+
+
+@njit(cache=True)
+def escape_gain(d: float, d_safe: float) -> float:
+    """alpha_v of eq 14: (d_m / d)^2 - 1 inside the zone, 0 outside."""
+    if d >= d_safe:
+        return 0.0
+    return (d_safe / d) ** 2 - 1.0
+
+
+@njit(cache=True)
+def full_priority_radius(spheres: SphereArrays, j: int, params: LawParams) -> float:
+    """d_i of sphere j, raised to its radius when ``params.priority_by_contact``."""
+    if params.priority_by_contact:
+        return max(spheres.full_priority_radii[j], spheres.radii[j])
+    return spheres.full_priority_radii[j]
+
+
+@njit(cache=True)
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """a x b for shape (3,) vectors."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
+@njit(cache=True)
+def _slide(
+    xd_cmd: FloatArray, normal: FloatArray, inward: float, lam: float, axis: FloatArray
+) -> None:
+    """Steer a command aimed into a zone round it instead, in place (3-D vectors, shape (3,)).
+
+    The inward part of the command (``inward`` < 0 along the surface's unit ``normal``) is kept in
+    proportion 1 - lambda and the rest of the command's speed goes along the surface, circulating
+    about a fixed ``axis``: a tip aimed at an obstacle goes round its zone at path speed instead of
+    stopping where the path's pull and the escape push balance. The axis is chosen once, when the
+    command first points into a zone (normal x the command's tangential part, i.e. the side the
+    command leans to; for a command aimed at the centre, a fixed perpendicular), and kept (NaN
+    while unset) until the tip leaves every zone: choosing afresh each step flips the way round back
+    and forth where the path runs through a centre (the circulation idea of circular-field
+    controllers).
+    """
+    speed = np.sqrt(np.sum(xd_cmd**2))
+    if np.isnan(axis[0]) or np.sum(_cross(axis, normal) ** 2) <= 1e-12:
+        tangent = xd_cmd - inward * normal
+        if np.sqrt(np.sum(tangent**2)) <= 1e-6 * speed:
+            tangent = np.zeros(3)
+            tangent[np.argmin(np.abs(normal))] = 1.0
+        axis[:] = _cross(normal, tangent)
+        axis /= np.sqrt(np.sum(axis**2))
+    tangent = _cross(axis, normal)
+    tangent /= np.sqrt(np.sum(tangent**2))
+    kept = (1.0 - lam) * inward
+    along = np.sqrt(max(0.0, speed * speed - kept * kept))
+    xd_cmd[:] = kept * normal + along * tangent
+
+
+@njit(cache=True)
+def _deviate_tip(
+    chain: ChainArrays,
+    tip: FloatArray,
+    xd_cmd: FloatArray,
+    spheres: SphereArrays,
+    params: LawParams,
+    slide_axis: FloatArray,
+) -> bool:
+    """Apply the tip deviation of METHOD.md section 5.2 to ``xd_cmd`` (shape (m,)) in place.
+
+    The zones the tip is in act as one surface: its normal is the eq-19-weighted mean of their
+    normals and its priority the largest of their lambdas; each zone adds its own escape velocity
+    alpha v0 n. ``slide_axis`` (shape (3,)) keeps the way round (see `_slide`) and is reset to NaN
+    once the tip is outside every zone. Returns True if the tip is inside a zone.
+    """
+    rows = chain.task_rows
+    tip_radius = chain.link_radii[-1]
+    normal = np.zeros(3)
+    push = np.zeros(3)
+    lam = 0.0
+    for j in range(spheres.centers.shape[0]):
+        offset = tip - spheres.centers[j]
+        d = np.sqrt(np.sum(offset**2))
+        d_safe = spheres.safety_radii[j] + tip_radius
+        if d >= d_safe or d <= 0.0:
+            continue
+        n_j = offset / d
+        normal += (d_safe - d) * n_j
+        lam = max(lam, priority(d, full_priority_radius(spheres, j, params) + tip_radius, d_safe))
+        speed = escape_gain(d, d_safe) * params.escape_speed
+        if params.feedforward:
+            speed += max(0.0, np.sum(n_j * spheres.velocities[j]))
+        push += speed * n_j
+    norm = np.sqrt(np.sum(normal**2))
+    if norm <= 0.0:
+        slide_axis[:] = np.nan
+        return False
+    normal /= norm
+    command = np.zeros(3)
+    for r in range(rows.shape[0]):
+        command[rows[r]] = xd_cmd[r]
+    inward = np.sum(normal * command)
+    if inward < 0.0:
+        _slide(command, normal, inward, lam, slide_axis)
+    command += push
+    for r in range(rows.shape[0]):
+        xd_cmd[r] = command[rows[r]]
+    return True
+
+
+@njit(cache=True)
+def joint_velocity(
+    chain: ChainArrays,
+    q: FloatArray,
+    xd_ee: FloatArray,
+    spheres: SphereArrays,
+    params: LawParams,
+    slide_axis: FloatArray,
+) -> tuple[FloatArray, FloatArray, IntArray, float, int, bool]:
+    """Joint velocity for one control cycle.
+
+    Args:
+        chain: the chain's arrays (n joints, task dimension m).
+        q: joint positions, shape (n,).
+        xd_ee: commanded tip velocity on the path, shape (m,), length/s.
+        spheres: the obstacles at this instant.
+        params: the method's configuration.
+        slide_axis: state kept between calls, shape (3,), NaN initially: the axis the tip
+            circulates about round the zones it is in (see `_slide`); updated in place.
+
+    Returns:
+        qd: joint velocity, shape (n,) (rad/s or length/s).
+        link_clearance: per link, min over spheres of d - r - r_link, shape (n,) (inf if none).
+        closest_sphere: per link, index of that sphere, shape (n,) (-1 if none).
+        total_priority: Lambda = sum w lambda over active pairs, in [0, 1].
+        n_active: number of (link, sphere) pairs inside their safety zone.
+        tip_in_zone: the tip is inside a safety zone (and deviation is on).
+    """
+    n = q.shape[0]
+    n_spheres = spheres.centers.shape[0]
+    origins, axes = joint_frames(chain, q)
+    J = tip_jacobian(chain, origins, axes)
+    J_pinv, P = pinv_and_projector(J, params.sigma0, params.eps_j)
+
+    # Distances of every link to every sphere (eq 1-2) and the pairs in a zone.
+    link_clearance = np.full(n, np.inf)
+    closest_sphere = np.full(n, -1, dtype=np.int64)
+    pair_link = np.empty(n * n_spheres, dtype=np.int64)
+    pair_sphere = np.empty(n * n_spheres, dtype=np.int64)
+    pair_t = np.empty(n * n_spheres)
+    pair_d = np.empty(n * n_spheres)
+    n_active = 0
+    for i in range(n):
+        a = origins[i]
+        b = origins[i + 1]
+        for j in range(n_spheres):
+            t = segment_parameter(a, b, spheres.centers[j])
+            d = np.sqrt(np.sum((a + t * (b - a) - spheres.centers[j]) ** 2))
+            clearance = d - spheres.radii[j] - chain.link_radii[i]
+            if clearance < link_clearance[i]:
+                link_clearance[i] = clearance
+                closest_sphere[i] = j
+            if params.avoid and 0.0 < d < spheres.safety_radii[j] + chain.link_radii[i]:
+                pair_link[n_active] = i
+                pair_sphere[n_active] = j
+                pair_t[n_active] = t
+                pair_d[n_active] = d
+                n_active += 1
+
+    # Weights (eq 19) and priorities (eq 17) of the active pairs.
+    depth_sum = 0.0
+    for k in range(n_active):
+        depth_sum += (
+            spheres.safety_radii[pair_sphere[k]] + chain.link_radii[pair_link[k]] - pair_d[k]
+        )
+    weighted_priority = np.zeros(n_active)
+    total_priority = 0.0
+    for k in range(n_active):
+        r_link = chain.link_radii[pair_link[k]]
+        d_safe = spheres.safety_radii[pair_sphere[k]] + r_link
+        d_full = full_priority_radius(spheres, pair_sphere[k], params) + r_link
+        weight = (d_safe - pair_d[k]) / depth_sum
+        weighted_priority[k] = weight * priority(pair_d[k], d_full, d_safe)
+        total_priority += weighted_priority[k]
+
+    # Primary task, slowed by (1 - Lambda), plus the tip's deviation.
+    xd_cmd = (1.0 - total_priority) * xd_ee
+    tip_in_zone = False
+    if params.avoid and params.ee_deviation:
+        tip_in_zone = _deviate_tip(chain, origins[n], xd_cmd, spheres, params, slide_axis)
+    qd_primary = J_pinv @ xd_cmd
+    qd_ref = qd_primary if params.compensate_actual else J_pinv @ xd_ee
+
+    # Additional deviation velocity of every active pair (eq 20).
+    qd = qd_primary.copy()
+    gain = params.nullspace_gain if params.literal_gain else 1.0
+    for k in range(n_active):
+        if weighted_priority[k] <= 0.0:
+            continue
+        i = pair_link[k]
+        j = pair_sphere[k]
+        x0 = origins[i] + pair_t[k] * (origins[i + 1] - origins[i])
+        n0 = (x0 - spheres.centers[j]) / pair_d[k]
+        J_d = n0 @ point_jacobian(chain.joint_types, origins, axes, i, x0)
+        row = gain * (J_d @ P)
+        norm_sq = np.sum(row * row) + params.eps_a * params.eps_a
+        if norm_sq <= 0.0:
+            continue
+        d_safe = spheres.safety_radii[j] + chain.link_radii[i]
+        xd0 = escape_gain(pair_d[k], d_safe) * params.escape_speed
+        if params.feedforward:
+            xd0 += max(0.0, np.sum(n0 * spheres.velocities[j]))
+        residual = xd0 - np.sum(J_d * qd_ref)
+        qd += (weighted_priority[k] * residual / norm_sq) * row
+    return qd, link_clearance, closest_sphere, total_priority, n_active, tip_in_zone

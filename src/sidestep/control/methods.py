@@ -1,0 +1,224 @@
+"""The methods sidestep plans with, in one registry, and the online controller over them.
+
+Every method is a configuration of the single velocity-law kernel (`sidestep.control.law`):
+
+* ``gp-wadv`` (default): the paper's law with METHOD.md section 5's safeguards: damped inverses,
+  the k-free derived form, compensation of the applied primary motion, tip deviation inside a
+  safety zone and obstacle-velocity feed-forward.
+* ``paper-literal``: eq 20 as printed, undamped, (J_d N)^+ with N = k P, no safeguards.
+* ``pinv``: pseudo-inverse path following (damped like gp-wadv), no avoidance.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from sidestep.control.law import LawParams, SphereArrays, joint_velocity
+from sidestep.robots.chain import Chain, FloatArray, IntArray
+
+NullspaceForm = Literal["derived", "literal"]
+
+
+@dataclass(frozen=True)
+class AvoidanceParams:
+    """Scenario-wide parameters of the method (METHOD.md section 4, names of section 9).
+
+    Attributes:
+        safety_radius: d_m, default radius of every safety zone (from the sphere's centre).
+        full_priority_radius: d_i, default radius of full avoidance priority.
+        escape_speed: v0, ideal escape speed, length/s.
+        nullspace_gain: k of eq 6 (paper: 6).
+        nullspace_form: ``"derived"`` (N (J_d N)^+, k cancels; the default because it is what
+            substituting eq 10 into eq 7 gives, and the closest point then escapes at exactly
+            alpha v0) or ``"literal"`` ((J_d N)^+ as eq 15-20 print it, avoidance scaled by 1/k).
+        damping: damping of J^+ and of (J_d N)^+, as a fraction of the chain's reach.
+        feedforward: add a moving obstacle's approach speed to the escape speed.
+        tip_deviation: let the tip leave the path inside a safety zone.
+    """
+
+    safety_radius: float
+    full_priority_radius: float
+    escape_speed: float
+    nullspace_gain: float = 6.0
+    nullspace_form: NullspaceForm = "derived"
+    damping: float = 0.02
+    feedforward: bool = True
+    tip_deviation: bool = True
+
+
+@dataclass(frozen=True)
+class Method:
+    """A registered method: its name, one line on what it is, and how it configures the law."""
+
+    name: str
+    description: str
+    configure: Callable[[Chain, AvoidanceParams], LawParams]
+
+
+def _gp_wadv(chain: Chain, p: AvoidanceParams) -> LawParams:
+    eps = p.damping * chain.reach
+    return LawParams(
+        avoid=True,
+        escape_speed=p.escape_speed,
+        nullspace_gain=p.nullspace_gain,
+        literal_gain=p.nullspace_form == "literal",
+        sigma0=eps,
+        eps_j=eps,
+        eps_a=eps,
+        compensate_actual=True,
+        ee_deviation=p.tip_deviation,
+        feedforward=p.feedforward,
+        priority_by_contact=True,
+    )
+
+
+def _paper_literal(chain: Chain, p: AvoidanceParams) -> LawParams:
+    return LawParams(
+        avoid=True,
+        escape_speed=p.escape_speed,
+        nullspace_gain=p.nullspace_gain,
+        literal_gain=True,
+        sigma0=0.0,
+        eps_j=0.0,
+        eps_a=0.0,
+        compensate_actual=False,
+        ee_deviation=False,
+        feedforward=False,
+        priority_by_contact=False,
+    )
+
+
+def _pinv(chain: Chain, p: AvoidanceParams) -> LawParams:
+    return _gp_wadv(chain, p)._replace(avoid=False)
+
+
+METHODS: dict[str, Method] = {
+    m.name: m
+    for m in (
+        Method("gp-wadv", "GP-WADV with damping, tip deviation and feed-forward", _gp_wadv),
+        Method("paper-literal", "eq 20 exactly as printed, no safeguards", _paper_literal),
+        Method("pinv", "pseudo-inverse path following, no avoidance", _pinv),
+    )
+}
+DEFAULT_METHOD = "gp-wadv"
+
+
+def get_method(name: str) -> Method:
+    """The registered method called ``name``; `KeyError` naming the known ones otherwise."""
+    try:
+        return METHODS[name]
+    except KeyError:
+        known = ", ".join(METHODS)
+        raise KeyError(f"unknown method {name!r} (known: {known})") from None
+
+
+@dataclass(frozen=True, eq=False)
+class VelocityCommand:
+    """One control cycle's result.
+
+    Attributes:
+        qd: joint velocity, shape (n,).
+        link_clearance: per link, min over spheres of d - r - r_link, shape (n,).
+        closest_sphere: per link, index of that sphere, shape (n,) (-1 if there are none).
+        priority: Lambda, the weighted avoidance priority in [0, 1].
+        n_active: (link, sphere) pairs inside their safety zone.
+        tip_in_zone: the tip is inside a safety zone and deviates from the path.
+    """
+
+    qd: FloatArray
+    link_clearance: FloatArray
+    closest_sphere: IntArray
+    priority: float
+    n_active: int
+    tip_in_zone: bool
+
+
+class Controller:
+    """Online obstacle-avoiding velocity controller: call `velocity` once per control cycle.
+
+    Example::
+
+        controller = Controller(planar([1.0] * 7), AvoidanceParams(1.5, 1.0, 0.5))
+        qd = controller.velocity(q, xd_ee, spheres=[[2.0, 2.0, 1.0]])
+    """
+
+    def __init__(self, chain: Chain, params: AvoidanceParams, method: str = DEFAULT_METHOD) -> None:
+        self.chain = chain
+        self.params = params
+        self.method = get_method(method)
+        self._arrays = chain.arrays()
+        self._law = self.method.configure(chain, params)
+        self._slide_axis = np.full(3, np.nan)
+
+    def reset(self) -> None:
+        """Forget the way round the obstacles the tip was taking (state kept between cycles)."""
+        self._slide_axis[:] = np.nan
+
+    def spheres(
+        self, spheres: FloatArray | list[list[float]], velocities: FloatArray | None = None
+    ) -> SphereArrays:
+        """Spheres given as rows of centre and radius, with the default safety zones.
+
+        Args:
+            spheres: shape (s, m + 1): (x, y, r) for a planar arm, (x, y, z, r) in space.
+            velocities: centre velocities, shape (s, m); zero if omitted.
+        """
+        rows = np.atleast_2d(np.asarray(spheres, dtype=float))
+        dim = self.chain.task_dim
+        if rows.size == 0:
+            rows = np.empty((0, dim + 1))
+        if rows.ndim != 2 or rows.shape[1] != dim + 1:
+            raise ValueError(f"spheres must be rows of {dim} coordinates and a radius")
+        s = rows.shape[0]
+        centers = np.zeros((s, 3))
+        centers[:, : rows.shape[1] - 1] = rows[:, :-1]
+        moving = np.zeros((s, 3))
+        if velocities is not None:
+            v = np.asarray(velocities, dtype=float).reshape(s, -1)
+            moving[:, : v.shape[1]] = v
+        return SphereArrays(
+            centers,
+            moving,
+            rows[:, -1].copy(),
+            np.full(s, self.params.safety_radius),
+            np.full(s, self.params.full_priority_radius),
+        )
+
+    def evaluate(self, q: FloatArray, xd_ee: FloatArray, spheres: SphereArrays) -> VelocityCommand:
+        """The joint velocity and its diagnostics for joint positions q (n,) and tip velocity (m,).
+
+        The controller remembers which way the tip goes round the safety zones it is in, until it
+        leaves them (`reset` forgets it).
+        """
+        qd, clearance, closest, total_priority, n_active, tip_in_zone = joint_velocity(
+            self._arrays,
+            np.asarray(q, dtype=float),
+            np.asarray(xd_ee, dtype=float),
+            spheres,
+            self._law,
+            self._slide_axis,
+        )
+        return VelocityCommand(qd, clearance, closest, total_priority, n_active, tip_in_zone)
+
+    def velocity(
+        self,
+        q: FloatArray,
+        xd_ee: FloatArray,
+        spheres: SphereArrays | FloatArray | list[list[float]],
+        sphere_velocities: FloatArray | None = None,
+    ) -> FloatArray:
+        """Joint velocity, shape (n,), for one control cycle.
+
+        Args:
+            q: joint positions, shape (n,).
+            xd_ee: desired tip velocity, shape (m,).
+            spheres: a `SphereArrays`, or rows (x, y, r) / (x, y, z, r) using the default zones.
+            sphere_velocities: centre velocities when ``spheres`` is given as rows.
+        """
+        if not isinstance(spheres, SphereArrays):
+            spheres = self.spheres(spheres, sphere_velocities)
+        return self.evaluate(q, xd_ee, spheres).qd

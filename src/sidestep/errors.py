@@ -1,0 +1,31 @@
+"""Errors raised by sidestep.
+
+Bad input (a scenario file, a robot description, a command-line value) raises `ScenarioError`, which
+names the file, the field and what is wrong; the command line turns it into exit code 2 without a
+traceback. A planning *failure* (collision, stall, step limit) is not an error: it is a status
+on the `Trajectory`.
+"""
+
+from __future__ import annotations
+
+
+class SidestepError(Exception):
+    """Base class of every error sidestep raises on purpose."""
+
+
+class ScenarioError(SidestepError):
+    """Invalid input, located by file and field.
+
+    Attributes:
+        source: the file (or other source, e.g. ``"<dict>"``) the input came from.
+        field: dotted path of the offending field, e.g. ``"obstacles[1].radius"``; empty if the
+            problem concerns the whole input.
+        reason: what is wrong, in words.
+    """
+
+    def __init__(self, source: str, field: str, reason: str) -> None:
+        self.source = source
+        self.field = field
+        self.reason = reason
+        where = f"{source}: {field}" if field else source
+        super().__init__(f"{where}: {reason}")

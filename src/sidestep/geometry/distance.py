@@ -1,0 +1,52 @@
+"""Point-to-segment distance and closest point (paper eq 1-2), as numba kernels."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from sidestep.robots.chain import FloatArray
+
+
+@njit(cache=True)
+def segment_parameter(a: FloatArray, b: FloatArray, p: FloatArray) -> float:
+    """Parameter r in [0, 1] of the point of segment a-b nearest p (eq 2: project AP on AB, clamp).
+
+    A zero-length segment gives 0. Points a, b, p have shape (3,).
+    """
+    ab0 = b[0] - a[0]
+    ab1 = b[1] - a[1]
+    ab2 = b[2] - a[2]
+    length_sq = ab0 * ab0 + ab1 * ab1 + ab2 * ab2
+    if length_sq <= 0.0:
+        return 0.0
+    r = ((p[0] - a[0]) * ab0 + (p[1] - a[1]) * ab1 + (p[2] - a[2]) * ab2) / length_sq
+    return min(1.0, max(0.0, r))
+
+
+@njit(cache=True)
+def closest_point_on_segment(a: FloatArray, b: FloatArray, p: FloatArray) -> FloatArray:
+    """The point of segment a-b closest to p, shape (3,) (the paper's obstacle avoidance point)."""
+    return a + segment_parameter(a, b, p) * (b - a)
+
+
+@njit(cache=True)
+def point_segment_distance(a: FloatArray, b: FloatArray, p: FloatArray) -> float:
+    """Shortest distance from p to segment a-b (eq 1)."""
+    return float(np.sqrt(np.sum((p - closest_point_on_segment(a, b, p)) ** 2)))
+
+
+@njit(cache=True)
+def link_point_distances(origins: FloatArray, points: FloatArray) -> FloatArray:
+    """Distance of every link segment to every point, shape (n_links, n_points).
+
+    Args:
+        origins: joint origins and tip, shape (n + 1, 3); link i is origins[i] to origins[i + 1].
+        points: e.g. obstacle centres, shape (s, 3).
+    """
+    n_links = origins.shape[0] - 1
+    out = np.empty((n_links, points.shape[0]))
+    for i in range(n_links):
+        for j in range(points.shape[0]):
+            out[i, j] = point_segment_distance(origins[i], origins[i + 1], points[j])
+    return out

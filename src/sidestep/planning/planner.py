@@ -1,0 +1,111 @@
+"""The planning loop (METHOD.md section 6, the paper's Remark 1)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from sidestep.control.methods import DEFAULT_METHOD, Controller, VelocityCommand
+from sidestep.planning.problem import Problem
+from sidestep.planning.trajectory import Status, Trajectory
+from sidestep.robots.kinematics import joint_frames
+
+ProgressCallback = Callable[[int, int], None]
+
+
+def plan(
+    problem: Problem, method: str = DEFAULT_METHOD, progress: ProgressCallback | None = None
+) -> Trajectory:
+    """Plan the joint trajectory that follows the problem's path.
+
+    Each step: forward kinematics, distances to the obstacles at time t, the velocity law, then
+    q <- q + qd dt. The plan ends when the last waypoint is reached, or fails on a collision
+    (clearance < 0), a stall (no progress for ``problem.stall_steps`` steps) or the step limit;
+    the failure is the trajectory's status, not an exception.
+
+    Args:
+        problem: what to plan.
+        method: a name registered in `sidestep.control.methods.METHODS`.
+        progress: called as ``progress(step, max_steps)`` after every step.
+    """
+    started = time.perf_counter()
+    controller = Controller(problem.chain, problem.params, method)
+    path = problem.path
+    chain_arrays = problem.chain.arrays()
+    dt = path.dt
+    min_progress = 0.25 * path.step
+
+    q = problem.q0.copy()
+    target = 1
+    best_remaining = np.inf
+    last_progress_step = 0
+    rows: list[tuple[float, np.ndarray, np.ndarray, VelocityCommand, int]] = []
+    status: Status = "step_limit"
+    reason = f"step limit of {problem.max_steps} reached"
+    for step in range(problem.max_steps + 1):
+        t = step * dt
+        tip = joint_frames(chain_arrays, q)[0][-1, problem.chain.task_rows]
+        while target <= path.n_waypoints and np.linalg.norm(tip - path.points[target]) <= (
+            path.tolerance
+        ):
+            target += 1
+        done = target > path.n_waypoints
+        aim = min(target, path.n_waypoints)
+        xd = np.zeros_like(tip) if done else path.command(tip, aim)
+        command = controller.evaluate(q, xd, problem.obstacles.at(t))
+        clearance = float(command.link_clearance.min()) if len(problem.obstacles) else np.inf
+        rows.append((t, q.copy(), tip, command, aim))
+
+        if clearance < 0:
+            link = int(np.argmin(command.link_clearance))
+            sphere = int(command.closest_sphere[link])
+            status, reason = (
+                "collision",
+                (
+                    f"link {link + 1} hit obstacle sphere {sphere} at t = {t:.6g} s "
+                    f"(clearance {clearance:.4g})"
+                ),
+            )
+            break
+        if done:
+            status, reason = "reached", f"all {path.n_waypoints} waypoints reached"
+            break
+        remaining = path.remaining(tip, aim)
+        if remaining < best_remaining - min_progress:
+            best_remaining, last_progress_step = remaining, step
+        elif step - last_progress_step >= problem.stall_steps:
+            status, reason = (
+                "stalled",
+                (
+                    f"no progress toward waypoint {aim} for {problem.stall_steps} steps "
+                    f"(t = {t:.6g} s, {remaining:.4g} still to go)"
+                ),
+            )
+            break
+        if step == problem.max_steps:
+            break
+        q = q + command.qd * dt
+        if progress is not None:
+            progress(step + 1, problem.max_steps)
+
+    qd = np.array([row[3].qd for row in rows])
+    qd[-1] = 0.0
+    return Trajectory(
+        method=method,
+        status=status,
+        reason=reason,
+        waypoints_reached=min(target, path.n_waypoints + 1) - 1,
+        t=np.array([row[0] for row in rows]),
+        q=np.array([row[1] for row in rows]),
+        qd=qd,
+        tip=np.array([row[2] for row in rows]),
+        link_clearance=np.array([row[3].link_clearance for row in rows]),
+        closest_sphere=np.array([row[3].closest_sphere for row in rows]),
+        priority=np.array([row[3].priority for row in rows]),
+        n_active=np.array([row[3].n_active for row in rows]),
+        tip_in_zone=np.array([row[3].tip_in_zone for row in rows], dtype=np.int64),
+        target=np.array([row[4] for row in rows]),
+        wall_time_s=time.perf_counter() - started,
+    )

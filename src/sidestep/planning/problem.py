@@ -1,0 +1,75 @@
+"""A planning problem: the robot, its start, the path, the obstacles and the method's parameters."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sidestep.control.methods import AvoidanceParams
+from sidestep.geometry.obstacles import Obstacles
+from sidestep.planning.path import Path
+from sidestep.robots.chain import Chain, FloatArray
+from sidestep.robots.kinematics import joint_frames
+
+
+def tip_position(chain: Chain, q: FloatArray) -> FloatArray:
+    """Task-space tip position at q, shape (m,)."""
+    origins, _ = joint_frames(chain.arrays(), np.asarray(q, dtype=float))
+    return origins[-1, chain.task_rows]
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """Everything the planner needs (built from a scenario file or directly in Python).
+
+    Attributes:
+        name: scenario name, used for output folders.
+        chain: the robot.
+        q0: start joint positions, shape (n,).
+        path: start tip position and waypoints.
+        obstacles: the spheres.
+        params: the method's parameters.
+        max_steps: step limit.
+        stall_steps: the plan stalls when the remaining path has not shrunk by a quarter step for
+            this many steps.
+        description: one line on what the scenario shows.
+    """
+
+    name: str
+    chain: Chain
+    q0: FloatArray
+    path: Path
+    obstacles: Obstacles
+    params: AvoidanceParams
+    max_steps: int = 5000
+    stall_steps: int = 200
+    description: str = ""
+
+    @classmethod
+    def create(
+        cls,
+        name: str,
+        chain: Chain,
+        q0: FloatArray,
+        waypoints: FloatArray,
+        step: float,
+        obstacles: Obstacles,
+        params: AvoidanceParams,
+        speed: float | None = None,
+        tolerance: float = 1e-3,
+        max_steps: int = 5000,
+        stall_steps: int = 200,
+        description: str = "",
+    ) -> Problem:
+        """A problem whose path starts at the tip's position at ``q0``.
+
+        Args:
+            waypoints: shape (k, m).
+            speed: nominal tip speed, length/s (default: the escape speed v0, METHOD.md section 4).
+        """
+        q0 = np.asarray(q0, dtype=float)
+        start = tip_position(chain, q0)
+        points = np.vstack([start, np.asarray(waypoints, dtype=float)])
+        path = Path(points, step, params.escape_speed if speed is None else speed, tolerance)
+        return cls(name, chain, q0, path, obstacles, params, max_steps, stall_steps, description)

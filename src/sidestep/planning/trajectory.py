@@ -1,0 +1,67 @@
+"""The planner's result: everything computed at every step, and how the plan ended."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from sidestep.robots.chain import FloatArray, IntArray
+
+Status = Literal["reached", "collision", "stalled", "step_limit"]
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """Per-step arrays over N recorded states (step 0 is the start).
+
+    Row k holds the state at time ``t[k]`` and the velocity commanded there, which takes the
+    arm to row k + 1; the last row's ``qd`` is zero (the plan ended there).
+
+    Attributes:
+        method: name of the method that planned it.
+        status: how the plan ended.
+        reason: the same in words, for the summary.
+        waypoints_reached: number of waypoints reached in order.
+        t: time, s, shape (N,).
+        q: joint positions, shape (N, n).
+        qd: joint velocities, shape (N, n).
+        tip: task-space tip positions, shape (N, m).
+        link_clearance: per link, min over spheres of d - r - r_link, shape (N, n).
+        closest_sphere: per link, index of that sphere, shape (N, n).
+        priority: Lambda, shape (N,).
+        n_active: (link, sphere) pairs in a safety zone, shape (N,).
+        tip_in_zone: the tip deviates inside a safety zone, shape (N,).
+        target: index (1-based) of the waypoint pursued, shape (N,).
+        wall_time_s: planning time, s.
+    """
+
+    method: str
+    status: Status
+    reason: str
+    waypoints_reached: int
+    t: FloatArray
+    q: FloatArray
+    qd: FloatArray
+    tip: FloatArray
+    link_clearance: FloatArray
+    closest_sphere: IntArray
+    priority: FloatArray
+    n_active: IntArray
+    tip_in_zone: IntArray
+    target: IntArray
+    wall_time_s: float
+
+    @property
+    def reached(self) -> bool:
+        """True when every waypoint was reached without collision."""
+        return self.status == "reached"
+
+    @property
+    def steps(self) -> int:
+        """Number of integration steps taken (rows minus one)."""
+        return len(self.t) - 1
+
+    @property
+    def min_clearance(self) -> FloatArray:
+        """Minimum clearance over links at each step, shape (N,)."""
+        return self.link_clearance.min(axis=1)

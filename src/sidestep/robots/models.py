@@ -1,0 +1,80 @@
+"""Built-in chains: the paper's planar arm and its sliding (rail) manipulator."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from sidestep.robots.chain import PRISMATIC, REVOLUTE, Chain, FloatArray
+
+#: Revolute link length of the paper's sliding manipulator, mm (METHOD.md section 7: inferred from
+#: its initial configuration and position; the real lengths are not published).
+SLIDING_LINK_LENGTH_MM = 65.1
+
+
+def _translation(x: float, y: float = 0.0, z: float = 0.0) -> FloatArray:
+    T = np.eye(4)
+    T[:3, 3] = (x, y, z)
+    return T
+
+
+def _check_lengths(link_lengths: Sequence[float]) -> list[float]:
+    lengths = [float(v) for v in link_lengths]
+    if not lengths:
+        raise ValueError("link_lengths must not be empty")
+    if any(not np.isfinite(v) or v <= 0 for v in lengths):
+        raise ValueError("link_lengths must all be positive")
+    return lengths
+
+
+def planar(link_lengths: Sequence[float], link_radius: float = 0.0) -> Chain:
+    """Planar arm: n revolute joints about +z, links along x in the x-y plane.
+
+    Angles are relative (joint i is measured from link i - 1). Task: the tip's (x, y).
+
+    Args:
+        link_lengths: n positive lengths.
+        link_radius: radius of every link's envelope, same unit as the lengths.
+    """
+    lengths = _check_lengths(link_lengths)
+    n = len(lengths)
+    offsets = [0.0, *lengths[:-1]]
+    return Chain(
+        name=f"planar-{n}R",
+        joint_types=np.full(n, REVOLUTE),
+        joint_axes=np.tile([0.0, 0.0, 1.0], (n, 1)),
+        T_parent_joint=np.stack([_translation(x) for x in offsets]),
+        T_last_tip=_translation(lengths[-1]),
+        link_radii=np.full(n, float(link_radius)),
+        task_rows=np.array([0, 1]),
+        joint_names=tuple(f"joint{i + 1}" for i in range(n)),
+    )
+
+
+def sliding(
+    link_lengths: Sequence[float] = (SLIDING_LINK_LENGTH_MM,) * 6, link_radius: float = 0.0
+) -> Chain:
+    """The paper's sliding manipulator: a prismatic rail along +x, then revolute joints about +y.
+
+    q[0] is the rail position (length unit), q[1:] the revolute angles (rad, relative). At q = 0 the
+    links lie along +x; the first revolute joint sits on the carriage. The first link (rail to first
+    revolute joint) has zero length. Task: the tip's (x, y, z).
+
+    Args:
+        link_lengths: lengths of the revolute links (default: six of 65.1 mm).
+        link_radius: radius of every link's envelope.
+    """
+    lengths = _check_lengths(link_lengths)
+    n = len(lengths) + 1
+    offsets = [0.0, 0.0, *lengths[:-1]]
+    return Chain(
+        name=f"sliding-P{n - 1}R",
+        joint_types=np.array([PRISMATIC] + [REVOLUTE] * (n - 1)),
+        joint_axes=np.array([[1.0, 0.0, 0.0]] + [[0.0, 1.0, 0.0]] * (n - 1)),
+        T_parent_joint=np.stack([_translation(x) for x in offsets]),
+        T_last_tip=_translation(lengths[-1]),
+        link_radii=np.full(n, float(link_radius)),
+        task_rows=np.array([0, 1, 2]),
+        joint_names=("rail", *(f"joint{i + 1}" for i in range(1, n))),
+    )

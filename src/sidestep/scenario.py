@@ -1,0 +1,424 @@
+"""Scenario files: the YAML schema, its validation, and the built-in scenarios.
+
+A scenario file describes one planning problem (robot, start, path, obstacles, method parameters).
+Every problem is reported as a `ScenarioError` naming the file, the field (dotted, with list
+indices: ``obstacles[1].radius``) and what is wrong.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path as FilePath
+from typing import Annotated, Any, Literal
+
+import numpy as np
+import yaml
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    NonNegativeFloat,
+    PositiveFloat,
+    PositiveInt,
+    Tag,
+    ValidationError,
+    model_validator,
+)
+
+from sidestep.control.methods import METHODS, AvoidanceParams, NullspaceForm
+from sidestep.errors import ScenarioError
+from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
+from sidestep.geometry.rings import ring_count, sphere_ring
+from sidestep.planning.problem import Problem
+from sidestep.robots.chain import Chain
+from sidestep.robots.kinematics import joint_frames
+from sidestep.robots.models import SLIDING_LINK_LENGTH_MM, planar, sliding
+
+Vector = list[float]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class PlanarRobot(_Strict):
+    """``type: planar``: n revolute joints about +z, links along x (relative angles)."""
+
+    type: Literal["planar"]
+    link_lengths: Annotated[list[PositiveFloat], Field(min_length=1)]
+    link_radius: NonNegativeFloat = 0.0
+
+    def chain(self) -> Chain:
+        return planar(self.link_lengths, self.link_radius)
+
+
+class SlidingRobot(_Strict):
+    """``type: sliding``: a rail along +x, then revolute joints about +y (q0 starts on the rail)."""
+
+    type: Literal["sliding"]
+    link_lengths: Annotated[list[PositiveFloat], Field(min_length=1)] = Field(
+        default_factory=lambda: [SLIDING_LINK_LENGTH_MM] * 6
+    )
+    link_radius: NonNegativeFloat = 0.0
+
+    def chain(self) -> Chain:
+        return sliding(self.link_lengths, self.link_radius)
+
+
+RobotSpec = Annotated[PlanarRobot | SlidingRobot, Field(discriminator="type")]
+
+
+class PathSpec(_Strict):
+    """The tip path: waypoints after the start, the step per planning step, speed and tolerance."""
+
+    waypoints: Annotated[list[Vector], Field(min_length=1)]
+    step: PositiveFloat
+    speed: PositiveFloat | None = None
+    tolerance: PositiveFloat = 1e-3
+
+
+class TimedPoint(_Strict):
+    """A point of a piecewise-linear motion: time t (s) and the centre there."""
+
+    t: NonNegativeFloat
+    center: Vector
+
+
+class MotionSpec(_Strict):
+    """Linear (``to`` + ``duration``) or piecewise-linear (``points``) motion of a sphere."""
+
+    to: Vector | None = None
+    duration: PositiveFloat | None = None
+    points: Annotated[list[TimedPoint], Field(min_length=2)] | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> MotionSpec:
+        linear = self.to is not None or self.duration is not None
+        if linear and self.points is not None:
+            raise ValueError("give either to + duration or points, not both")
+        if linear and (self.to is None or self.duration is None):
+            raise ValueError("a linear motion needs both to and duration")
+        if not linear and self.points is None:
+            raise ValueError("give to + duration or points")
+        if self.points is not None and any(
+            b.t <= a.t for a, b in zip(self.points, self.points[1:], strict=False)
+        ):
+            raise ValueError("points must have strictly increasing t")
+        return self
+
+
+class _Zones(_Strict):
+    safety_radius: PositiveFloat | None = None
+    full_priority_radius: NonNegativeFloat | None = None
+
+
+class SphereSpec(_Zones):
+    """One sphere (a circle for a planar arm)."""
+
+    center: Vector
+    radius: PositiveFloat
+    motion: MotionSpec | None = None
+
+
+class RingGeometry(_Strict):
+    """A hole's edge: ``count`` spheres, or as many as keep neighbours ``spacing`` apart."""
+
+    center: Vector
+    normal: Vector
+    ring_radius: PositiveFloat
+    sphere_radius: PositiveFloat
+    count: Annotated[int, Field(ge=3)] | None = None
+    spacing: PositiveFloat | None = None
+
+    @model_validator(mode="after")
+    def _count_or_spacing(self) -> RingGeometry:
+        if (self.count is None) == (self.spacing is None):
+            raise ValueError("give exactly one of count and spacing")
+        return self
+
+
+class RingSpec(_Zones):
+    """A closed gap modelled as a ring of spheres (paper Fig. 1b)."""
+
+    ring: RingGeometry
+
+
+def _obstacle_kind(value: Any) -> str:
+    return "ring" if isinstance(value, dict) and "ring" in value else "sphere"
+
+
+ObstacleSpec = Annotated[
+    Annotated[SphereSpec, Tag("sphere")] | Annotated[RingSpec, Tag("ring")],
+    Discriminator(_obstacle_kind),
+]
+
+
+class AvoidanceSpec(_Strict):
+    """Scenario-wide method parameters (METHOD.md sections 4 and 9)."""
+
+    safety_radius: PositiveFloat
+    full_priority_radius: NonNegativeFloat
+    escape_speed: PositiveFloat
+    nullspace_gain: PositiveFloat = 6.0
+    nullspace_form: NullspaceForm = "derived"
+    damping: PositiveFloat = AvoidanceParams.damping
+    feedforward: bool = True
+    tip_deviation: bool = True
+
+    @model_validator(mode="after")
+    def _ordered(self) -> AvoidanceSpec:
+        if self.full_priority_radius >= self.safety_radius:
+            raise ValueError("full_priority_radius must be smaller than safety_radius")
+        return self
+
+
+class ScenarioSpec(_Strict):
+    """A whole scenario file."""
+
+    name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")]
+    description: str = ""
+    robot: RobotSpec
+    q0: Annotated[list[float], Field(min_length=1)]
+    path: PathSpec
+    obstacles: list[ObstacleSpec] = Field(default_factory=list)
+    avoidance: AvoidanceSpec
+    method: str | None = None
+    max_steps: PositiveInt = 5000
+    stall_steps: PositiveInt = 200
+
+
+_TAGS = {"sphere", "ring", "planar", "sliding"}
+
+
+def _field_path(loc: tuple[int | str, ...]) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif part in _TAGS or part.startswith("function-"):
+            continue
+        else:
+            out += f".{part}" if out else part
+    return out
+
+
+def _first_error(source: str, error: ValidationError) -> ScenarioError:
+    details = error.errors()[0]
+    reason = details["msg"].removeprefix("Value error, ")
+    if details["type"] == "missing":
+        reason = "required field is missing"
+    elif details["type"] == "extra_forbidden":
+        reason = "unknown field"
+    elif details["type"] in ("union_tag_invalid", "literal_error") and "input" in details:
+        reason = f"{reason} (got {details['input']!r})"
+    return ScenarioError(source, _field_path(tuple(details["loc"])), reason)
+
+
+def _vector(source: str, field: str, value: Vector, dim: int) -> np.ndarray:
+    if len(value) != dim:
+        raise ScenarioError(source, field, f"needs {dim} coordinates, got {len(value)}")
+    array = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(array)):
+        raise ScenarioError(source, field, "coordinates must be finite")
+    return array
+
+
+class Scenario:
+    """A validated scenario, ready to become a `Problem`.
+
+    Build one with `load_scenario` (file or built-in name) or `Scenario.from_dict`.
+    """
+
+    def __init__(self, spec: ScenarioSpec, source: str) -> None:
+        self.spec = spec
+        self.source = source
+        self.problem = self._build_problem()
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "<dict>") -> Scenario:
+        """Validate a scenario given as a mapping (as loaded from YAML)."""
+        if not isinstance(data, dict):
+            raise ScenarioError(source, "", "a scenario must be a mapping of fields")
+        try:
+            spec = ScenarioSpec.model_validate(data)
+        except ValidationError as error:
+            raise _first_error(source, error) from None
+        return cls(spec, source)
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def method(self) -> str | None:
+        """The method the file asks for, if any."""
+        return self.spec.method
+
+    def _spheres(self, dim: int) -> list[tuple[str, Sphere]]:
+        spec, src = self.spec, self.source
+        defaults = spec.avoidance
+        out: list[tuple[str, Sphere]] = []
+        for k, item in enumerate(spec.obstacles):
+            field = f"obstacles[{k}]"
+            safety = item.safety_radius or defaults.safety_radius
+            full = (
+                defaults.full_priority_radius
+                if item.full_priority_radius is None
+                else item.full_priority_radius
+            )
+            if full >= safety:
+                raise ScenarioError(
+                    src, f"{field}.full_priority_radius", "must be smaller than safety_radius"
+                )
+            if isinstance(item, SphereSpec):
+                center = _vector(src, f"{field}.center", item.center, dim)
+                motions = [self._motion(item, center, field, dim)]
+                radius = item.radius
+            else:
+                if dim != 3:
+                    raise ScenarioError(src, f"{field}.ring", "rings need a 3-D robot")
+                ring = item.ring
+                normal = _vector(src, f"{field}.ring.normal", ring.normal, 3)
+                if not np.linalg.norm(normal) > 0:
+                    raise ScenarioError(src, f"{field}.ring.normal", "must be non-zero")
+                count = ring.count or ring_count(ring.ring_radius, ring.spacing or 0.0)
+                center = _vector(src, f"{field}.ring.center", ring.center, 3)
+                centers = sphere_ring(center, normal, ring.ring_radius, count)
+                motions = [Motion.static(c) for c in centers]
+                radius = ring.sphere_radius
+            if safety <= radius:
+                raise ScenarioError(src, f"{field}.safety_radius", "must be larger than radius")
+            out.extend((field, Sphere(m, radius, safety, full)) for m in motions)
+        return out
+
+    def _motion(self, item: SphereSpec, center: np.ndarray, field: str, dim: int) -> Motion:
+        motion = item.motion
+        if motion is None:
+            return Motion.static(center)
+        src = self.source
+        if motion.points is None:
+            assert motion.to is not None and motion.duration is not None
+            end = _vector(src, f"{field}.motion.to", motion.to, dim)
+            return Motion.linear(center, end, motion.duration)
+        points = [
+            _vector(src, f"{field}.motion.points[{i}].center", p.center, dim)
+            for i, p in enumerate(motion.points)
+        ]
+        times = [p.t for p in motion.points]
+        if times[0] > 0:
+            times, points = [0.0, *times], [center, *points]
+        return Motion(np.array(times), np.array(points))
+
+    def _build_problem(self) -> Problem:
+        spec, src = self.spec, self.source
+        try:
+            chain = spec.robot.chain()
+        except ValueError as error:
+            raise ScenarioError(src, "robot", str(error)) from None
+        n, dim = chain.n_joints, chain.task_dim
+        if len(spec.q0) != n:
+            raise ScenarioError(
+                src, "q0", f"needs {n} joint values for this robot, got {len(spec.q0)}"
+            )
+        q0 = _vector(src, "q0", spec.q0, n)
+        waypoints = np.array(
+            [
+                _vector(src, f"path.waypoints[{i}]", w, dim)
+                for i, w in enumerate(spec.path.waypoints)
+            ]
+        )
+        if spec.method is not None and spec.method not in METHODS:
+            known = ", ".join(METHODS)
+            raise ScenarioError(src, "method", f"unknown method {spec.method!r} (known: {known})")
+        located = self._spheres(dim)
+        obstacles = Obstacles(tuple(sphere for _, sphere in located))
+        self._check_start(chain, q0, obstacles, [field for field, _ in located])
+        a = spec.avoidance
+        params = AvoidanceParams(
+            safety_radius=a.safety_radius,
+            full_priority_radius=a.full_priority_radius,
+            escape_speed=a.escape_speed,
+            nullspace_gain=a.nullspace_gain,
+            nullspace_form=a.nullspace_form,
+            damping=a.damping,
+            feedforward=a.feedforward,
+            tip_deviation=a.tip_deviation,
+        )
+        return Problem.create(
+            name=spec.name,
+            chain=chain,
+            q0=q0,
+            waypoints=waypoints,
+            step=spec.path.step,
+            obstacles=obstacles,
+            params=params,
+            speed=spec.path.speed,
+            tolerance=spec.path.tolerance,
+            max_steps=spec.max_steps,
+            stall_steps=spec.stall_steps,
+            description=spec.description,
+        )
+
+    def _check_start(
+        self, chain: Chain, q0: np.ndarray, obstacles: Obstacles, fields: list[str]
+    ) -> None:
+        if not len(obstacles):
+            return
+        from sidestep.geometry.distance import link_point_distances
+
+        spheres = obstacles.at(0.0)
+        origins, _ = joint_frames(chain.arrays(), q0)
+        clearance = (
+            link_point_distances(origins, spheres.centers)
+            - spheres.radii[None, :]
+            - chain.link_radii[:, None]
+        )
+        link, sphere = np.unravel_index(int(np.argmin(clearance)), clearance.shape)
+        if clearance[link, sphere] < 0:
+            raise ScenarioError(
+                self.source,
+                "q0",
+                f"the start is in collision: link {link + 1} is {-clearance[link, sphere]:.4g} "
+                f"inside {fields[sphere]}",
+            )
+
+
+def builtin_scenarios() -> dict[str, str]:
+    """Built-in scenario names (e.g. ``paper/case1``) and their one-line descriptions."""
+    root = resources.files("sidestep") / "scenarios"
+    out: dict[str, str] = {}
+    for group in sorted(root.iterdir(), key=lambda p: p.name):
+        if not group.is_dir():
+            continue
+        for entry in sorted(group.iterdir(), key=lambda p: p.name):
+            if entry.name.endswith(".yaml"):
+                data = yaml.safe_load(entry.read_text(encoding="utf-8"))
+                name = f"{group.name}/{entry.name.removesuffix('.yaml')}"
+                out[name] = str(data.get("description", "")).strip()
+    return out
+
+
+def _read(source: str) -> tuple[str, str]:
+    """The text of a scenario file or built-in name, and the name to report it by."""
+    path = FilePath(source)
+    if path.is_file():
+        return path.read_text(encoding="utf-8"), str(path)
+    builtin = resources.files("sidestep") / "scenarios" / f"{source.removesuffix('.yaml')}.yaml"
+    if not path.suffix and builtin.is_file():
+        return builtin.read_text(encoding="utf-8"), f"builtin:{source}"
+    raise ScenarioError(
+        source, "", "no such file or built-in scenario (`sidestep scenarios` lists them)"
+    )
+
+
+def load_scenario(source: str) -> Scenario:
+    """Load and validate a scenario from a file path or a built-in name such as ``paper/case1``."""
+    text, name = _read(source)
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise ScenarioError(name, "", f"invalid YAML{where}") from None
+    return Scenario.from_dict(data, name)
