@@ -165,6 +165,7 @@ class AvoidanceSpec(_Strict):
     damping: PositiveFloat = AvoidanceParams.damping
     feedforward: bool = True
     tip_deviation: bool = True
+    lookahead_steps: NonNegativeFloat = AvoidanceParams.lookahead_steps
 
     @model_validator(mode="after")
     def _ordered(self) -> AvoidanceSpec:
@@ -344,6 +345,7 @@ class Scenario:
             damping=a.damping,
             feedforward=a.feedforward,
             tip_deviation=a.tip_deviation,
+            lookahead_steps=a.lookahead_steps,
         )
         return Problem.create(
             name=spec.name,

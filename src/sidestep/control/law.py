@@ -22,7 +22,8 @@ with P = I - J^+ J, and
   proportion to lambda, a command aimed into the zone is turned along the zone's surface at the
   same speed, and an escape velocity alpha v0 n is added (METHOD.md section 5.2);
 * ``feedforward``: an obstacle's approach speed along n0 is added to the escape speed (section 5.3);
-* ``priority_by_contact``: d_i is at least the sphere's radius, so lambda = 1 before contact.
+* ``priority_by_contact``: d_i is at least the sphere's radius, so lambda = 1 before contact;
+* ``lookahead``: zones of moving spheres are centred one look-ahead time ahead (section 5.3).
 
 The primary velocity is qd_primary = J^+ (1 - Lambda) xd_ee (plus the deviation), with
 Lambda = sum w lambda, the paper's (1 - lambda) factor made well defined for many pairs.
@@ -58,6 +59,9 @@ class LawParams(NamedTuple):
         priority_by_contact: full priority no later than contact: d_i is raised to at least the
             sphere's radius where a scenario sets it smaller (the paper's multiple-obstacle case
             has d_i = 0.3 < r = 0.5, which leaves lambda = 0.5 at contact).
+        lookahead: s; the zones of moving spheres are centred where the sphere will be this long
+            ahead (c + lookahead v), so the arm reacts before a fast sphere crosses the zone band
+            within one control period. Clearances are always measured at the true centre.
     """
 
     avoid: bool
@@ -71,6 +75,7 @@ class LawParams(NamedTuple):
     ee_deviation: bool
     feedforward: bool
     priority_by_contact: bool
+    lookahead: float
 
 
 class SphereArrays(NamedTuple):
@@ -89,6 +94,13 @@ class SphereArrays(NamedTuple):
     radii: FloatArray
     safety_radii: FloatArray
     full_priority_radii: FloatArray
+
+
+@njit(cache=True)
+def _segment_distance(a: FloatArray, b: FloatArray, c: FloatArray) -> tuple[float, float]:
+    """Parameter of the point of segment a-b closest to c, and the distance (eq 1-2)."""
+    t = segment_parameter(a, b, c)
+    return t, np.sqrt(np.sum((a + t * (b - a) - c) ** 2))
 
 
 @njit(cache=True)
@@ -161,13 +173,15 @@ def _deviate_tip(
     chain: ChainArrays,
     tip: FloatArray,
     xd_cmd: FloatArray,
+    zone_centers: FloatArray,
     spheres: SphereArrays,
     params: LawParams,
     slide_axis: FloatArray,
 ) -> bool:
     """Apply the tip deviation of METHOD.md section 5.2 to ``xd_cmd`` (shape (m,)) in place.
 
-    The zones the tip is in act as one surface: its normal is the eq-19-weighted mean of their
+    Zones are centred at ``zone_centers`` (shape (s, 3), see ``lookahead``). The zones the tip is
+    in act as one surface: its normal is the eq-19-weighted mean of their
     normals and its priority the largest of their lambdas; each zone adds its own escape velocity
     alpha v0 n. ``slide_axis`` (shape (3,)) keeps the way round (see `_slide`) and is reset to NaN
     once the tip is outside every zone. Returns True if the tip is inside a zone.
@@ -178,7 +192,7 @@ def _deviate_tip(
     push = np.zeros(3)
     lam = 0.0
     for j in range(spheres.centers.shape[0]):
-        offset = tip - spheres.centers[j]
+        offset = tip - zone_centers[j]
         d = np.sqrt(np.sum(offset**2))
         d_safe = spheres.safety_radii[j] + tip_radius
         if d >= d_safe or d <= 0.0:
@@ -249,16 +263,18 @@ def joint_velocity(
     pair_t = np.empty(n * n_spheres)
     pair_d = np.empty(n * n_spheres)
     n_active = 0
+    zone_centers = spheres.centers + params.lookahead * spheres.velocities
     for i in range(n):
         a = origins[i]
         b = origins[i + 1]
         for j in range(n_spheres):
-            t = segment_parameter(a, b, spheres.centers[j])
-            d = np.sqrt(np.sum((a + t * (b - a) - spheres.centers[j]) ** 2))
+            t, d = _segment_distance(a, b, spheres.centers[j])
             clearance = d - spheres.radii[j] - chain.link_radii[i]
             if clearance < link_clearance[i]:
                 link_clearance[i] = clearance
                 closest_sphere[i] = j
+            if params.lookahead > 0.0:
+                t, d = _segment_distance(a, b, zone_centers[j])
             if params.avoid and 0.0 < d < spheres.safety_radii[j] + chain.link_radii[i]:
                 pair_link[n_active] = i
                 pair_sphere[n_active] = j
@@ -286,7 +302,9 @@ def joint_velocity(
     xd_cmd = (1.0 - total_priority) * xd_ee
     tip_in_zone = False
     if params.avoid and params.ee_deviation:
-        tip_in_zone = _deviate_tip(chain, origins[n], xd_cmd, spheres, params, slide_axis)
+        tip_in_zone = _deviate_tip(
+            chain, origins[n], xd_cmd, zone_centers, spheres, params, slide_axis
+        )
     qd_primary = J_pinv @ xd_cmd
     qd_ref = qd_primary if params.compensate_actual else J_pinv @ xd_ee
 
@@ -299,7 +317,7 @@ def joint_velocity(
         i = pair_link[k]
         j = pair_sphere[k]
         x0 = origins[i] + pair_t[k] * (origins[i + 1] - origins[i])
-        n0 = (x0 - spheres.centers[j]) / pair_d[k]
+        n0 = (x0 - zone_centers[j]) / pair_d[k]
         J_d = n0 @ point_jacobian(chain.joint_types, origins, axes, i, x0)
         row = gain * (J_d @ P)
         norm_sq = np.sum(row * row) + params.eps_a * params.eps_a

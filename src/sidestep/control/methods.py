@@ -38,6 +38,8 @@ class AvoidanceParams:
         damping: damping of J^+ and of (J_d N)^+, as a fraction of the chain's reach.
         feedforward: add a moving obstacle's approach speed to the escape speed.
         tip_deviation: let the tip leave the path inside a safety zone.
+        lookahead_steps: zones of moving spheres are centred where each sphere will be this many
+            control periods ahead (see `sidestep.control.law.LawParams.lookahead`); 0 disables.
     """
 
     safety_radius: float
@@ -48,6 +50,7 @@ class AvoidanceParams:
     damping: float = 0.02
     feedforward: bool = True
     tip_deviation: bool = True
+    lookahead_steps: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -56,10 +59,10 @@ class Method:
 
     name: str
     description: str
-    configure: Callable[[Chain, AvoidanceParams], LawParams]
+    configure: Callable[[Chain, AvoidanceParams, float], LawParams]
 
 
-def _gp_wadv(chain: Chain, p: AvoidanceParams) -> LawParams:
+def _gp_wadv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
     eps = p.damping * chain.reach
     return LawParams(
         avoid=True,
@@ -73,10 +76,11 @@ def _gp_wadv(chain: Chain, p: AvoidanceParams) -> LawParams:
         ee_deviation=p.tip_deviation,
         feedforward=p.feedforward,
         priority_by_contact=True,
+        lookahead=p.lookahead_steps * period,
     )
 
 
-def _paper_literal(chain: Chain, p: AvoidanceParams) -> LawParams:
+def _paper_literal(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
     return LawParams(
         avoid=True,
         escape_speed=p.escape_speed,
@@ -89,11 +93,12 @@ def _paper_literal(chain: Chain, p: AvoidanceParams) -> LawParams:
         ee_deviation=False,
         feedforward=False,
         priority_by_contact=False,
+        lookahead=0.0,
     )
 
 
-def _pinv(chain: Chain, p: AvoidanceParams) -> LawParams:
-    return _gp_wadv(chain, p)._replace(avoid=False)
+def _pinv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
+    return _gp_wadv(chain, p, period)._replace(avoid=False)
 
 
 METHODS: dict[str, Method] = {
@@ -144,14 +149,27 @@ class Controller:
 
         controller = Controller(planar([1.0] * 7), AvoidanceParams(1.5, 1.0, 0.5))
         qd = controller.velocity(q, xd_ee, spheres=[[2.0, 2.0, 1.0]])
+
+    Args:
+        chain: the robot.
+        params: the method's parameters.
+        method: a name in `METHODS`.
+        period: the control period, s (the planner's time step); with
+            ``params.lookahead_steps`` it sets how far ahead moving spheres are anticipated.
     """
 
-    def __init__(self, chain: Chain, params: AvoidanceParams, method: str = DEFAULT_METHOD) -> None:
+    def __init__(
+        self,
+        chain: Chain,
+        params: AvoidanceParams,
+        method: str = DEFAULT_METHOD,
+        period: float = 0.0,
+    ) -> None:
         self.chain = chain
         self.params = params
         self.method = get_method(method)
         self._arrays = chain.arrays()
-        self._law = self.method.configure(chain, params)
+        self._law = self.method.configure(chain, params, period)
         self._slide_axis = np.full(3, np.nan)
 
     def reset(self) -> None:

@@ -31,8 +31,8 @@ def plan(
         progress: called as ``progress(step, max_steps)`` after every step.
     """
     started = time.perf_counter()
-    controller = Controller(problem.chain, problem.params, method)
     path = problem.path
+    controller = Controller(problem.chain, problem.params, method, period=path.dt)
     chain_arrays = problem.chain.arrays()
     dt = path.dt
     min_progress = 0.25 * path.step
@@ -70,7 +70,7 @@ def plan(
             )
             break
         if done:
-            status, reason = "reached", f"all {path.n_waypoints} waypoints reached"
+            status, reason = "reached", f"reached all waypoints ({path.n_waypoints})"
             break
         remaining = path.remaining(tip, aim)
         if remaining < best_remaining - min_progress:

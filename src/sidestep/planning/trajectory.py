@@ -26,8 +26,9 @@ class Trajectory:
         q: joint positions, shape (N, n).
         qd: joint velocities, shape (N, n).
         tip: task-space tip positions, shape (N, m).
-        link_clearance: per link, min over spheres of d - r - r_link, shape (N, n).
-        closest_sphere: per link, index of that sphere, shape (N, n).
+        link_clearance: per link, min over spheres of d - r - r_link, shape (N, n); inf where
+            there are no obstacles.
+        closest_sphere: per link, index of that sphere, shape (N, n); -1 where there are none.
         priority: Lambda, shape (N,).
         n_active: (link, sphere) pairs in a safety zone, shape (N,).
         tip_in_zone: the tip deviates inside a safety zone, shape (N,).

@@ -1,0 +1,125 @@
+"""Writing a plan's results to a folder: trajectory CSV, summary and obstacles JSON, figures.
+
+A scenario's folder is built under a temporary name beside its final one and renamed into place
+when complete, so an interrupted run never leaves a half-written folder behind.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sidestep.planning.metrics import summarize
+from sidestep.planning.problem import Problem
+from sidestep.planning.trajectory import Trajectory
+
+
+def trajectory_columns(problem: Problem) -> list[str]:
+    """CSV header: step, t, q1..qn, qd1..qdn, ee_x, ee_y[, ee_z], min_clearance."""
+    n = problem.chain.n_joints
+    axes = ["ee_x", "ee_y", "ee_z"][: problem.chain.task_dim]
+    return [
+        "step",
+        "t",
+        *(f"q{i + 1}" for i in range(n)),
+        *(f"qd{i + 1}" for i in range(n)),
+        *axes,
+        "min_clearance",
+    ]
+
+
+def write_trajectory_csv(problem: Problem, trajectory: Trajectory, path: Path) -> None:
+    """One row per recorded step (step 0 is the start), columns of `trajectory_columns`."""
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(trajectory_columns(problem))
+        clearance = trajectory.min_clearance
+        for k in range(len(trajectory.t)):
+            values = [
+                trajectory.t[k],
+                *trajectory.q[k],
+                *trajectory.qd[k],
+                *trajectory.tip[k],
+                clearance[k],
+            ]
+            writer.writerow([k, *(repr(float(v)) for v in values)])
+
+
+def obstacles_record(problem: Problem) -> dict[str, Any]:
+    """Every sphere actually used (rings expanded): centre at t = 0, radius, zones, motion."""
+    return {
+        "scenario": problem.name,
+        "spheres": [
+            {
+                "index": k,
+                "center": sphere.motion.points[0][: problem.chain.task_dim].tolist(),
+                "radius": sphere.radius,
+                "safety_radius": sphere.safety_radius,
+                "full_priority_radius": sphere.full_priority_radius,
+                "motion": sphere.motion.to_dict(),
+            }
+            for k, sphere in enumerate(problem.obstacles.spheres)
+        ],
+    }
+
+
+def _write_json(data: dict[str, Any], path: Path) -> None:
+    path.write_text(json.dumps(data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+
+
+def write_results(
+    problem: Problem, trajectory: Trajectory, out_root: Path, figures: bool = True
+) -> Path:
+    """Write the scenario's folder ``out_root / problem.name`` and return it.
+
+    Contents: ``trajectory.csv``, ``summary.json``, ``obstacles.json`` and, with ``figures``,
+    the PNG figures of `sidestep.report.figures`. An existing folder of the same name is
+    replaced only once the new one is complete.
+    """
+    out_root.mkdir(parents=True, exist_ok=True)
+    final = out_root / problem.name
+    staging = Path(tempfile.mkdtemp(prefix=f".{problem.name}.", dir=out_root))
+    try:
+        write_trajectory_csv(problem, trajectory, staging / "trajectory.csv")
+        summary = summarize(problem, trajectory)
+        _write_json(summary, staging / "summary.json")
+        _write_json(obstacles_record(problem), staging / "obstacles.json")
+        np.savez_compressed(
+            staging / "trajectory.npz",
+            t=trajectory.t,
+            q=trajectory.q,
+            qd=trajectory.qd,
+            tip=trajectory.tip,
+            link_clearance=trajectory.link_clearance,
+            priority=trajectory.priority,
+            n_active=trajectory.n_active,
+        )
+        if figures:
+            from sidestep.report.figures import write_figures
+
+            write_figures(problem, trajectory, staging)
+        os.chmod(staging, 0o755)
+        _swap_into_place(staging, final)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return final
+
+
+def _swap_into_place(staging: Path, final: Path) -> None:
+    """Rename the complete ``staging`` folder to ``final``, replacing an old one."""
+    if not final.exists():
+        staging.rename(final)
+        return
+    retired = Path(tempfile.mkdtemp(prefix=f".{final.name}.old.", dir=final.parent))
+    retired.rmdir()
+    final.rename(retired)
+    staging.rename(final)
+    shutil.rmtree(retired, ignore_errors=True)

@@ -1,0 +1,1 @@
+"""Reports of a planned trajectory: the PNG figures of `sidestep.report.figures`."""
