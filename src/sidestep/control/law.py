@@ -39,7 +39,7 @@ from numba import njit
 from sidestep.control.pinv import pinv_and_projector
 from sidestep.geometry.distance import segment_parameter
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
-from sidestep.robots.kinematics import joint_frames, point_jacobian, tip_jacobian
+from sidestep.robots.kinematics import joint_frames, link_ends, point_jacobian, tip_jacobian
 
 
 class LawParams(NamedTuple):
@@ -252,6 +252,7 @@ def joint_velocity(
     n = q.shape[0]
     n_spheres = spheres.centers.shape[0]
     origins, axes = joint_frames(chain, q)
+    ends = link_ends(chain.joint_types, origins, axes, q)
     J = tip_jacobian(chain, origins, axes)
     J_pinv, P = pinv_and_projector(J, params.sigma0, params.eps_j)
 
@@ -266,7 +267,7 @@ def joint_velocity(
     zone_centers = spheres.centers + params.lookahead * spheres.velocities
     for i in range(n):
         a = origins[i]
-        b = origins[i + 1]
+        b = ends[i]
         for j in range(n_spheres):
             t, d = _segment_distance(a, b, spheres.centers[j])
             clearance = d - spheres.radii[j] - chain.link_radii[i]
@@ -316,7 +317,7 @@ def joint_velocity(
             continue
         i = pair_link[k]
         j = pair_sphere[k]
-        x0 = origins[i] + pair_t[k] * (origins[i + 1] - origins[i])
+        x0 = origins[i] + pair_t[k] * (ends[i] - origins[i])
         n0 = (x0 - zone_centers[j]) / pair_d[k]
         J_d = n0 @ point_jacobian(chain.joint_types, origins, axes, i, x0)
         row = gain * (J_d @ P)

@@ -37,16 +37,16 @@ def point_segment_distance(a: FloatArray, b: FloatArray, p: FloatArray) -> float
 
 
 @njit(cache=True)
-def link_point_distances(origins: FloatArray, points: FloatArray) -> FloatArray:
+def link_point_distances(starts: FloatArray, ends: FloatArray, points: FloatArray) -> FloatArray:
     """Distance of every link segment to every point, shape (n_links, n_points).
 
     Args:
-        origins: joint origins and tip, shape (n + 1, 3); link i is origins[i] to origins[i + 1].
+        starts, ends: link segments, each shape (n_links, 3) (see
+            `sidestep.robots.kinematics.link_ends`).
         points: e.g. obstacle centres, shape (s, 3).
     """
-    n_links = origins.shape[0] - 1
-    out = np.empty((n_links, points.shape[0]))
-    for i in range(n_links):
+    out = np.empty((starts.shape[0], points.shape[0]))
+    for i in range(starts.shape[0]):
         for j in range(points.shape[0]):
-            out[i, j] = point_segment_distance(origins[i], origins[i + 1], points[j])
+            out[i, j] = point_segment_distance(starts[i], ends[i], points[j])
     return out

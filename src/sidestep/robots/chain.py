@@ -1,8 +1,11 @@
 """A serial kinematic chain as frozen arrays, ready for the compiled kernels.
 
 Conventions (METHOD.md section 2-3): joint ``i`` sits at the origin of frame ``i``; link ``i`` is
-the segment from joint ``i``'s origin to joint ``i + 1``'s origin, the last link ends at the tip
-(the end-effector). Only joints ``0..i`` move a point on link ``i``.
+the segment from joint ``i``'s origin toward joint ``i + 1``; the last link ends at the tip
+(the end-effector). Only joints ``0..i`` move a point on link ``i``: a link rides rigidly with its
+joint's frame (as a URDF child link), so a joint's origin is taken after its own motion, and a
+link followed by a prismatic joint ends where that joint sits before it slides
+(`sidestep.robots.kinematics.link_ends`).
 
 Frame ``i`` is reached from the moved frame ``i - 1`` by the fixed transform ``T_parent_joint[i]``
 (``T_parent_joint[0]`` is the base-to-first-joint transform); the joint then moves its frame about

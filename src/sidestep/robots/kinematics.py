@@ -53,7 +53,9 @@ def joint_frames(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatAr
         q: joint positions, shape (n,).
 
     Returns:
-        origins: shape (n + 1, 3); row i < n is joint i's origin, row n is the tip.
+        origins: shape (n + 1, 3); row i < n is the origin of joint i's frame after its own
+            motion (for a prismatic joint the link it carries slides with it, as in URDF), row n
+            is the tip.
         axes: shape (n, 3); joint i's unit axis in the base frame.
     """
     n = q.shape[0]
@@ -63,16 +65,37 @@ def joint_frames(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatAr
     p = np.zeros(3)
     for i in range(n):
         R, p = _apply(R, p, chain.T_parent_joint[i])
-        origins[i] = p
         axis = chain.joint_axes[i]
         axes[i] = R @ axis
         if chain.joint_types[i] == PRISMATIC:
             p = p + axes[i] * q[i]
         else:
             R = R @ _axis_rotation(axis, q[i])
+        origins[i] = p
     R, p = _apply(R, p, chain.T_last_tip)
     origins[n] = p
     return origins, axes
+
+
+@njit(cache=True)
+def link_ends(
+    joint_types: IntArray, origins: FloatArray, axes: FloatArray, q: FloatArray
+) -> FloatArray:
+    """End of every link segment, shape (n, 3); link i runs from ``origins[i]`` to ``ends[i]``.
+
+    A link rides rigidly with its joint's frame, so it ends where the next joint sits *before*
+    that joint's own motion: for a revolute joint that is its origin, for a prismatic one its
+    origin less the slide (the travel between the two is the slide itself, not a link). The last
+    link ends at the tip.
+    """
+    n = axes.shape[0]
+    ends = np.empty((n, 3))
+    for i in range(n - 1):
+        ends[i] = origins[i + 1]
+        if joint_types[i + 1] == PRISMATIC:
+            ends[i] = ends[i] - axes[i + 1] * q[i + 1]
+    ends[n - 1] = origins[n]
+    return ends
 
 
 @njit(cache=True)

@@ -58,8 +58,9 @@ def sliding(
     """The paper's sliding manipulator: a prismatic rail along +x, then revolute joints about +y.
 
     q[0] is the rail position (length unit), q[1:] the revolute angles (rad, relative). At q = 0 the
-    links lie along +x; the first revolute joint sits on the carriage. The first link (rail to first
-    revolute joint) has zero length. Task: the tip's (x, y, z).
+    links lie along +x; the first revolute joint sits on the carriage, so the first link (the
+    carriage, from the moved rail frame to the first revolute joint) has zero length. Task: the
+    tip's (x, y, z).
 
     Args:
         link_lengths: lengths of the revolute links (default: six of 65.1 mm).
