@@ -3,9 +3,9 @@
 Usage: python benchmarks/paper_methods.py [--out benchmarks/results/paper_methods.md]
 
 Rows: gp-wadv (default), gp-wadv with the literal (J_d N)^+ form, gp-wadv without tip deviation,
-gp-wadv without obstacle-velocity feed-forward, gp-wadv without look-ahead, paper-literal (eq 20
-as printed) and pinv (no avoidance). Joint speeds are rad/s for revolute joints (the sliding
-arm's rail: mm/s).
+gp-wadv without obstacle-velocity feed-forward, without look-ahead, without the velocity damper,
+paper-literal (eq 20 as printed) and pinv (no avoidance). Joint speeds are rad/s for revolute
+joints (the sliding arm's rail: mm/s).
 """
 
 from __future__ import annotations
@@ -50,6 +50,7 @@ VARIANTS = [
     Variant("gp-wadv, no tip deviation", "gp-wadv", (("tip_deviation", False),)),
     Variant("gp-wadv, no feed-forward", "gp-wadv", (("feedforward", False),)),
     Variant("gp-wadv, no look-ahead", "gp-wadv", (("lookahead_steps", 0.0),)),
+    Variant("gp-wadv, no velocity damper", "gp-wadv", (("damper", False),)),
     Variant("paper-literal", "paper-literal"),
     Variant("pinv", "pinv"),
 ]

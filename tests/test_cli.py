@@ -175,12 +175,37 @@ BAD = {
     "safety zone inside obstacle": (
         dict(CASE1, obstacles=[{"center": [2.0, 2.0], "radius": 1.6}]),
         "obstacles[0].safety_radius",
-        "larger than radius",
+        "larger than the radius",
     ),
     "bad motion": (
         dict(CASE1, obstacles=[{"center": [2.0, 2.0], "radius": 1.0, "motion": {"to": [1, 1]}}]),
         "obstacles[0].motion",
         "both to and duration",
+    ),
+    "infinite step": (
+        dict(CASE1, path=dict(CASE1["path"], step=float("inf"))),
+        "path.step",
+        "finite number",
+    ),
+    "bool where a count goes": (dict(CASE1, max_steps=True), "max_steps", "integer"),
+    "motion start disagrees with centre": (
+        dict(
+            CASE1,
+            obstacles=[
+                {
+                    "center": [2.0, 2.0],
+                    "radius": 1.0,
+                    "motion": {"points": [{"t": 0, "center": [5, 5]}, {"t": 1, "center": [6, 6]}]},
+                }
+            ],
+        ),
+        "obstacles[0].motion.points[0].center",
+        "must equal the centre",
+    ),
+    "misspelt required key": (
+        dict(CASE1, robot={"type": "planar", "link_lenghts": [1.0] * 7}),
+        "robot.link_lenghts",
+        "did you mean 'link_lengths'",
     ),
     "ring on a planar arm": (
         dict(
@@ -258,3 +283,72 @@ def test_public_api_star_import() -> None:
 
     for name in sidestep.__all__:
         assert name in namespace, name
+
+
+SLIDING_RING = {
+    "name": "ring",
+    "robot": {"type": "sliding"},
+    "q0": [0.0, -2.82, 0.3, 0.8, 0.8, 0.8, 0.8],
+    "path": {"waypoints": [[70.0, 0.0, 60.0]], "step": 5.0},
+    "avoidance": {"safety_radius": 40.0, "full_priority_radius": 30.0, "escape_speed": 0.5},
+}
+
+
+@pytest.mark.parametrize(
+    ("ring", "field", "words"),
+    [
+        ({"count": 2}, "obstacles[0].ring.count", "greater than or equal to 3"),
+        ({"spacing": 1e-9}, "obstacles[0].ring.spacing", "at most 100000"),
+        ({"count": 8, "sphere": 1}, "obstacles[0].ring.sphere", "unknown field"),
+    ],
+)
+def test_bad_ring_fields_are_named(
+    ring: dict, field: str, words: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    geometry = {
+        "center": [100, 0, 60],
+        "normal": [1, 0, 0],
+        "ring_radius": 100,
+        "sphere_radius": 10,
+    }
+    data = dict(SLIDING_RING, obstacles=[{"ring": {**geometry, **ring}}])
+    path = write_yaml(tmp_path / "ring.yaml", data)
+    assert main(["run", str(path), "-o", str(tmp_path / "out")]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert f"{path}: {field}" in err and words in err, err
+
+
+def test_not_utf8(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "latin1.yaml"
+    path.write_bytes("name: caf\xe9\n".encode("latin-1"))
+    assert main(["run", str(path)]) == EXIT_BAD_INPUT
+    assert "not a UTF-8 text file" in capsys.readouterr().err
+
+
+def test_foreign_output_folder_is_never_deleted(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    mine = tmp_path / "paper-case1" / "mine.txt"
+    mine.parent.mkdir()
+    mine.write_text("keep me")
+    assert main(["run", "paper/case1", "--no-figures", "-o", str(tmp_path)]) == EXIT_BAD_INPUT
+    assert "does not hold sidestep results" in capsys.readouterr().err
+    assert mine.read_text() == "keep me"
+    # a folder sidestep wrote is replaced
+    out = tmp_path / "ours"
+    assert main(["run", "paper/case1", "--no-figures", "-o", str(out)]) == EXIT_OK
+    assert main(["run", "paper/case1", "--no-figures", "-o", str(out)]) == EXIT_OK
+    assert sorted(p.name for p in out.iterdir()) == ["paper-case1"]
+
+
+def test_unusable_output_and_duplicate_names(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    a_file = tmp_path / "file"
+    a_file.write_text("")
+    assert main(["run", "paper/case1", "-o", str(a_file)]) == EXIT_BAD_INPUT
+    assert "exists and is not a folder" in capsys.readouterr().err
+    code = main(["run", "paper/case1", "paper/case1", "-o", str(tmp_path / "o")])
+    assert code == EXIT_BAD_INPUT
+    assert "would overwrite each other" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()

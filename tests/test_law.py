@@ -8,7 +8,14 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from conftest import mixed_chain, reference_fk, reference_segments
-from sidestep.control.law import LawParams, SphereArrays, escape_gain, joint_velocity, priority
+from sidestep.control.law import (
+    LawParams,
+    SphereArrays,
+    _velocity_damper,
+    escape_gain,
+    joint_velocity,
+    priority,
+)
 from sidestep.control.methods import METHODS, AvoidanceParams, Controller
 from sidestep.control.pinv import pinv_and_projector
 from sidestep.geometry.distance import point_segment_distance, segment_parameter
@@ -18,9 +25,10 @@ from sidestep.robots.kinematics import joint_frames, link_ends, point_jacobian, 
 PLANAR = planar([1.0] * 7, link_radius=0.05)
 SLIDING = sliding(link_radius=5.0)
 # (chain, scenario parameters, typical obstacle radius)
+# The velocity damper is off here: these tests check eq 20's own structure; the damper has its own.
 SETUPS = {
-    "planar": (PLANAR, AvoidanceParams(0.7, 0.3, 0.5), 0.5),
-    "sliding": (SLIDING, AvoidanceParams(40.0, 30.0, 0.5), 20.0),
+    "planar": (PLANAR, AvoidanceParams(0.7, 0.3, 0.5, damper=False), 0.5),
+    "sliding": (SLIDING, AvoidanceParams(40.0, 30.0, 0.5, damper=False), 20.0),
 }
 AVOIDING = ["gp-wadv", "paper-literal"]
 FAST = settings(max_examples=30, deadline=None)
@@ -508,3 +516,30 @@ def test_controller_spheres_rows() -> None:
     np.testing.assert_array_equal(s.full_priority_radii, [0.3, 0.3])
     with pytest.raises(ValueError):
         controller.spheres([[1.0, 2.0, 3.0, 4.0]])
+
+
+def _damper_params(sweeps: int) -> LawParams:
+    return _law("gp-wadv", eps_a=0.0, damper_sweeps=sweeps)
+
+
+def test_velocity_damper_resolves_conflicting_pairs() -> None:
+    """Two pairs whose eq-20 terms fight: after the damper neither closes faster than allowed."""
+    rows = np.array([[1.0, 0.0, 0.0], [-1.0, 0.2, 0.0]])  # null space = everything (P = I)
+    floors = np.array([-0.1, -0.1])
+    qd = np.array([-1.0, 0.0, 0.0])  # pair 0 driven in at speed 1
+    _velocity_damper(qd, np.zeros(3), rows, rows, floors, _damper_params(20))
+    np.testing.assert_array_less(floors - 1e-6, rows @ qd)
+    undamped = np.array([-1.0, 0.0, 0.0])
+    _velocity_damper(undamped, np.zeros(3), rows, rows, floors, _damper_params(0))
+    assert (rows @ undamped)[0] < floors[0]
+
+
+def test_velocity_damper_slows_the_path_when_the_null_space_cannot_help() -> None:
+    """A pair the null space cannot move (its row is zero): the primary motion is slowed."""
+    gradient = np.array([[1.0, 1.0]])
+    qd_primary = np.array([-0.5, -0.5])  # closing at 1.0
+    qd = qd_primary.copy()
+    floor = np.array([-0.25])
+    _velocity_damper(qd, qd_primary, np.zeros((1, 2)), gradient, floor, _damper_params(3))
+    np.testing.assert_allclose(gradient @ qd, floor)
+    np.testing.assert_allclose(qd, 0.25 * qd_primary)

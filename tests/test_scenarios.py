@@ -12,7 +12,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sidestep import builtin_scenarios, load_scenario, plan
+from sidestep import Scenario, builtin_scenarios, load_scenario, plan
 from sidestep.planning.trajectory import Trajectory
 
 PAPER = ["paper/case1", "paper/case2", "paper/multiple", "paper/dynamic", "paper/sliding-two-holes"]
@@ -140,16 +140,35 @@ def test_pinv_collides_where_the_path_alone_is_unsafe() -> None:
 
 
 @pytest.mark.parametrize(
-    ("name", "change"),
+    ("name", "change", "failure"),
     [
-        ("robustness/fast-obstacle", {"lookahead_steps": 0.0}),
-        ("paper/dynamic", {"tip_deviation": False}),
-        ("paper/sliding-two-holes", {"tip_deviation": False}),
+        ("robustness/fast-obstacle", {"lookahead_steps": 0.0}, "collision"),
+        ("paper/dynamic", {"tip_deviation": False}, "collision"),
+        # without tip deviation the path presses the tip into a ring sphere; the velocity damper
+        # then slows the path to a stall instead of letting it collide
+        ("paper/sliding-two-holes", {"tip_deviation": False}, "stalled"),
     ],
 )
-def test_each_safeguard_is_needed(name: str, change: dict[str, object]) -> None:
-    """Switching one safeguard off turns a reached plan into a collision."""
+def test_each_safeguard_is_needed(name: str, change: dict[str, object], failure: str) -> None:
+    """Switching one safeguard off turns a reached plan into a failure."""
     problem = load_scenario(name).problem
     ablated = replace(problem, params=replace(problem.params, **change))
     assert plan(problem).status == "reached"
-    assert plan(ablated).status == "collision"
+    assert plan(ablated).status == failure
+
+
+def test_static_obstacle_by_the_goal_never_collides() -> None:
+    """Eq 20's pair terms can push one link into its sphere; the velocity damper stops that.
+
+    Case 1 with the circle moved to (3, 3): the goal lies inside its safety zone and the arm must
+    squeeze past. Without the damper gp-wadv collided (clearance -0.0008 at step 73); with it the
+    plan may stall, but no link ever touches the sphere.
+    """
+    data = load_scenario("paper/case1").spec.model_dump()
+    data["obstacles"] = [{"center": [3.0, 3.0], "radius": 1.0}]
+    problem = Scenario.from_dict(data).problem
+    trajectory = plan(problem)
+    assert trajectory.status != "collision"
+    assert trajectory.min_clearance.min() > 0
+    undamped = replace(problem, params=replace(problem.params, damper=False))
+    assert plan(undamped).status == "collision"

@@ -2,7 +2,7 @@
 
 Exit codes: 0 every scenario reached its last waypoint without collision; 1 a plan failed (its
 results are still written, the reason is in its summary); 2 bad input (the message names the file,
-the field and what is wrong).
+the field and what is wrong) or an output folder that cannot or may not be written.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TextIO
 
 from sidestep.control.methods import DEFAULT_METHOD, METHODS
-from sidestep.errors import ScenarioError
+from sidestep.errors import OutputError, ScenarioError
 
 EXIT_OK = 0
 EXIT_PLAN_FAILED = 1
@@ -73,12 +73,23 @@ class _Progress:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from sidestep.outputs import write_results
+    from sidestep.outputs import check_output_folder, write_results
     from sidestep.planning.metrics import summarize
     from sidestep.planning.planner import plan
     from sidestep.scenario import load_scenario
 
     scenarios = [load_scenario(source) for source in args.scenarios]
+    seen: dict[str, str] = {}
+    for source, scenario in zip(args.scenarios, scenarios, strict=True):
+        if scenario.name in seen:
+            raise ScenarioError(
+                source,
+                "name",
+                f"{scenario.name!r} is also the name of {seen[scenario.name]}: "
+                "their results would overwrite each other",
+            )
+        seen[scenario.name] = source
+        check_output_folder(args.out, scenario.name)
     failed = 0
     for source, scenario in zip(args.scenarios, scenarios, strict=True):
         method = args.method or scenario.method or DEFAULT_METHOD
@@ -115,7 +126,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return _run(args) if args.command == "run" else _list()
-    except ScenarioError as error:
+    except (ScenarioError, OutputError) as error:
         print(f"sidestep: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

@@ -29,3 +29,7 @@ class ScenarioError(SidestepError):
         self.reason = reason
         where = f"{source}: {field}" if field else source
         super().__init__(f"{where}: {reason}")
+
+
+class OutputError(SidestepError):
+    """An output folder that cannot be written, or that holds something sidestep did not write."""

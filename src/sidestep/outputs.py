@@ -1,7 +1,9 @@
 """Writing a plan's results to a folder: trajectory CSV, summary and obstacles JSON, figures.
 
 A scenario's folder is built under a temporary name beside its final one and renamed into place
-when complete, so an interrupted run never leaves a half-written folder behind.
+when complete, so an interrupted run never leaves a half-written folder behind. An existing folder
+is replaced only if sidestep wrote it (it holds sidestep's `summary.json`); anything else there is
+refused with an `OutputError`, never deleted.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from sidestep.errors import OutputError
 from sidestep.planning.metrics import summarize
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
@@ -74,18 +77,49 @@ def _write_json(data: dict[str, Any], path: Path) -> None:
     path.write_text(json.dumps(data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
 
 
+def _written_by_sidestep(folder: Path) -> bool:
+    try:
+        summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    return isinstance(summary, dict) and {"scenario", "method", "status"} <= set(summary)
+
+
+def check_output_folder(out_root: Path, name: str) -> Path:
+    """The folder ``out_root / name`` results would go to, checked to be safe to (re)write.
+
+    Raises:
+        OutputError: ``out_root`` is not a folder, or the target exists and is not a folder of
+            sidestep's results.
+    """
+    final = out_root / name
+    if out_root.exists() and not out_root.is_dir():
+        raise OutputError(f"{out_root}: exists and is not a folder")
+    if final.exists() and not (final.is_dir() and _written_by_sidestep(final)):
+        raise OutputError(
+            f"{final}: exists and does not hold sidestep results; remove it or choose another -o"
+        )
+    return final
+
+
 def write_results(
     problem: Problem, trajectory: Trajectory, out_root: Path, figures: bool = True
 ) -> Path:
     """Write the scenario's folder ``out_root / problem.name`` and return it.
 
     Contents: ``trajectory.csv``, ``summary.json``, ``obstacles.json`` and, with ``figures``,
-    the PNG figures of `sidestep.report.figures`. An existing folder of the same name is
-    replaced only once the new one is complete.
+    the PNG figures of `sidestep.report.figures`. An existing folder of sidestep's results of the
+    same name is replaced only once the new one is complete.
+
+    Raises:
+        OutputError: see `check_output_folder`, or the folder cannot be created.
     """
-    out_root.mkdir(parents=True, exist_ok=True)
-    final = out_root / problem.name
-    staging = Path(tempfile.mkdtemp(prefix=f".{problem.name}.", dir=out_root))
+    final = check_output_folder(out_root, problem.name)
+    try:
+        out_root.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{problem.name}.", dir=out_root))
+    except OSError as error:
+        raise OutputError(f"{out_root}: cannot write results ({error.strerror})") from None
     try:
         write_trajectory_csv(problem, trajectory, staging / "trajectory.csv")
         summary = summarize(problem, trajectory)

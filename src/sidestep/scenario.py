@@ -7,6 +7,7 @@ indices: ``obstacles[1].radius``) and what is wrong.
 
 from __future__ import annotations
 
+import difflib
 from importlib import resources
 from pathlib import Path as FilePath
 from typing import Annotated, Any, Literal
@@ -39,8 +40,12 @@ from sidestep.robots.models import SLIDING_LINK_LENGTH_MM, planar, sliding
 Vector = list[float]
 
 
+#: Most spheres a scenario may hold (rings expanded).
+MAX_SPHERES = 100_000
+
+
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
 class PlanarRobot(_Strict):
@@ -167,6 +172,7 @@ class AvoidanceSpec(_Strict):
     feedforward: bool = True
     tip_deviation: bool = True
     lookahead_steps: NonNegativeFloat = AvoidanceParams.lookahead_steps
+    damper: bool = True
 
     @model_validator(mode="after")
     def _ordered(self) -> AvoidanceSpec:
@@ -190,30 +196,58 @@ class ScenarioSpec(_Strict):
     stall_steps: PositiveInt = 200
 
 
-_TAGS = {"sphere", "ring", "planar", "sliding"}
+_UNION_TAGS = {("robot",): {"planar", "sliding"}, ("obstacles", int): {"sphere", "ring"}}
 
 
 def _field_path(loc: tuple[int | str, ...]) -> str:
+    """``('obstacles', 0, 'ring', 'ring', 'count')`` -> ``obstacles[0].ring.count``.
+
+    pydantic puts the union member's tag after the union's own location (``robot``,
+    ``obstacles[k]``); only there is it dropped, so real fields of the same name survive.
+    """
     out = ""
-    for part in loc:
+    for k, part in enumerate(loc):
+        shape = tuple(int if isinstance(p, int) else p for p in loc[:k])
+        if isinstance(part, str) and part in _UNION_TAGS.get(shape, ()):
+            continue
         if isinstance(part, int):
             out += f"[{part}]"
-        elif part in _TAGS or part.startswith("function-"):
-            continue
-        else:
+        elif not part.startswith("function-"):
             out += f".{part}" if out else part
     return out
 
 
 def _first_error(source: str, error: ValidationError) -> ScenarioError:
-    details = error.errors()[0]
+    """The most useful of pydantic's errors, as a `ScenarioError` in our words.
+
+    An unknown field is reported before a missing one at the same place (a misspelt required key
+    produces both), with the missing name as a suggestion.
+    """
+    errors = error.errors()
+    unknown = [e for e in errors if e["type"] == "extra_forbidden"]
+    details = unknown[0] if unknown else errors[0]
+    kind = details["type"]
     reason = details["msg"].removeprefix("Value error, ")
-    if details["type"] == "missing":
+    if kind == "extra_forbidden":
+        parent = tuple(details["loc"][:-1])
+        missing = [
+            str(e["loc"][-1])
+            for e in errors
+            if e["type"] == "missing" and tuple(e["loc"][:-1]) == parent
+        ]
+        close = difflib.get_close_matches(str(details["loc"][-1]), missing, n=1)
+        reason = "unknown field" + (f" (did you mean {close[0]!r}?)" if close else "")
+    elif kind == "missing":
         reason = "required field is missing"
-    elif details["type"] == "extra_forbidden":
-        reason = "unknown field"
-    elif details["type"] in ("union_tag_invalid", "literal_error") and "input" in details:
+    elif kind == "union_tag_invalid":
+        ctx = details.get("ctx", {})
+        reason = f"unknown type {ctx.get('tag')!r} (known: {ctx.get('expected_tags')})"
+    elif kind == "string_pattern_mismatch":
+        reason = "must start with a letter or digit and hold only letters, digits, '_', '.', '-'"
+    elif kind == "literal_error" and "input" in details:
         reason = f"{reason} (got {details['input']!r})"
+    elif kind == "finite_number":
+        reason = "must be a finite number"
     return ScenarioError(source, _field_path(tuple(details["loc"])), reason)
 
 
@@ -261,6 +295,7 @@ class Scenario:
         spec, src = self.spec, self.source
         defaults = spec.avoidance
         out: list[tuple[str, Sphere]] = []
+        total = 0
         for k, item in enumerate(spec.obstacles):
             field = f"obstacles[{k}]"
             safety = item.safety_radius or defaults.safety_radius
@@ -269,10 +304,12 @@ class Scenario:
                 if item.full_priority_radius is None
                 else item.full_priority_radius
             )
-            if full >= safety:
-                raise ScenarioError(
-                    src, f"{field}.full_priority_radius", "must be smaller than safety_radius"
-                )
+            safety_from = "" if item.safety_radius else " (avoidance.safety_radius)"
+            full_from = (
+                ""
+                if item.full_priority_radius is not None
+                else (" (avoidance.full_priority_radius)")
+            )
             if isinstance(item, SphereSpec):
                 center = _vector(src, f"{field}.center", item.center, dim)
                 motions = [self._motion(item, center, field, dim)]
@@ -285,13 +322,32 @@ class Scenario:
                 if not np.linalg.norm(normal) > 0:
                     raise ScenarioError(src, f"{field}.ring.normal", "must be non-zero")
                 count = ring.count or ring_count(ring.ring_radius, ring.spacing or 0.0)
+                if count + total > MAX_SPHERES:
+                    what = "count" if ring.count else "spacing"
+                    raise ScenarioError(
+                        src,
+                        f"{field}.ring.{what}",
+                        f"gives {count} spheres; a scenario may hold at most {MAX_SPHERES}",
+                    )
                 center = _vector(src, f"{field}.ring.center", ring.center, 3)
                 centers = sphere_ring(center, normal, ring.ring_radius, count)
                 motions = [Motion.static(c) for c in centers]
                 radius = ring.sphere_radius
             if safety <= radius:
-                raise ScenarioError(src, f"{field}.safety_radius", "must be larger than radius")
+                raise ScenarioError(
+                    src,
+                    f"{field}.safety_radius",
+                    f"{safety:g}{safety_from} must be larger than the radius {radius:g}",
+                )
+            if full >= safety:
+                raise ScenarioError(
+                    src,
+                    f"{field}.full_priority_radius",
+                    f"{full:g}{full_from} must be smaller than safety_radius {safety:g}"
+                    f"{safety_from}",
+                )
             out.extend((field, Sphere(m, radius, safety, full)) for m in motions)
+            total += len(motions)
         return out
 
     def _motion(self, item: SphereSpec, center: np.ndarray, field: str, dim: int) -> Motion:
@@ -310,6 +366,10 @@ class Scenario:
         times = [p.t for p in motion.points]
         if times[0] > 0:
             times, points = [0.0, *times], [center, *points]
+        elif not np.allclose(points[0], center):
+            raise ScenarioError(
+                src, f"{field}.motion.points[0].center", "at t = 0 it must equal the centre"
+            )
         return Motion(np.array(times), np.array(points))
 
     def _build_problem(self) -> Problem:
@@ -347,6 +407,7 @@ class Scenario:
             feedforward=a.feedforward,
             tip_deviation=a.tip_deviation,
             lookahead_steps=a.lookahead_steps,
+            damper=a.damper,
         )
         return Problem.create(
             name=spec.name,
@@ -405,9 +466,16 @@ def builtin_scenarios() -> dict[str, str]:
 def _read(source: str) -> tuple[str, str]:
     """The text of a scenario file or built-in name, and the name to report it by."""
     path = FilePath(source)
+    if path.is_dir():
+        raise ScenarioError(source, "", "is a folder, not a scenario file")
     if path.is_file():
-        return path.read_text(encoding="utf-8"), str(path)
-    builtin = resources.files("sidestep") / "scenarios" / f"{source.removesuffix('.yaml')}.yaml"
+        try:
+            return path.read_text(encoding="utf-8"), str(path)
+        except UnicodeDecodeError:
+            raise ScenarioError(source, "", "is not a UTF-8 text file") from None
+        except OSError as error:
+            raise ScenarioError(source, "", f"cannot be read ({error.strerror})") from None
+    builtin = resources.files("sidestep") / "scenarios" / f"{source}.yaml"
     if not path.suffix and builtin.is_file():
         return builtin.read_text(encoding="utf-8"), f"builtin:{source}"
     raise ScenarioError(
@@ -422,6 +490,9 @@ def load_scenario(source: str) -> Scenario:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise ScenarioError(name, "", f"invalid YAML{where}") from None
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(error, "problem", None)
+        context = getattr(error, "context", None)
+        what = ": " + " ".join(str(p) for p in (context, problem) if p) if problem else ""
+        raise ScenarioError(name, "", f"invalid YAML{where}{what}") from None
     return Scenario.from_dict(data, name)

@@ -23,7 +23,9 @@ with P = I - J^+ J, and
   same speed, and an escape velocity alpha v0 n is added (METHOD.md section 5.2);
 * ``feedforward``: an obstacle's approach speed along n0 is added to the escape speed (section 5.3);
 * ``priority_by_contact``: d_i is at least the sphere's radius, so lambda = 1 before contact;
-* ``lookahead``: zones of moving spheres are centred one look-ahead time ahead (section 5.3).
+* ``lookahead``: zones of moving spheres are centred one look-ahead time ahead (section 5.3);
+* ``damper_sweeps``: a velocity damper bounds every pair's closing speed by its clearance, even
+  where the other pairs' terms of eq 20 push against it.
 
 The primary velocity is qd_primary = J^+ (1 - Lambda) xd_ee (plus the deviation), with
 Lambda = sum w lambda, the paper's (1 - lambda) factor made well defined for many pairs.
@@ -40,6 +42,10 @@ from sidestep.control.pinv import pinv_and_projector
 from sidestep.geometry.distance import segment_parameter
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import joint_frames, link_ends, point_jacobian, tip_jacobian
+
+#: The velocity damper stops a pair this fraction of its zone band (d_m - contact) short of
+#: contact, so the discrete steps' second-order error cannot carry it across.
+DAMPER_MARGIN = 0.05
 
 
 class LawParams(NamedTuple):
@@ -62,6 +68,7 @@ class LawParams(NamedTuple):
         lookahead: s; the zones of moving spheres are centred where the sphere will be this long
             ahead (c + lookahead v), so the arm reacts before a fast sphere crosses the zone band
             within one control period. Clearances are always measured at the true centre.
+        damper_sweeps: sweeps of the velocity damper (see `_velocity_damper`); 0 is eq 20 alone.
     """
 
     avoid: bool
@@ -76,6 +83,7 @@ class LawParams(NamedTuple):
     feedforward: bool
     priority_by_contact: bool
     lookahead: float
+    damper_sweeps: int
 
 
 class SphereArrays(NamedTuple):
@@ -138,8 +146,32 @@ def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
 
 
 @njit(cache=True)
+def _reachable_tangent(normal: FloatArray, reachable: FloatArray) -> FloatArray:
+    """The column of ``reachable`` (tip velocities per unit joint rate, shape (3, n)) with the
+    largest part orthogonal to the unit ``normal``: that part, shape (3,).
+
+    A head-on command gives no side to slide to; this one lies in the task space (the plane of a
+    planar arm) and can be produced by the joints, unlike an arbitrary perpendicular.
+    """
+    best = np.zeros(3)
+    best_norm = 0.0
+    for j in range(reachable.shape[1]):
+        column = reachable[:, j]
+        part = column - np.sum(column * normal) * normal
+        size = np.sqrt(np.sum(part**2))
+        if size > best_norm:
+            best, best_norm = part, size
+    return best
+
+
+@njit(cache=True)
 def _slide(
-    xd_cmd: FloatArray, normal: FloatArray, inward: float, lam: float, axis: FloatArray
+    xd_cmd: FloatArray,
+    normal: FloatArray,
+    inward: float,
+    lam: float,
+    axis: FloatArray,
+    reachable: FloatArray,
 ) -> None:
     """Steer a command aimed into a zone round it instead, in place (3-D vectors, shape (3,)).
 
@@ -148,7 +180,8 @@ def _slide(
     about a fixed ``axis``: a tip aimed at an obstacle goes round its zone at path speed instead of
     stopping where the path's pull and the escape push balance. The axis is chosen once, when the
     command first points into a zone (normal x the command's tangential part, i.e. the side the
-    command leans to; for a command aimed at the centre, a fixed perpendicular), and kept (NaN
+    command leans to; for a command aimed at the centre, the tip direction the arm can produce
+    that is most nearly tangent, see `_reachable_tangent`), and kept (NaN
     while unset) until the tip leaves every zone: choosing afresh each step flips the way round back
     and forth where the path runs through a centre (the circulation idea of circular-field
     controllers).
@@ -157,8 +190,7 @@ def _slide(
     if np.isnan(axis[0]) or np.sum(_cross(axis, normal) ** 2) <= 1e-12:
         tangent = xd_cmd - inward * normal
         if np.sqrt(np.sum(tangent**2)) <= 1e-6 * speed:
-            tangent = np.zeros(3)
-            tangent[np.argmin(np.abs(normal))] = 1.0
+            tangent = _reachable_tangent(normal, reachable)
         axis[:] = _cross(normal, tangent)
         axis /= np.sqrt(np.sum(axis**2))
     tangent = _cross(axis, normal)
@@ -172,6 +204,7 @@ def _slide(
 def _deviate_tip(
     chain: ChainArrays,
     tip: FloatArray,
+    J: FloatArray,
     xd_cmd: FloatArray,
     zone_centers: FloatArray,
     spheres: SphereArrays,
@@ -179,6 +212,8 @@ def _deviate_tip(
     slide_axis: FloatArray,
 ) -> bool:
     """Apply the tip deviation of METHOD.md section 5.2 to ``xd_cmd`` (shape (m,)) in place.
+
+    ``J`` is the task Jacobian, shape (m, n).
 
     Zones are centred at ``zone_centers`` (shape (s, 3), see ``lookahead``). The zones the tip is
     in act as one surface: its normal is the eq-19-weighted mean of their
@@ -214,11 +249,62 @@ def _deviate_tip(
         command[rows[r]] = xd_cmd[r]
     inward = np.sum(normal * command)
     if inward < 0.0:
-        _slide(command, normal, inward, lam, slide_axis)
+        reachable = np.zeros((3, J.shape[1]))
+        for r in range(rows.shape[0]):
+            reachable[rows[r]] = J[r]
+        _slide(command, normal, inward, lam, slide_axis, reachable)
     command += push
     for r in range(rows.shape[0]):
         xd_cmd[r] = command[rows[r]]
     return True
+
+
+@njit(cache=True)
+def _velocity_damper(
+    qd: FloatArray,
+    qd_primary: FloatArray,
+    rows: FloatArray,
+    gradients: FloatArray,
+    floors: FloatArray,
+    params: LawParams,
+) -> None:
+    """Limit every active pair's closing speed in proportion to its clearance, in place.
+
+    Eq 20 adds the pairs' minimum-norm corrections independently, each scaled by its weight w < 1,
+    so in the shared null space one pair's correction can drive another link into its obstacle
+    (seen: a link closing on a static sphere at 0.002 per step while its neighbour's term pushed
+    it in). A velocity damper (Faverjon & Tournassoud 1987) bounds that: a pair's distance may
+    shrink at most at v0 (d - d_s) / (d_m - d_s), d_s just outside contact (`DAMPER_MARGIN`), so
+    d_s is approached ever more slowly and never crossed. For every pair closing faster, the
+    null-space correction that makes up the difference is added (the same damped row as eq 20,
+    so the tip is untouched); ``params.damper_sweeps`` Gauss-Seidel sweeps over the pairs. What
+    the null space cannot make up (the path itself presses a link on), the primary motion gives
+    up: it is slowed just enough, so the plan stalls rather than collides. Pairs within their
+    bound are left as eq 20 made them.
+
+    Args:
+        qd: joint velocity, shape (n,), updated.
+        qd_primary: the primary (path) part of qd, shape (n,).
+        rows: null-space rows g J_d P of the active pairs, shape (p, n).
+        gradients: J_d of the active pairs, shape (p, n).
+        floors: the slowest allowed rate of change of each pair's distance, shape (p,) (< 0).
+    """
+    eps_sq = params.eps_a * params.eps_a
+    for _ in range(params.damper_sweeps):
+        for k in range(rows.shape[0]):
+            shortfall = floors[k] - np.sum(gradients[k] * qd)
+            norm_sq = np.sum(rows[k] ** 2) + eps_sq
+            if shortfall > 0.0 and norm_sq > 0.0:
+                qd += (shortfall / norm_sq) * rows[k]
+    # What the null space cannot make up, the primary motion gives up: slow it just enough.
+    keep = 1.0
+    for k in range(rows.shape[0]):
+        shortfall = floors[k] - np.sum(gradients[k] * qd)
+        closing = -np.sum(gradients[k] * qd_primary)
+        if shortfall > 0.0 and closing > 0.0:
+            keep = min(keep, max(0.0, 1.0 - shortfall / closing))
+    if keep < 1.0:
+        qd -= (1.0 - keep) * qd_primary
 
 
 @njit(cache=True)
@@ -304,7 +390,7 @@ def joint_velocity(
     tip_in_zone = False
     if params.avoid and params.ee_deviation:
         tip_in_zone = _deviate_tip(
-            chain, origins[n], xd_cmd, zone_centers, spheres, params, slide_axis
+            chain, origins[n], J, xd_cmd, zone_centers, spheres, params, slide_axis
         )
     qd_primary = J_pinv @ xd_cmd
     qd_ref = qd_primary if params.compensate_actual else J_pinv @ xd_ee
@@ -312,22 +398,28 @@ def joint_velocity(
     # Additional deviation velocity of every active pair (eq 20).
     qd = qd_primary.copy()
     gain = params.nullspace_gain if params.literal_gain else 1.0
+    rows = np.zeros((n_active, n))
+    gradients = np.zeros((n_active, n))
+    targets = np.zeros(n_active)
+    floors = np.zeros(n_active)
     for k in range(n_active):
-        if weighted_priority[k] <= 0.0:
-            continue
         i = pair_link[k]
         j = pair_sphere[k]
         x0 = origins[i] + pair_t[k] * (ends[i] - origins[i])
         n0 = (x0 - zone_centers[j]) / pair_d[k]
-        J_d = n0 @ point_jacobian(chain.joint_types, origins, axes, i, x0)
-        row = gain * (J_d @ P)
-        norm_sq = np.sum(row * row) + params.eps_a * params.eps_a
-        if norm_sq <= 0.0:
-            continue
+        gradients[k] = n0 @ point_jacobian(chain.joint_types, origins, axes, i, x0)
+        rows[k] = gain * (gradients[k] @ P)
         d_safe = spheres.safety_radii[j] + chain.link_radii[i]
-        xd0 = escape_gain(pair_d[k], d_safe) * params.escape_speed
+        d_stop = spheres.radii[j] + chain.link_radii[i]
+        d_stop += DAMPER_MARGIN * (d_safe - d_stop)
+        floors[k] = -params.escape_speed * (pair_d[k] - d_stop) / (d_safe - d_stop)
+        targets[k] = escape_gain(pair_d[k], d_safe) * params.escape_speed
         if params.feedforward:
-            xd0 += max(0.0, np.sum(n0 * spheres.velocities[j]))
-        residual = xd0 - np.sum(J_d * qd_ref)
-        qd += (weighted_priority[k] * residual / norm_sq) * row
+            targets[k] += max(0.0, np.sum(n0 * spheres.velocities[j]))
+        norm_sq = np.sum(rows[k] ** 2) + params.eps_a * params.eps_a
+        if weighted_priority[k] > 0.0 and norm_sq > 0.0:
+            residual = targets[k] - np.sum(gradients[k] * qd_ref)
+            qd += (weighted_priority[k] * residual / norm_sq) * rows[k]
+    if params.damper_sweeps > 0:
+        _velocity_damper(qd, qd_primary, rows, gradients, floors, params)
     return qd, link_clearance, closest_sphere, total_priority, n_active, tip_in_zone

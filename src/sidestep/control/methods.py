@@ -40,6 +40,8 @@ class AvoidanceParams:
         tip_deviation: let the tip leave the path inside a safety zone.
         lookahead_steps: zones of moving spheres are centred where each sphere will be this many
             control periods ahead (see `sidestep.control.law.LawParams.lookahead`); 0 disables.
+        damper: bound every pair's closing speed by its clearance (a velocity damper, see
+            `sidestep.control.law.LawParams.damper_sweeps`).
     """
 
     safety_radius: float
@@ -51,6 +53,7 @@ class AvoidanceParams:
     feedforward: bool = True
     tip_deviation: bool = True
     lookahead_steps: float = 1.0
+    damper: bool = True
 
 
 @dataclass(frozen=True)
@@ -77,6 +80,7 @@ def _gp_wadv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
         feedforward=p.feedforward,
         priority_by_contact=True,
         lookahead=p.lookahead_steps * period,
+        damper_sweeps=3 if p.damper else 0,
     )
 
 
@@ -94,6 +98,7 @@ def _paper_literal(chain: Chain, p: AvoidanceParams, period: float) -> LawParams
         feedforward=False,
         priority_by_contact=False,
         lookahead=0.0,
+        damper_sweeps=0,
     )
 
 
@@ -195,9 +200,11 @@ class Controller:
         centers = np.zeros((s, 3))
         centers[:, : rows.shape[1] - 1] = rows[:, :-1]
         moving = np.zeros((s, 3))
-        if velocities is not None:
-            v = np.asarray(velocities, dtype=float).reshape(s, -1)
-            moving[:, : v.shape[1]] = v
+        if velocities is not None and s:
+            v = np.atleast_2d(np.asarray(velocities, dtype=float))
+            if v.shape != (s, dim):
+                raise ValueError(f"velocities must have shape ({s}, {dim}), got {v.shape}")
+            moving[:, :dim] = v
         return SphereArrays(
             centers,
             moving,
@@ -212,10 +219,26 @@ class Controller:
         The controller remembers which way the tip goes round the safety zones it is in, until it
         leaves them (`reset` forgets it).
         """
+        q = np.ascontiguousarray(q, dtype=float)
+        xd_ee = np.ascontiguousarray(xd_ee, dtype=float)
+        n, m = self.chain.n_joints, self.chain.task_dim
+        if q.shape != (n,):
+            raise ValueError(f"q must have shape ({n},) for {self.chain.name}, got {q.shape}")
+        if xd_ee.shape != (m,):
+            raise ValueError(
+                f"xd_ee must have shape ({m},) for {self.chain.name}, got {xd_ee.shape}"
+            )
+        s = spheres.centers.shape[0]
+        if (
+            spheres.centers.shape != (s, 3)
+            or spheres.velocities.shape != (s, 3)
+            or any(a.shape != (s,) for a in spheres[2:])
+        ):
+            raise ValueError("spheres: centers and velocities need shape (s, 3), radii (s,)")
         qd, clearance, closest, total_priority, n_active, tip_in_zone = joint_velocity(
             self._arrays,
-            np.asarray(q, dtype=float),
-            np.asarray(xd_ee, dtype=float),
+            q,
+            xd_ee,
             spheres,
             self._law,
             self._slide_axis,

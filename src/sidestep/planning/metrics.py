@@ -13,8 +13,8 @@ from sidestep.planning.trajectory import Trajectory
 def joint_accelerations(trajectory: Trajectory, dt: float) -> np.ndarray:
     """Finite-difference joint accelerations between commanded velocities, shape (N - 2, n).
 
-    The last row's zero velocity (the plan ended) is left out, so stopping is not counted as a
-    spike.
+    Only changes between commanded velocities count: the start from rest and the stop at the end
+    (the last row's zero velocity) are reported apart, by `start_stop_accelerations`.
     """
     commanded = trajectory.qd[:-1]
     if len(commanded) < 2:
@@ -22,8 +22,28 @@ def joint_accelerations(trajectory: Trajectory, dt: float) -> np.ndarray:
     return np.diff(commanded, axis=0) / dt
 
 
+def start_stop_accelerations(trajectory: Trajectory, dt: float) -> np.ndarray:
+    """Accelerations of starting from rest and of stopping at the end, shape (2, n).
+
+    A controller playing the trajectory back open-loop sees these unless it ramps in and out.
+    """
+    last_command = trajectory.qd[-2] if len(trajectory.qd) > 1 else trajectory.qd[0]
+    return np.array([trajectory.qd[0], last_command]) / dt
+
+
 def _finite_or_none(value: float) -> float | None:
     return float(value) if np.isfinite(value) else None
+
+
+def _json_safe(value: Any) -> Any:
+    """``value`` with every non-finite float (nested in dicts and lists) replaced by None."""
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, float):
+        return _finite_or_none(value)
+    return value
 
 
 def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
@@ -34,6 +54,7 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
     max_joint_speed_per_joint, max_joint_accel, max_path_deviation, rms_path_deviation,
     waypoints_reached, waypoints_total, steps_in_zone, steps_tip_in_zone, wall_time_s, and the
     robot and method parameters. Speeds are in each joint's unit per second (rad/s or length/s).
+    Values that are not finite (a diverged plan) are written as None.
     """
     dt = problem.path.dt
     clearance = trajectory.link_clearance
@@ -43,46 +64,52 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
     accel = joint_accelerations(trajectory, dt)
     deviation = problem.path.deviation(trajectory.tip)
     params = problem.params
-    return {
-        "scenario": problem.name,
-        "description": problem.description,
-        "method": trajectory.method,
-        "status": trajectory.status,
-        "reason": trajectory.reason,
-        "reached": trajectory.reached,
-        "steps": trajectory.steps,
-        "dt": dt,
-        "duration": float(trajectory.t[-1]),
-        "min_clearance": _finite_or_none(min_clearance),
-        "min_clearance_link": int(link) + 1 if np.isfinite(min_clearance) else None,
-        "min_clearance_step": int(step) if np.isfinite(min_clearance) else None,
-        "max_joint_speed": float(speed.max()),
-        "max_joint_speed_per_joint": [float(v) for v in speed],
-        "max_joint_accel": float(np.abs(accel).max()) if accel.size else 0.0,
-        "max_path_deviation": float(deviation.max()),
-        "rms_path_deviation": float(np.sqrt(np.mean(deviation**2))),
-        "waypoints_reached": trajectory.waypoints_reached,
-        "waypoints_total": problem.path.n_waypoints,
-        "steps_in_zone": int(np.count_nonzero(trajectory.n_active)),
-        "steps_tip_in_zone": int(np.count_nonzero(trajectory.tip_in_zone)),
-        "wall_time_s": trajectory.wall_time_s,
-        "robot": {
-            "name": problem.chain.name,
-            "joints": list(problem.chain.joint_names),
-            "task_dim": problem.chain.task_dim,
-        },
-        "parameters": {
-            "safety_radius": params.safety_radius,
-            "full_priority_radius": params.full_priority_radius,
-            "escape_speed": params.escape_speed,
-            "nullspace_gain": params.nullspace_gain,
-            "nullspace_form": params.nullspace_form,
-            "damping": params.damping,
-            "feedforward": params.feedforward,
-            "tip_deviation": params.tip_deviation,
-            "lookahead_steps": params.lookahead_steps,
-            "step": problem.path.step,
-            "speed": problem.path.speed,
-            "tolerance": problem.path.tolerance,
-        },
-    }
+    return _json_safe(
+        {
+            "scenario": problem.name,
+            "description": problem.description,
+            "method": trajectory.method,
+            "status": trajectory.status,
+            "reason": trajectory.reason,
+            "reached": trajectory.reached,
+            "steps": trajectory.steps,
+            "dt": dt,
+            "duration": float(trajectory.t[-1]),
+            "min_clearance": _finite_or_none(min_clearance),
+            "min_clearance_link": int(link) + 1 if np.isfinite(min_clearance) else None,
+            "min_clearance_step": int(step) if np.isfinite(min_clearance) else None,
+            "max_joint_speed": float(speed.max()),
+            "max_joint_speed_per_joint": [float(v) for v in speed],
+            "max_joint_accel": float(np.abs(accel).max()) if accel.size else 0.0,
+            "start_stop_joint_accel": _finite_or_none(
+                float(np.abs(start_stop_accelerations(trajectory, dt)).max())
+            ),
+            "max_path_deviation": float(deviation.max()),
+            "rms_path_deviation": float(np.sqrt(np.mean(deviation**2))),
+            "waypoints_reached": trajectory.waypoints_reached,
+            "waypoints_total": problem.path.n_waypoints,
+            "steps_in_zone": int(np.count_nonzero(trajectory.n_active)),
+            "steps_tip_in_zone": int(np.count_nonzero(trajectory.tip_in_zone)),
+            "wall_time_s": trajectory.wall_time_s,
+            "robot": {
+                "name": problem.chain.name,
+                "joints": list(problem.chain.joint_names),
+                "task_dim": problem.chain.task_dim,
+            },
+            "parameters": {
+                "safety_radius": params.safety_radius,
+                "full_priority_radius": params.full_priority_radius,
+                "escape_speed": params.escape_speed,
+                "nullspace_gain": params.nullspace_gain,
+                "nullspace_form": params.nullspace_form,
+                "damping": params.damping,
+                "feedforward": params.feedforward,
+                "tip_deviation": params.tip_deviation,
+                "lookahead_steps": params.lookahead_steps,
+                "damper": params.damper,
+                "step": problem.path.step,
+                "speed": problem.path.speed,
+                "tolerance": problem.path.tolerance,
+            },
+        }
+    )

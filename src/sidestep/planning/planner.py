@@ -23,7 +23,8 @@ def plan(
     Each step: forward kinematics, distances to the obstacles at time t, the velocity law, then
     q <- q + qd dt. The plan ends when the last waypoint is reached, or fails on a collision
     (clearance < 0), a stall (no progress for ``problem.stall_steps`` steps) or the step limit;
-    the failure is the trajectory's status, not an exception.
+    a non-finite joint velocity ends it as ``diverged``. The failure is the trajectory's status,
+    not an exception.
 
     Args:
         problem: what to plan.
@@ -58,6 +59,9 @@ def plan(
         clearance = float(command.link_clearance.min()) if len(problem.obstacles) else np.inf
         rows.append((t, q.copy(), tip, command, aim))
 
+        if not np.all(np.isfinite(command.qd)):
+            status, reason = "diverged", f"the joint velocity is not finite at t = {t:.6g} s"
+            break
         if clearance < 0:
             link = int(np.argmin(command.link_clearance))
             sphere = int(command.closest_sphere[link])

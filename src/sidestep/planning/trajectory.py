@@ -7,7 +7,7 @@ from typing import Literal
 
 from sidestep.robots.chain import FloatArray, IntArray
 
-Status = Literal["reached", "collision", "stalled", "step_limit"]
+Status = Literal["reached", "collision", "stalled", "step_limit", "diverged"]
 
 
 @dataclass(frozen=True, eq=False)
