@@ -91,7 +91,7 @@ def test_failed_plan_exits_1_and_still_writes(tmp_path: Path) -> None:
     assert code == EXIT_PLAN_FAILED
     summary = json.loads((tmp_path / "paper-multiple" / "summary.json").read_text())
     assert summary["status"] == "collision" and summary["reached"] is False
-    assert "hit obstacle" in summary["reason"]
+    assert "hit sphere" in summary["reason"]
 
 
 def test_stall_is_a_status(tmp_path: Path) -> None:

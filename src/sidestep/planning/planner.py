@@ -9,10 +9,21 @@ import numpy as np
 
 from sidestep.control.methods import DEFAULT_METHOD, Controller, VelocityCommand
 from sidestep.planning.problem import Problem
+from sidestep.planning.sweep import first_collision_between
 from sidestep.planning.trajectory import Status, Trajectory
 from sidestep.robots.kinematics import joint_frames
 
 ProgressCallback = Callable[[int, int], None]
+
+
+def _collision(command: VelocityCommand, t: float) -> str:
+    """Which link hit which sphere, for the summary."""
+    link = int(np.argmin(command.link_clearance))
+    sphere = int(command.closest_sphere[link])
+    return (
+        f"link {link + 1} hit sphere {sphere} (obstacles.json index) at t = {t:.6g} s "
+        f"(clearance {command.link_clearance[link]:.4g})"
+    )
 
 
 def plan(
@@ -22,8 +33,10 @@ def plan(
 
     Each step: forward kinematics, distances to the obstacles at time t, the velocity law, then
     q <- q + qd dt. The plan ends when the last waypoint is reached, or fails on a collision
-    (clearance < 0), a stall (no progress for ``problem.stall_steps`` steps) or the step limit;
-    a non-finite joint velocity ends it as ``diverged``. The failure is the trajectory's status,
+    (clearance < 0 at a step, or on the way to the next one, see
+    `sidestep.planning.sweep.first_collision_between`), a stall (no progress for
+    ``problem.stall_steps`` steps) or the step limit; a non-finite joint velocity ends it as
+    ``diverged``. The failure is the trajectory's status,
     not an exception.
 
     Args:
@@ -31,11 +44,14 @@ def plan(
         method: a name registered in `sidestep.control.methods.METHODS`.
         progress: called as ``progress(step, max_steps)`` after every step.
     """
-    started = time.perf_counter()
     path = problem.path
     controller = Controller(problem.chain, problem.params, method, period=path.dt)
     chain_arrays = problem.chain.arrays()
     dt = path.dt
+    # compile (or load) the kernel before timing, so wall_time_s is planning time
+    controller.evaluate(problem.q0, np.zeros(problem.chain.task_dim), problem.obstacles.at(0.0))
+    controller.reset()
+    started = time.perf_counter()
     min_progress = 0.25 * path.step
 
     q = problem.q0.copy()
@@ -63,15 +79,7 @@ def plan(
             status, reason = "diverged", f"the joint velocity is not finite at t = {t:.6g} s"
             break
         if clearance < 0:
-            link = int(np.argmin(command.link_clearance))
-            sphere = int(command.closest_sphere[link])
-            status, reason = (
-                "collision",
-                (
-                    f"link {link + 1} hit obstacle sphere {sphere} at t = {t:.6g} s "
-                    f"(clearance {clearance:.4g})"
-                ),
-            )
+            status, reason = "collision", _collision(command, t)
             break
         if done:
             status, reason = "reached", f"reached all waypoints ({path.n_waypoints})"
@@ -90,7 +98,18 @@ def plan(
             break
         if step == problem.max_steps:
             break
-        q = q + command.qd * dt
+        q_next = q + command.qd * dt
+        hit = first_collision_between(
+            problem.chain, problem.obstacles, q, q_next, t, t + dt, clearance
+        )
+        if hit is not None:  # record where, within the step, the arm meets the sphere
+            t_hit, q_hit = hit
+            tip_hit = joint_frames(chain_arrays, q_hit)[0][-1, problem.chain.task_rows]
+            command = controller.evaluate(q_hit, np.zeros_like(tip), problem.obstacles.at(t_hit))
+            rows.append((t_hit, q_hit, tip_hit, command, aim))
+            status, reason = "collision", _collision(command, t_hit) + " (between steps)"
+            break
+        q = q_next
         if progress is not None:
             progress(step + 1, problem.max_steps)
 

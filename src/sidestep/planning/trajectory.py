@@ -15,7 +15,9 @@ class Trajectory:
     """Per-step arrays over N recorded states (step 0 is the start).
 
     Row k holds the state at time ``t[k]`` and the velocity commanded there, which takes the
-    arm to row k + 1; the last row's ``qd`` is zero (the plan ended there).
+    arm to row k + 1 (t[k + 1] = t[k] + dt); the last row's ``qd`` is zero (the plan ended there).
+    A plan that collides between two steps ends with a row at the first colliding instant found
+    within that step, less than a full step after the previous row.
 
     Attributes:
         method: name of the method that planned it.
