@@ -4,7 +4,6 @@ The flow: a scenario (file or `Problem`) -> `plan` -> `Trajectory` -> `summarize
 `Controller` gives the same velocity law one control cycle at a time.
 """
 
-from sidestep.control.law import SphereArrays
 from sidestep.control.methods import (
     DEFAULT_METHOD,
     METHODS,
@@ -13,7 +12,7 @@ from sidestep.control.methods import (
     VelocityCommand,
 )
 from sidestep.errors import ScenarioError, SidestepError
-from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
+from sidestep.geometry.obstacles import Motion, Obstacles, Sphere, SphereArrays
 from sidestep.geometry.rings import sphere_ring
 from sidestep.outputs import write_results
 from sidestep.planning.metrics import summarize

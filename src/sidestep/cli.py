@@ -42,7 +42,8 @@ def _parser() -> argparse.ArgumentParser:
         "--method",
         choices=sorted(METHODS),
         default=None,
-        help=f"method (default: the scenario's, else {DEFAULT_METHOD})",
+        help=f"method (default: the scenario's, else {DEFAULT_METHOD}): "
+        + "; ".join(f"{m.name}: {m.description}" for m in METHODS.values()),
     )
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     run.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")

@@ -66,7 +66,7 @@ def obstacles_record(problem: Problem) -> dict[str, Any]:
                 "radius": sphere.radius,
                 "safety_radius": sphere.safety_radius,
                 "full_priority_radius": sphere.full_priority_radius,
-                "motion": sphere.motion.to_dict(),
+                "motion": sphere.motion.to_dict(problem.chain.task_dim),
             }
             for k, sphere in enumerate(problem.obstacles.spheres)
         ],
@@ -107,7 +107,8 @@ def write_results(
 ) -> Path:
     """Write the scenario's folder ``out_root / problem.name`` and return it.
 
-    Contents: ``trajectory.csv``, ``summary.json``, ``obstacles.json`` and, with ``figures``,
+    Contents: ``trajectory.csv``, ``summary.json``, ``obstacles.json``, ``trajectory.npz`` (every
+    per-step array of the `Trajectory`) and, with ``figures``,
     the PNG figures of `sidestep.report.figures`. An existing folder of sidestep's results of the
     same name is replaced only once the new one is complete.
 
@@ -132,8 +133,11 @@ def write_results(
             qd=trajectory.qd,
             tip=trajectory.tip,
             link_clearance=trajectory.link_clearance,
+            closest_sphere=trajectory.closest_sphere,
             priority=trajectory.priority,
             n_active=trajectory.n_active,
+            tip_in_zone=trajectory.tip_in_zone,
+            target=trajectory.target,
         )
         if figures:
             from sidestep.report.figures import write_figures

@@ -39,7 +39,8 @@ import numpy as np
 from numba import njit
 
 from sidestep.control.pinv import pinv_and_projector
-from sidestep.geometry.distance import segment_parameter
+from sidestep.geometry.distance import segment_distance
+from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import joint_frames, link_ends, point_jacobian, tip_jacobian
 
@@ -84,31 +85,6 @@ class LawParams(NamedTuple):
     priority_by_contact: bool
     lookahead: float
     damper_sweeps: int
-
-
-class SphereArrays(NamedTuple):
-    """Spheres at one instant, as arrays (s spheres, 3-D centres, the chain's length unit).
-
-    Fields:
-        centers: shape (s, 3).
-        velocities: shape (s, 3), length/s.
-        radii: shape (s,).
-        safety_radii: d_m, shape (s,), measured from the centre.
-        full_priority_radii: d_i, shape (s,), measured from the centre.
-    """
-
-    centers: FloatArray
-    velocities: FloatArray
-    radii: FloatArray
-    safety_radii: FloatArray
-    full_priority_radii: FloatArray
-
-
-@njit(cache=True)
-def _segment_distance(a: FloatArray, b: FloatArray, c: FloatArray) -> tuple[float, float]:
-    """Parameter of the point of segment a-b closest to c, and the distance (eq 1-2)."""
-    t = segment_parameter(a, b, c)
-    return t, np.sqrt(np.sum((a + t * (b - a) - c) ** 2))
 
 
 @njit(cache=True)
@@ -355,13 +331,13 @@ def joint_velocity(
         a = origins[i]
         b = ends[i]
         for j in range(n_spheres):
-            t, d = _segment_distance(a, b, spheres.centers[j])
+            t, d = segment_distance(a, b, spheres.centers[j])
             clearance = d - spheres.radii[j] - chain.link_radii[i]
             if clearance < link_clearance[i]:
                 link_clearance[i] = clearance
                 closest_sphere[i] = j
             if params.lookahead > 0.0:
-                t, d = _segment_distance(a, b, zone_centers[j])
+                t, d = segment_distance(a, b, zone_centers[j])
             if params.avoid and 0.0 < d < spheres.safety_radii[j] + chain.link_radii[i]:
                 pair_link[n_active] = i
                 pair_sphere[n_active] = j

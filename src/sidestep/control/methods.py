@@ -17,7 +17,8 @@ from typing import Literal
 
 import numpy as np
 
-from sidestep.control.law import LawParams, SphereArrays, joint_velocity
+from sidestep.control.law import LawParams, joint_velocity
+from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import Chain, FloatArray, IntArray
 
 NullspaceForm = Literal["derived", "literal"]
@@ -109,7 +110,7 @@ def _pinv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
 METHODS: dict[str, Method] = {
     m.name: m
     for m in (
-        Method("gp-wadv", "GP-WADV with damping, tip deviation and feed-forward", _gp_wadv),
+        Method("gp-wadv", "GP-WADV with the safeguards of docs/method-notes.md", _gp_wadv),
         Method("paper-literal", "eq 20 exactly as printed, no safeguards", _paper_literal),
         Method("pinv", "pseudo-inverse path following, no avoidance", _pinv),
     )

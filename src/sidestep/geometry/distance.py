@@ -31,9 +31,16 @@ def closest_point_on_segment(a: FloatArray, b: FloatArray, p: FloatArray) -> Flo
 
 
 @njit(cache=True)
+def segment_distance(a: FloatArray, b: FloatArray, p: FloatArray) -> tuple[float, float]:
+    """Parameter of the point of segment a-b nearest p, and the distance to it (eq 1-2)."""
+    t = segment_parameter(a, b, p)
+    return t, np.sqrt(np.sum((a + t * (b - a) - p) ** 2))
+
+
+@njit(cache=True)
 def point_segment_distance(a: FloatArray, b: FloatArray, p: FloatArray) -> float:
     """Shortest distance from p to segment a-b (eq 1)."""
-    return float(np.sqrt(np.sum((p - closest_point_on_segment(a, b, p)) ** 2)))
+    return segment_distance(a, b, p)[1]
 
 
 @njit(cache=True)

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
-from sidestep.control.law import SphereArrays
 from sidestep.robots.chain import FloatArray
 
 
@@ -24,6 +24,24 @@ def _as_point(value: Sequence[float] | FloatArray) -> FloatArray:
     if point.shape != (3,):
         raise ValueError(f"a point needs 2 or 3 coordinates, got {point.shape[0]}")
     return point
+
+
+class SphereArrays(NamedTuple):
+    """Spheres at one instant, as arrays (s spheres, 3-D centres, the chain's length unit).
+
+    Fields:
+        centers: shape (s, 3).
+        velocities: shape (s, 3), length/s.
+        radii: shape (s,).
+        safety_radii: d_m, shape (s,), measured from the centre.
+        full_priority_radii: d_i, shape (s,), measured from the centre.
+    """
+
+    centers: FloatArray
+    velocities: FloatArray
+    radii: FloatArray
+    safety_radii: FloatArray
+    full_priority_radii: FloatArray
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,14 +94,14 @@ class Motion:
             return np.zeros(3)
         return (self.points[k + 1] - self.points[k]) / (self.times[k + 1] - self.times[k])
 
-    def to_dict(self) -> dict[str, object]:
-        """JSON-ready description."""
+    def to_dict(self, dim: int = 3) -> dict[str, object]:
+        """JSON-ready description, points with their first ``dim`` coordinates."""
         if self.is_static:
             return {"type": "static"}
         return {
             "type": "piecewise_linear",
             "times": self.times.tolist(),
-            "points": self.points.tolist(),
+            "points": self.points[:, :dim].tolist(),
         }
 
 
