@@ -207,6 +207,11 @@ BAD = {
         "robot.link_lenghts",
         "did you mean 'link_lengths'",
     ),
+    "waypoint inside an obstacle": (
+        dict(CASE1, path=dict(CASE1["path"], waypoints=[[2.1, 2.1]])),
+        "path.waypoints[0]",
+        "lies inside obstacles[0]",
+    ),
     "ring on a planar arm": (
         dict(
             CASE1,

@@ -543,3 +543,24 @@ def test_velocity_damper_slows_the_path_when_the_null_space_cannot_help() -> Non
     _velocity_damper(qd, qd_primary, np.zeros((1, 2)), gradient, floor, _damper_params(3))
     np.testing.assert_allclose(gradient @ qd, floor)
     np.testing.assert_allclose(qd, 0.25 * qd_primary)
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [
+        {"escape_speed": -0.5},
+        {"safety_radius": float("nan")},
+        {"full_priority_radius": 2.0},
+        {"damping": 0.0},
+        {"lookahead_steps": -1.0},
+        {"nullspace_form": "sideways"},
+    ],
+)
+def test_avoidance_params_reject_nonsense(fields: dict[str, object]) -> None:
+    values: dict[str, object] = {
+        "safety_radius": 1.5,
+        "full_priority_radius": 1.0,
+        "escape_speed": 0.5,
+    } | fields
+    with pytest.raises(ValueError, match="AvoidanceParams"):
+        AvoidanceParams(**values)  # type: ignore[arg-type]

@@ -395,7 +395,9 @@ class Scenario:
             raise ScenarioError(src, "method", f"unknown method {spec.method!r} (known: {known})")
         located = self._spheres(dim)
         obstacles = Obstacles(tuple(sphere for _, sphere in located))
-        self._check_start(chain, q0, obstacles, [field for field, _ in located])
+        fields = [field for field, _ in located]
+        self._check_start(chain, q0, obstacles, fields)
+        self._check_waypoints(chain, waypoints, obstacles, fields)
         a = spec.avoidance
         params = AvoidanceParams(
             safety_radius=a.safety_radius,
@@ -446,6 +448,21 @@ class Scenario:
                 f"the start is in collision: link {link + 1} is {-clearance[link, sphere]:.4g} "
                 f"inside {fields[sphere]}",
             )
+
+    def _check_waypoints(
+        self, chain: Chain, waypoints: np.ndarray, obstacles: Obstacles, fields: list[str]
+    ) -> None:
+        """No waypoint may lie inside a static sphere (the tip could never reach it)."""
+        for k, sphere in enumerate(obstacles.spheres):
+            if not sphere.motion.is_static:
+                continue
+            center = sphere.motion.points[0][chain.task_rows]
+            inside = (
+                np.linalg.norm(waypoints - center, axis=1) < sphere.radius + chain.link_radii[-1]
+            )
+            if np.any(inside):
+                i = int(np.argmax(inside))
+                raise ScenarioError(self.source, f"path.waypoints[{i}]", f"lies inside {fields[k]}")
 
 
 def builtin_scenarios() -> dict[str, str]:

@@ -56,6 +56,23 @@ class AvoidanceParams:
     lookahead_steps: float = 1.0
     damper: bool = True
 
+    def __post_init__(self) -> None:
+        positive = {
+            "safety_radius": self.safety_radius,
+            "escape_speed": self.escape_speed,
+            "nullspace_gain": self.nullspace_gain,
+            "damping": self.damping,
+        }
+        for name, value in positive.items():
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"AvoidanceParams.{name} must be a finite number > 0")
+        if not 0 <= self.full_priority_radius < self.safety_radius:
+            raise ValueError("AvoidanceParams.full_priority_radius must be in [0, safety_radius)")
+        if not (np.isfinite(self.lookahead_steps) and self.lookahead_steps >= 0):
+            raise ValueError("AvoidanceParams.lookahead_steps must be a finite number >= 0")
+        if self.nullspace_form not in ("derived", "literal"):
+            raise ValueError("AvoidanceParams.nullspace_form must be 'derived' or 'literal'")
+
 
 @dataclass(frozen=True)
 class Method:
