@@ -305,11 +305,8 @@ class Scenario:
                 else item.full_priority_radius
             )
             safety_from = "" if item.safety_radius else " (avoidance.safety_radius)"
-            full_from = (
-                ""
-                if item.full_priority_radius is not None
-                else (" (avoidance.full_priority_radius)")
-            )
+            inherited = item.full_priority_radius is None
+            full_from = " (avoidance.full_priority_radius)" if inherited else ""
             if isinstance(item, SphereSpec):
                 center = _vector(src, f"{field}.center", item.center, dim)
                 motions = [self._motion(item, center, field, dim)]
