@@ -16,7 +16,7 @@ from sidestep.geometry.obstacles import Motion, Obstacles, Sphere, SphereArrays
 from sidestep.geometry.rings import sphere_ring
 from sidestep.outputs import write_results
 from sidestep.planning.metrics import summarize
-from sidestep.planning.path import Path
+from sidestep.planning.path import TipPath
 from sidestep.planning.planner import plan
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
@@ -33,13 +33,13 @@ __all__ = [
     "Controller",
     "Motion",
     "Obstacles",
-    "Path",
     "Problem",
     "Scenario",
     "ScenarioError",
     "SidestepError",
     "Sphere",
     "SphereArrays",
+    "TipPath",
     "Trajectory",
     "VelocityCommand",
     "__version__",

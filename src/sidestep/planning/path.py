@@ -10,7 +10,7 @@ from sidestep.robots.chain import FloatArray
 
 
 @dataclass(frozen=True, eq=False)
-class Path:
+class TipPath:
     """A polyline from the start position through the waypoints.
 
     Attributes:

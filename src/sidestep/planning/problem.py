@@ -8,7 +8,7 @@ import numpy as np
 
 from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import Obstacles
-from sidestep.planning.path import Path
+from sidestep.planning.path import TipPath
 from sidestep.robots.chain import Chain, FloatArray
 from sidestep.robots.kinematics import joint_frames
 
@@ -39,7 +39,7 @@ class Problem:
     name: str
     chain: Chain
     q0: FloatArray
-    path: Path
+    path: TipPath
     obstacles: Obstacles
     params: AvoidanceParams
     max_steps: int = 5000
@@ -71,5 +71,5 @@ class Problem:
         q0 = np.asarray(q0, dtype=float)
         start = tip_position(chain, q0)
         points = np.vstack([start, np.asarray(waypoints, dtype=float)])
-        path = Path(points, step, params.escape_speed if speed is None else speed, tolerance)
+        path = TipPath(points, step, params.escape_speed if speed is None else speed, tolerance)
         return cls(name, chain, q0, path, obstacles, params, max_steps, stall_steps, description)
