@@ -224,6 +224,18 @@ def _zone_edges(problem: Problem, trajectory: Trajectory) -> tuple[float, float,
     return params.safety_radius - r_min, params.full_priority_radius - r_min, note
 
 
+def _floors_full_priority(problem: Problem, trajectory: Trajectory) -> bool:
+    """Whether the trajectory's method raises d_i to the sphere radius (priority_by_contact)."""
+    from sidestep.control.methods import METHODS
+
+    method = METHODS.get(trajectory.method)
+    if method is None:
+        return False
+    return bool(
+        method.configure(problem.chain, problem.params, problem.path.dt).priority_by_contact
+    )
+
+
 def _clearance_figure(problem: Problem, trajectory: Trajectory) -> Figure:
     """Per-link minimum clearance over time with the zone edges and the collision line."""
     unit = _length_unit(problem)
@@ -244,6 +256,8 @@ def _clearance_figure(problem: Problem, trajectory: Trajectory) -> Figure:
         where = "\n(on the collision line)"
     elif full < 0:
         where = "\n(inside the obstacle: $d_i < r$)"
+        if _floors_full_priority(problem, trajectory):
+            where += f"\n{trajectory.method} raises $d_i$ to $r$: full priority at 0"
     ax.axhline(0.0, color="black", linewidth=1.2, zorder=1.5, label="collision (clearance 0)")
     ax.axhline(
         safety,
