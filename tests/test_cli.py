@@ -303,7 +303,8 @@ SLIDING_RING = {
     ("ring", "field", "words"),
     [
         ({"count": 2}, "obstacles[0].ring.count", "greater than or equal to 3"),
-        ({"spacing": 1e-9}, "obstacles[0].ring.spacing", "at most 100000"),
+        ({"spacing": 1e-3}, "obstacles[0].ring.spacing", "at most 100000"),
+        ({"spacing": 1.0e-320}, "obstacles[0].ring.spacing", "spacing gives more than"),
         ({"count": 8, "sphere": 1}, "obstacles[0].ring.sphere", "unknown field"),
     ],
 )
@@ -357,3 +358,14 @@ def test_unusable_output_and_duplicate_names(
     assert code == EXIT_BAD_INPUT
     assert "would overwrite each other" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_yaml_exponent_numbers_are_numbers(tmp_path: Path) -> None:
+    """PyYAML reads 1e-3 as text; sidestep reads it as the number YAML 1.2 says it is."""
+    text = yaml.safe_dump(dict(CASE1, name="exp")).replace("tolerance: 0.001", "tolerance: 1e-3")
+    assert "1e-3" in text
+    path = tmp_path / "exp.yaml"
+    path.write_text(text, encoding="utf-8")
+    assert main(["run", str(path), "--no-figures", "-o", str(tmp_path)]) == EXIT_OK
+    summary = json.loads((tmp_path / "exp" / "summary.json").read_text())
+    assert summary["parameters"]["tolerance"] == 0.001

@@ -564,3 +564,17 @@ def test_avoidance_params_reject_nonsense(fields: dict[str, object]) -> None:
     } | fields
     with pytest.raises(ValueError, match="AvoidanceParams"):
         AvoidanceParams(**values)  # type: ignore[arg-type]
+
+
+def test_head_on_at_a_stretched_arm_stays_finite() -> None:
+    """Tip aimed straight at a sphere beside a fully stretched arm: no way round to choose.
+
+    Every column of the tip Jacobian is then parallel to the zone normal; the slide falls back to
+    a task-space perpendicular instead of dividing by zero.
+    """
+    chain = planar([1.0, 1.0, 1.0])
+    controller = Controller(chain, AvoidanceParams(0.6, 0.3, 0.5))  # the tip is 0.5 away
+    spheres = controller.spheres([[3.0, 0.5, 0.2]])
+    out = controller.evaluate(np.zeros(3), np.array([0.0, 0.5]), spheres)
+    assert out.tip_in_zone
+    assert np.all(np.isfinite(out.qd))

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from sidestep import Scenario, load_scenario, plan
-from sidestep.planning.sweep import clearances, first_collision_between
+from sidestep.planning import sweep
+from sidestep.planning.sweep import clearances, displacement_bound, first_collision_between
 
 
 def _tunnel_problem():  # type: ignore[no-untyped-def]
@@ -32,13 +34,35 @@ def test_sphere_crossing_within_one_step_is_a_collision() -> None:
     assert clearances(problem.chain, q_end, problem.obstacles, problem.path.dt).min() > 0
 
 
-def test_small_steps_are_not_sampled() -> None:
+def test_small_steps_are_not_sampled(monkeypatch: pytest.MonkeyPatch) -> None:
     problem = load_scenario("paper/case1").problem
-    q0 = problem.q0
-    c0 = float(clearances(problem.chain, q0, problem.obstacles, 0.0).min())
-    assert (
-        first_collision_between(problem.chain, problem.obstacles, q0, q0 + 1e-6, 0, 1, c0) is None
-    )
+    chain, obstacles, q0 = problem.chain, problem.obstacles, problem.q0
+    c0 = float(clearances(chain, q0, obstacles, 0.0).min())
+    calls: list[int] = []
+
+    def counted(*args: object) -> np.ndarray:
+        calls.append(1)
+        return clearances(*args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(sweep, "clearances", counted)
+    assert first_collision_between(chain, obstacles, q0, q0 + 1e-6, 0, 1, c0) is None
+    assert not calls
+    # a larger step that stays clear is sampled, and found clear
+    assert first_collision_between(chain, obstacles, q0, q0 + 0.05, 0, 1, c0) is None
+    assert calls
+
+
+def test_displacement_bound_holds() -> None:
+    """No point of the arm moves further along the step than the bound says."""
+    chain = load_scenario("paper/sliding-two-holes").problem.chain
+    scale = np.where(chain.joint_types == 1, 50.0, 1.0)
+    rng = np.random.default_rng(2)
+    for _ in range(50):
+        q0 = rng.uniform(-1, 1, chain.n_joints) * scale
+        q1 = q0 + rng.uniform(-0.5, 0.5, chain.n_joints) * scale
+        ends = [sweep._segments(chain, (1 - f) * q0 + f * q1)[1] for f in np.linspace(0, 1, 400)]
+        travelled = np.linalg.norm(np.diff(np.array(ends), axis=0), axis=2).sum(axis=0).max()
+        assert travelled <= displacement_bound(chain, q0, q1) + 1e-9
 
 
 def test_a_step_through_a_static_sphere_is_found() -> None:

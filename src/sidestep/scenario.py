@@ -8,6 +8,7 @@ indices: ``obstacles[1].radius``) and what is wrong.
 from __future__ import annotations
 
 import difflib
+import re
 from importlib import resources
 from pathlib import Path as FilePath
 from typing import Annotated, Any, Literal
@@ -318,7 +319,10 @@ class Scenario:
                 normal = _vector(src, f"{field}.ring.normal", ring.normal, 3)
                 if not np.linalg.norm(normal) > 0:
                     raise ScenarioError(src, f"{field}.ring.normal", "must be non-zero")
-                count = ring.count or ring_count(ring.ring_radius, ring.spacing or 0.0)
+                try:
+                    count = ring.count or ring_count(ring.ring_radius, ring.spacing or 0.0)
+                except ValueError as error:
+                    raise ScenarioError(src, f"{field}.ring.spacing", str(error)) from None
                 if count + total > MAX_SPHERES:
                     what = "count" if ring.count else "spacing"
                     raise ScenarioError(
@@ -497,11 +501,29 @@ def _read(source: str) -> tuple[str, str]:
     )
 
 
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, but reading ``1e-3`` as a number (YAML 1.2), not as text."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list("-+0123456789."),
+)
+
+
 def load_scenario(source: str) -> Scenario:
     """Load and validate a scenario from a file path or a built-in name such as ``paper/case1``."""
     text, name = _read(source)
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""

@@ -127,13 +127,25 @@ def _reachable_tangent(normal: FloatArray, reachable: FloatArray) -> FloatArray:
     largest part orthogonal to the unit ``normal``: that part, shape (3,).
 
     A head-on command gives no side to slide to; this one lies in the task space (the plane of a
-    planar arm) and can be produced by the joints, unlike an arbitrary perpendicular.
+    planar arm) and can be produced by the joints, unlike an arbitrary perpendicular. Where no
+    column has such a part (a stretched arm), the task axis most nearly tangent; zero if none.
     """
     best = np.zeros(3)
     best_norm = 0.0
     for j in range(reachable.shape[1]):
         column = reachable[:, j]
         part = column - np.sum(column * normal) * normal
+        size = np.sqrt(np.sum(part**2))
+        if size > best_norm:
+            best, best_norm = part, size
+    if best_norm > 1e-9 * max(1.0, np.sqrt(np.sum(reachable**2))):
+        return best
+    # a stretched arm whose tip can only move along the normal: any task-space perpendicular
+    for axis in range(3):
+        if np.sum(np.abs(reachable[axis])) == 0.0:
+            continue  # a direction outside the task (z of a planar arm)
+        part = -normal[axis] * normal
+        part[axis] += 1.0
         size = np.sqrt(np.sum(part**2))
         if size > best_norm:
             best, best_norm = part, size
@@ -168,7 +180,11 @@ def _slide(
         if np.sqrt(np.sum(tangent**2)) <= 1e-6 * speed:
             tangent = _reachable_tangent(normal, reachable)
         axis[:] = _cross(normal, tangent)
-        axis /= np.sqrt(np.sum(axis**2))
+        size = np.sqrt(np.sum(axis**2))
+        if size <= 0.0:
+            axis[:] = np.nan
+            return  # no way round to choose: leave the command as it is
+        axis /= size
     tangent = _cross(axis, normal)
     tangent /= np.sqrt(np.sum(tangent**2))
     kept = (1.0 - lam) * inward
@@ -251,19 +267,20 @@ def _velocity_damper(
     (seen: a link closing on a static sphere at 0.002 per step while its neighbour's term pushed
     it in). A velocity damper (Faverjon & Tournassoud 1987) bounds that: a pair's distance may
     shrink at most at v0 (d - d_s) / (d_m - d_s), d_s just outside contact (`DAMPER_MARGIN`), so
-    d_s is approached ever more slowly and never crossed. For every pair closing faster, the
-    null-space correction that makes up the difference is added (the same damped row as eq 20,
-    so the tip is untouched); ``params.damper_sweeps`` Gauss-Seidel sweeps over the pairs. What
-    the null space cannot make up (the path itself presses a link on), the primary motion gives
-    up: it is slowed just enough, so the plan stalls rather than collides. Pairs within their
-    bound are left as eq 20 made them.
+    d_s is approached ever more slowly and never crossed; the floors include the sphere's own
+    approach speed, so the bound holds for the distance itself, moving spheres included. For
+    every pair closing faster, the null-space correction that makes up the difference is added
+    (the same damped row as eq 20, so the tip is untouched); ``params.damper_sweeps``
+    Gauss-Seidel sweeps over the pairs. What the null space cannot make up (the path itself
+    presses a link on), the primary motion gives up: it is slowed just enough, so the plan stalls
+    rather than collides. Pairs within their bound are left as eq 20 made them.
 
     Args:
         qd: joint velocity, shape (n,), updated.
         qd_primary: the primary (path) part of qd, shape (n,).
         rows: null-space rows g J_d P of the active pairs, shape (p, n).
         gradients: J_d of the active pairs, shape (p, n).
-        floors: the slowest allowed rate of change of each pair's distance, shape (p,) (< 0).
+        floors: the least rate J_d qd each pair's point must move away at, shape (p,).
     """
     eps_sq = params.eps_a * params.eps_a
     for _ in range(params.damper_sweeps):
@@ -388,7 +405,8 @@ def joint_velocity(
         d_safe = spheres.safety_radii[j] + chain.link_radii[i]
         d_stop = spheres.radii[j] + chain.link_radii[i]
         d_stop += DAMPER_MARGIN * (d_safe - d_stop)
-        floors[k] = -params.escape_speed * (pair_d[k] - d_stop) / (d_safe - d_stop)
+        approach = np.sum(n0 * spheres.velocities[j])  # > 0: the sphere closes in
+        floors[k] = approach - params.escape_speed * (pair_d[k] - d_stop) / (d_safe - d_stop)
         targets[k] = escape_gain(pair_d[k], d_safe) * params.escape_speed
         if params.feedforward:
             targets[k] += max(0.0, np.sum(n0 * spheres.velocities[j]))

@@ -23,12 +23,19 @@ def ring_basis(normal: Sequence[float] | FloatArray) -> tuple[FloatArray, FloatA
     return u, np.cross(n, u)
 
 
+#: Largest ring `ring_count` will size (a guard against a vanishing spacing).
+MAX_RING_COUNT = 10**9
+
+
 def ring_count(ring_radius: float, spacing: float) -> int:
     """Number of spheres so that neighbouring centres are at most ``spacing`` apart (>= 3)."""
     if not spacing > 0:
         raise ValueError("spacing must be > 0")
     chord_angle = 2.0 * math.asin(min(1.0, spacing / (2.0 * ring_radius)))
-    return max(3, math.ceil(2.0 * math.pi / chord_angle - 1e-9))
+    count = 2.0 * math.pi / chord_angle if chord_angle > 0 else math.inf
+    if count > MAX_RING_COUNT:
+        raise ValueError(f"spacing gives more than {MAX_RING_COUNT} spheres")
+    return max(3, math.ceil(count - 1e-9))
 
 
 def sphere_ring(

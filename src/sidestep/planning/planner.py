@@ -99,6 +99,9 @@ def plan(
         if step == problem.max_steps:
             break
         q_next = q + command.qd * dt
+        if not np.all(np.isfinite(q_next)):
+            status, reason = "diverged", f"the joint positions overflow after t = {t:.6g} s"
+            break
         hit = first_collision_between(
             problem.chain, problem.obstacles, q, q_next, t, t + dt, clearance
         )

@@ -6,7 +6,7 @@ import numpy as np
 
 from sidestep.geometry.distance import link_point_distances
 from sidestep.geometry.obstacles import Obstacles
-from sidestep.robots.chain import Chain, FloatArray
+from sidestep.robots.chain import PRISMATIC, Chain, FloatArray
 from sidestep.robots.kinematics import joint_frames, link_ends
 
 #: At most this many intermediate states are checked per step (and at least 1 / this of a step
@@ -40,26 +40,21 @@ def first_collision_between(
     """Time and joint positions of the first collision on the step (q0, t0) -> (q1, t1), or None.
 
     Conservative advancement along the step (q and the spheres moving linearly): from a state
-    with clearance c, the next state checked is the one at which no link end nor sphere can have
-    moved more than c / 2 (the bound is the largest link-end displacement plus the largest sphere
-    displacement over the step, taken as uniform along it). A step that moves less than its
-    starting clearance is not sampled at all.
+    with clearance c, the next state checked is the one at which no point of the arm nor any
+    sphere can have moved c / 2 (bounds: `displacement_bound` for the arm, the largest sphere
+    displacement for the spheres). A step whose whole motion bound is below half its starting
+    clearance is not sampled at all. At most `MAX_SAMPLES` states are checked, each advancing at
+    least 1 / `MAX_SAMPLES` of the step, so a graze shallower than that resolution can be missed.
 
     Args:
         clearance0: the smallest clearance at (q0, t0), > 0.
     """
     if not len(obstacles):
         return None
-    starts0, ends0 = _segments(chain, q0)
-    starts1, ends1 = _segments(chain, q1)
-    arm_motion = float(
-        max(
-            np.linalg.norm(starts1 - starts0, axis=1).max(),
-            np.linalg.norm(ends1 - ends0, axis=1).max(),
-        )
-    )
     centers0, centers1 = obstacles.at(t0).centers, obstacles.at(t1).centers
-    motion = arm_motion + float(np.linalg.norm(centers1 - centers0, axis=1).max())
+    motion = displacement_bound(chain, q0, q1) + float(
+        np.linalg.norm(centers1 - centers0, axis=1).max()
+    )
     if motion < 0.5 * clearance0:
         return None
     f, clearance = 0.0, clearance0
@@ -73,3 +68,25 @@ def first_collision_between(
         if f >= 1.0:
             break
     return None
+
+
+def displacement_bound(chain: Chain, q0: FloatArray, q1: FloatArray) -> float:
+    """Upper bound on how far any point of the arm travels while q moves linearly from q0 to q1.
+
+    A point's speed is at most sum_j |qd_j| r_j, with r_j its distance from a revolute joint j
+    (at most the lengths of the fixed offsets beyond j plus the extension of prismatic joints
+    beyond j) and r_j = 1 for a prismatic joint; integrated over the step with |dq_j| fixed.
+    """
+    dq = np.abs(np.asarray(q1) - np.asarray(q0))
+    offsets = np.linalg.norm(chain.T_parent_joint[:, :3, 3], axis=1)
+    tip = float(np.linalg.norm(chain.T_last_tip[:3, 3]))
+    prismatic = chain.joint_types == PRISMATIC
+    extension = np.where(prismatic, np.maximum(np.abs(q0), np.abs(q1)), 0.0)
+    bound = 0.0
+    for j in range(chain.n_joints):
+        if prismatic[j]:
+            bound += dq[j]
+        else:
+            lever = offsets[j + 1 :].sum() + tip + extension[j + 1 :].sum()
+            bound += dq[j] * lever
+    return float(bound)
