@@ -30,12 +30,11 @@ from pydantic import (
 
 from sidestep.control.methods import METHODS, AvoidanceParams, NullspaceForm
 from sidestep.errors import ScenarioError
-from sidestep.geometry.distance import link_point_distances
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
 from sidestep.geometry.rings import ring_count, sphere_ring
 from sidestep.planning.problem import Problem
+from sidestep.planning.sweep import clearances
 from sidestep.robots.chain import Chain
-from sidestep.robots.kinematics import joint_frames, link_ends
 from sidestep.robots.models import SLIDING_LINK_LENGTH_MM, planar, sliding
 
 Vector = list[float]
@@ -432,15 +431,7 @@ class Scenario:
     ) -> None:
         if not len(obstacles):
             return
-        spheres = obstacles.at(0.0)
-        arrays = chain.arrays()
-        origins, axes = joint_frames(arrays, q0)
-        ends = link_ends(arrays.joint_types, origins, axes, q0)
-        clearance = (
-            link_point_distances(origins[:-1], ends, spheres.centers)
-            - spheres.radii[None, :]
-            - chain.link_radii[:, None]
-        )
+        clearance = clearances(chain, q0, obstacles, 0.0)
         link, sphere = np.unravel_index(int(np.argmin(clearance)), clearance.shape)
         if clearance[link, sphere] < 0:
             raise ScenarioError(

@@ -75,15 +75,13 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
             "steps": trajectory.steps,
             "dt": dt,
             "duration": float(trajectory.t[-1]),
-            "min_clearance": _finite_or_none(min_clearance),
+            "min_clearance": min_clearance,
             "min_clearance_link": int(link) + 1 if np.isfinite(min_clearance) else None,
             "min_clearance_step": int(step) if np.isfinite(min_clearance) else None,
             "max_joint_speed": float(speed.max()),
             "max_joint_speed_per_joint": [float(v) for v in speed],
             "max_joint_accel": float(np.abs(accel).max()) if accel.size else 0.0,
-            "start_stop_joint_accel": _finite_or_none(
-                float(np.abs(start_stop_accelerations(trajectory, dt)).max())
-            ),
+            "start_stop_joint_accel": float(np.abs(start_stop_accelerations(trajectory, dt)).max()),
             "max_path_deviation": float(deviation.max()),
             "rms_path_deviation": float(np.sqrt(np.mean(deviation**2))),
             "waypoints_reached": trajectory.waypoints_reached,

@@ -8,10 +8,9 @@ from collections.abc import Callable
 import numpy as np
 
 from sidestep.control.methods import DEFAULT_METHOD, Controller, VelocityCommand
-from sidestep.planning.problem import Problem
+from sidestep.planning.problem import Problem, tip_position
 from sidestep.planning.sweep import first_collision_between
 from sidestep.planning.trajectory import Status, Trajectory
-from sidestep.robots.kinematics import joint_frames
 
 ProgressCallback = Callable[[int, int], None]
 
@@ -36,8 +35,7 @@ def plan(
     (clearance < 0 at a step, or on the way to the next one, see
     `sidestep.planning.sweep.first_collision_between`), a stall (no progress for
     ``problem.stall_steps`` steps) or the step limit; a non-finite joint velocity ends it as
-    ``diverged``. The failure is the trajectory's status,
-    not an exception.
+    ``diverged``. The failure is the trajectory's status, not an exception.
 
     Args:
         problem: what to plan.
@@ -46,7 +44,6 @@ def plan(
     """
     path = problem.path
     controller = Controller(problem.chain, problem.params, method, period=path.dt)
-    chain_arrays = problem.chain.arrays()
     dt = path.dt
     # compile (or load) the kernel before timing, so wall_time_s is planning time
     controller.evaluate(problem.q0, np.zeros(problem.chain.task_dim), problem.obstacles.at(0.0))
@@ -63,7 +60,7 @@ def plan(
     reason = f"step limit of {problem.max_steps} reached"
     for step in range(problem.max_steps + 1):
         t = step * dt
-        tip = joint_frames(chain_arrays, q)[0][-1, problem.chain.task_rows]
+        tip = tip_position(problem.chain, q)
         while target <= path.n_waypoints and np.linalg.norm(tip - path.points[target]) <= (
             path.tolerance
         ):
@@ -107,7 +104,7 @@ def plan(
         )
         if hit is not None:  # record where, within the step, the arm meets the sphere
             t_hit, q_hit = hit
-            tip_hit = joint_frames(chain_arrays, q_hit)[0][-1, problem.chain.task_rows]
+            tip_hit = tip_position(problem.chain, q_hit)
             command = controller.evaluate(q_hit, np.zeros_like(tip), problem.obstacles.at(t_hit))
             rows.append((t_hit, q_hit, tip_hit, command, aim))
             status, reason = "collision", _collision(command, t_hit) + " (between steps)"
