@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 from conftest import mixed_chain, random_q, reference_fk, reference_segments
 from sidestep.robots import PRISMATIC, Chain, planar, sliding
-from sidestep.robots.kinematics import joint_frames, link_ends, point_jacobian, tip_jacobian
+from sidestep.planning.sweep import capsule_segments
+from sidestep.robots.kinematics import joint_frames, point_jacobian, tip_jacobian
 
 CHAINS = {
     "planar7": planar([1.0] * 7),
@@ -278,15 +279,13 @@ def test_link_segments_ride_with_their_joint(name: str) -> None:
     arr = chain.arrays()
     rng = np.random.default_rng(5)
     q = random_q(chain, rng)
-    origins, axes = joint_frames(arr, q)
-    ends = link_ends(arr.joint_types, origins, axes, q)
+    starts, ends = capsule_segments(chain, q)
     starts_ref, ends_ref = reference_segments(chain, q)
-    np.testing.assert_allclose(origins[:-1], starts_ref, atol=1e-9 * max(1.0, chain.reach))
+    np.testing.assert_allclose(starts, starts_ref, atol=1e-9 * max(1.0, chain.reach))
     np.testing.assert_allclose(ends, ends_ref, atol=1e-9 * max(1.0, chain.reach))
     for i in range(chain.n_joints - 1):
         moved = q.copy()
         moved[i + 1 :] += 0.3
-        o2, a2 = joint_frames(arr, moved)
-        e2 = link_ends(arr.joint_types, o2, a2, moved)
-        np.testing.assert_allclose(o2[i], origins[i], atol=1e-12)
+        s2, e2 = capsule_segments(chain, moved)
+        np.testing.assert_allclose(s2[i], starts[i], atol=1e-12)
         np.testing.assert_allclose(e2[i], ends[i], atol=1e-9 * max(1.0, chain.reach))

@@ -20,7 +20,8 @@ from sidestep.control.methods import METHODS, AvoidanceParams, Controller
 from sidestep.control.pinv import pinv_and_projector
 from sidestep.geometry.distance import point_segment_distance, segment_parameter
 from sidestep.robots import PRISMATIC, Chain, planar, sliding
-from sidestep.robots.kinematics import joint_frames, link_ends, point_jacobian, tip_jacobian
+from sidestep.planning.sweep import capsule_segments
+from sidestep.robots.kinematics import joint_frames, point_jacobian, tip_jacobian
 
 PLANAR = planar([1.0] * 7, link_radius=0.05)
 SLIDING = sliding(link_radius=5.0)
@@ -248,7 +249,7 @@ def _jd_and_distance_gradient(
     """J_d as the law forms it, d(d_link)/dq by central differences, and the closest parameter."""
     arr = chain.arrays()
     origins, axes = joint_frames(arr, q)
-    end = link_ends(arr.joint_types, origins, axes, q)[link]
+    end = capsule_segments(chain, q)[1][link]
     t = segment_parameter(origins[link], end, center)
     x0 = origins[link] + t * (end - origins[link])
     n0 = (x0 - center) / np.linalg.norm(x0 - center)
@@ -382,7 +383,7 @@ def test_single_pair_closest_point_velocity(
         center[None], v[None], np.array([0.1]), np.array([d_safe]), np.array([d_full])
     )
     params = _single_pair_params(literal, compensate, sigma0)
-    qd, clearance, closest, Lambda, n_active, tip_in_zone = joint_velocity(
+    qd, clearance, closest, Lambda, n_active, tip_in_zone, *_ = joint_velocity(
         arr, q_arr, xd_ee, spheres, params, np.full(3, np.nan)
     )
     assume(n_active == 1)
@@ -518,19 +519,15 @@ def test_controller_spheres_rows() -> None:
         controller.spheres([[1.0, 2.0, 3.0, 4.0]])
 
 
-def _damper_params(sweeps: int) -> LawParams:
-    return _law("gp-wadv", eps_a=0.0, damper_sweeps=sweeps)
-
-
 def test_velocity_damper_resolves_conflicting_pairs() -> None:
     """Two pairs whose eq-20 terms fight: after the damper neither closes faster than allowed."""
     rows = np.array([[1.0, 0.0, 0.0], [-1.0, 0.2, 0.0]])  # null space = everything (P = I)
     floors = np.array([-0.1, -0.1])
     qd = np.array([-1.0, 0.0, 0.0])  # pair 0 driven in at speed 1
-    _velocity_damper(qd, np.zeros(3), rows, rows, floors, _damper_params(20))
+    _velocity_damper(qd, np.zeros(3), rows, rows, floors, np.zeros(2), 20)
     np.testing.assert_array_less(floors - 1e-6, rows @ qd)
     undamped = np.array([-1.0, 0.0, 0.0])
-    _velocity_damper(undamped, np.zeros(3), rows, rows, floors, _damper_params(0))
+    _velocity_damper(undamped, np.zeros(3), rows, rows, floors, np.zeros(2), 0)
     assert (rows @ undamped)[0] < floors[0]
 
 
@@ -540,7 +537,7 @@ def test_velocity_damper_slows_the_path_when_the_null_space_cannot_help() -> Non
     qd_primary = np.array([-0.5, -0.5])  # closing at 1.0
     qd = qd_primary.copy()
     floor = np.array([-0.25])
-    _velocity_damper(qd, qd_primary, np.zeros((1, 2)), gradient, floor, _damper_params(3))
+    _velocity_damper(qd, qd_primary, np.zeros((1, 2)), gradient, floor, np.zeros(1), 3)
     np.testing.assert_allclose(gradient @ qd, floor)
     np.testing.assert_allclose(qd, 0.25 * qd_primary)
 

@@ -60,7 +60,9 @@ def test_displacement_bound_holds() -> None:
     for _ in range(50):
         q0 = rng.uniform(-1, 1, chain.n_joints) * scale
         q1 = q0 + rng.uniform(-0.5, 0.5, chain.n_joints) * scale
-        ends = [sweep._segments(chain, (1 - f) * q0 + f * q1)[1] for f in np.linspace(0, 1, 400)]
+        ends = [
+            sweep.capsule_segments(chain, (1 - f) * q0 + f * q1)[1] for f in np.linspace(0, 1, 400)
+        ]
         travelled = np.linalg.norm(np.diff(np.array(ends), axis=0), axis=2).sum(axis=0).max()
         assert travelled <= displacement_bound(chain, q0, q1) + 1e-9
 

@@ -432,12 +432,13 @@ class Scenario:
         if not len(obstacles):
             return
         clearance = clearances(chain, q0, obstacles, 0.0)
-        link, sphere = np.unravel_index(int(np.argmin(clearance)), clearance.shape)
-        if clearance[link, sphere] < 0:
+        body, sphere = np.unravel_index(int(np.argmin(clearance)), clearance.shape)
+        if clearance[body, sphere] < 0:
+            link = int(chain.collision.links[body])
             raise ScenarioError(
                 self.source,
                 "q0",
-                f"the start is in collision: link {link + 1} is {-clearance[link, sphere]:.4g} "
+                f"the start is in collision: link {link + 1} is {-clearance[body, sphere]:.4g} "
                 f"inside {fields[sphere]}",
             )
 
@@ -448,10 +449,8 @@ class Scenario:
         for k, sphere in enumerate(obstacles.spheres):
             if not sphere.motion.is_static:
                 continue
-            center = sphere.motion.points[0][chain.task_rows]
-            inside = (
-                np.linalg.norm(waypoints - center, axis=1) < sphere.radius + chain.link_radii[-1]
-            )
+            center = sphere.motion.points[0][chain.position_rows]
+            inside = np.linalg.norm(waypoints - center, axis=1) < sphere.radius + chain.tip_radius
             if np.any(inside):
                 i = int(np.argmax(inside))
                 raise ScenarioError(self.source, f"path.waypoints[{i}]", f"lies inside {fields[k]}")

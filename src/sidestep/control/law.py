@@ -3,8 +3,8 @@
 Every method sidestep ships (``gp-wadv``, ``paper-literal``, ``pinv``) is this kernel under a
 different `LawParams`; there is no second copy of the maths.
 
-For every (link i, sphere j) pair inside the safety zone (d < d_m) the kernel takes the closest
-point x0 on the link, n0 = (x0 - c) / d, J_d = n0^T J0(x0) (eq 12), the escape speed
+For every (capsule i, sphere j) pair inside the safety zone (d < d_m) the kernel takes the closest
+point x0 on the capsule's segment, n0 = (x0 - c) / d, J_d = n0^T J0(x0) (eq 12), the escape speed
 alpha v0 (eq 13-14), the priority lambda(d) (eq 17) and the weight w (eq 19), and returns
 
     qd = qd_primary + sum_ij w_ij lambda_ij a_ij^+ (xd0_ij - J_d,ij qd_ref),   a = g J_d P
@@ -25,7 +25,11 @@ with P = I - J^+ J, and
 * ``priority_by_contact``: d_i is at least the sphere's radius, so lambda = 1 before contact;
 * ``lookahead``: zones of moving spheres are centred one look-ahead time ahead (section 5.3);
 * ``damper_sweeps``: a velocity damper bounds every pair's closing speed by its clearance, even
-  where the other pairs' terms of eq 20 push against it.
+  where the other pairs' terms of eq 20 push against it;
+* ``limit_band``: joints near a position limit get an additional deviation velocity away from it
+  through the null space (the paper's Remarks 2 and 5) and a damper row of their own;
+* always: what is left is scaled down as a whole where a joint would pass its speed limit or,
+  within one ``period``, its position limit (`limit_step`), and the kernel says which joint did.
 
 The primary velocity is qd_primary = J^+ (1 - Lambda) xd_ee (plus the deviation), with
 Lambda = sum w lambda, the paper's (1 - lambda) factor made well defined for many pairs.
@@ -42,11 +46,18 @@ from sidestep.control.pinv import pinv_and_projector
 from sidestep.geometry.distance import segment_distance
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
-from sidestep.robots.kinematics import joint_frames, link_ends, point_jacobian, tip_jacobian
+from sidestep.robots.kinematics import body_segments, joint_poses, point_jacobian, tip_jacobian
 
 #: The velocity damper stops a pair this fraction of its zone band (d_m - contact) short of
 #: contact, so the discrete steps' second-order error cannot carry it across.
 DAMPER_MARGIN = 0.05
+
+#: Damping of the null-space rows that keep joints off their limits (dimensionless: the rows are
+#: rows of the projector P, at most 1 long).
+LIMIT_DAMPING = 0.05
+
+#: Kinds of the limit that scaled a step (`joint_velocity`'s ``limit_kind``).
+NO_LIMIT, POSITION_LIMIT, VELOCITY_LIMIT = 0, 1, 2
 
 
 class LawParams(NamedTuple):
@@ -70,6 +81,12 @@ class LawParams(NamedTuple):
             ahead (c + lookahead v), so the arm reacts before a fast sphere crosses the zone band
             within one control period. Clearances are always measured at the true centre.
         damper_sweeps: sweeps of the velocity damper (see `_velocity_damper`); 0 is eq 20 alone.
+        limit_band: joints closer to a position limit than this fraction of their range are
+            pushed away from it through the null space (the paper's Remarks 2 and 5); 0 disables.
+        limit_time: s; inside the band a joint is pushed at up to band / limit_time (or its speed
+            limit if lower), and may approach the limit no faster than that, slowing to 0 at it.
+        period: s, the control period: a step that would carry a joint past a position limit
+            within one period is scaled down (0 leaves only the speed limits).
     """
 
     avoid: bool
@@ -85,6 +102,9 @@ class LawParams(NamedTuple):
     priority_by_contact: bool
     lookahead: float
     damper_sweeps: int
+    limit_band: float
+    limit_time: float
+    period: float
 
 
 @njit(cache=True)
@@ -205,7 +225,8 @@ def _deviate_tip(
 ) -> bool:
     """Apply the tip deviation of METHOD.md section 5.2 to ``xd_cmd`` (shape (m,)) in place.
 
-    ``J`` is the task Jacobian, shape (m, n).
+    ``J`` is the task Jacobian, shape (m, n). Only the task's position rows deviate; orientation
+    rows of a full-pose task are left as commanded.
 
     Zones are centred at ``zone_centers`` (shape (s, 3), see ``lookahead``). The zones the tip is
     in act as one surface: its normal is the eq-19-weighted mean of their
@@ -214,7 +235,7 @@ def _deviate_tip(
     once the tip is outside every zone. Returns True if the tip is inside a zone.
     """
     rows = chain.task_rows
-    tip_radius = chain.link_radii[-1]
+    tip_radius = chain.tip_radius
     normal = np.zeros(3)
     push = np.zeros(3)
     lam = 0.0
@@ -237,17 +258,18 @@ def _deviate_tip(
         return False
     normal /= norm
     command = np.zeros(3)
+    reachable = np.zeros((3, J.shape[1]))
     for r in range(rows.shape[0]):
-        command[rows[r]] = xd_cmd[r]
+        if rows[r] < 3:
+            command[rows[r]] = xd_cmd[r]
+            reachable[rows[r]] = J[r]
     inward = np.sum(normal * command)
     if inward < 0.0:
-        reachable = np.zeros((3, J.shape[1]))
-        for r in range(rows.shape[0]):
-            reachable[rows[r]] = J[r]
         _slide(command, normal, inward, lam, slide_axis, reachable)
     command += push
     for r in range(rows.shape[0]):
-        xd_cmd[r] = command[rows[r]]
+        if rows[r] < 3:
+            xd_cmd[r] = command[rows[r]]
     return True
 
 
@@ -258,7 +280,8 @@ def _velocity_damper(
     rows: FloatArray,
     gradients: FloatArray,
     floors: FloatArray,
-    params: LawParams,
+    damping_sq: FloatArray,
+    sweeps: int,
 ) -> None:
     """Limit every active pair's closing speed in proportion to its clearance, in place.
 
@@ -270,10 +293,11 @@ def _velocity_damper(
     d_s is approached ever more slowly and never crossed; the floors include the sphere's own
     approach speed, so the bound holds for the distance itself, moving spheres included. For
     every pair closing faster, the null-space correction that makes up the difference is added
-    (the same damped row as eq 20, so the tip is untouched); ``params.damper_sweeps``
-    Gauss-Seidel sweeps over the pairs. What the null space cannot make up (the path itself
-    presses a link on), the primary motion gives up: it is slowed just enough, so the plan stalls
-    rather than collides. Pairs within their bound are left as eq 20 made them.
+    (the same damped row as eq 20, so the tip is untouched); ``sweeps`` Gauss-Seidel sweeps over
+    the pairs. What the null space cannot make up (the path itself presses a link on), the
+    primary motion gives up: it is slowed just enough, so the plan stalls rather than collides.
+    Pairs within their bound are left as eq 20 made them. A joint near a position limit is one
+    more such pair, its distance the joint's distance to the limit.
 
     Args:
         qd: joint velocity, shape (n,), updated.
@@ -281,12 +305,12 @@ def _velocity_damper(
         rows: null-space rows g J_d P of the active pairs, shape (p, n).
         gradients: J_d of the active pairs, shape (p, n).
         floors: the least rate J_d qd each pair's point must move away at, shape (p,).
+        damping_sq: squared damping of each row's inverse, shape (p,).
     """
-    eps_sq = params.eps_a * params.eps_a
-    for _ in range(params.damper_sweeps):
+    for _ in range(sweeps):
         for k in range(rows.shape[0]):
             shortfall = floors[k] - np.sum(gradients[k] * qd)
-            norm_sq = np.sum(rows[k] ** 2) + eps_sq
+            norm_sq = np.sum(rows[k] ** 2) + damping_sq[k]
             if shortfall > 0.0 and norm_sq > 0.0:
                 qd += (shortfall / norm_sq) * rows[k]
     # What the null space cannot make up, the primary motion gives up: slow it just enough.
@@ -301,6 +325,84 @@ def _velocity_damper(
 
 
 @njit(cache=True)
+def _limit_rows(
+    chain: ChainArrays, q: FloatArray, P: FloatArray, params: LawParams
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Null-space rows for the joints inside their limit band (the paper's Remarks 2 and 5).
+
+    A joint within ``limit_band`` of its range from a limit is treated as one more pair whose
+    distance is the joint's distance delta to that limit, gradient +-e_j (the way out), row
+    +-e_j P. Inside the band of width beta it is pushed out at v (1 - delta / beta)^2 and may
+    close in at most at v (delta - delta_s) / (beta - delta_s) (the damper's floor), with
+    v = min(speed limit, beta / limit_time) and delta_s = `DAMPER_MARGIN` beta.
+
+    Returns:
+        rows: shape (p, n); gradients: shape (p, n); targets: push speeds, shape (p,);
+        floors: shape (p,).
+    """
+    n = q.shape[0]
+    active = np.zeros(n, dtype=np.int64)
+    sign = np.zeros(n)
+    delta = np.zeros(n)
+    band = np.zeros(n)
+    count = 0
+    if params.limit_band > 0.0:
+        for j in range(n):
+            span = chain.upper[j] - chain.lower[j]
+            if not np.isfinite(span) or span <= 0.0:
+                continue
+            band[j] = params.limit_band * span
+            to_lower = q[j] - chain.lower[j]
+            to_upper = chain.upper[j] - q[j]
+            sign[j] = 1.0 if to_lower < to_upper else -1.0
+            delta[j] = max(0.0, min(to_lower, to_upper))
+            if delta[j] < band[j]:
+                active[count] = j
+                count += 1
+    rows = np.zeros((count, n))
+    gradients = np.zeros((count, n))
+    targets = np.zeros(count)
+    floors = np.zeros(count)
+    for k in range(count):
+        j = active[k]
+        speed = min(chain.velocity_limits[j], band[j] / params.limit_time)
+        gradients[k, j] = sign[j]
+        rows[k] = sign[j] * P[j]
+        targets[k] = speed * (1.0 - delta[j] / band[j]) ** 2
+        stop = DAMPER_MARGIN * band[j]
+        floors[k] = -speed * (delta[j] - stop) / (band[j] - stop)
+    return rows, gradients, targets, floors
+
+
+@njit(cache=True)
+def limit_step(
+    chain: ChainArrays, q: FloatArray, qd: FloatArray, period: float
+) -> tuple[float, int, int]:
+    """The largest factor s in [0, 1] such that s qd respects every joint's speed limit and, over
+    one ``period``, its position limits; with the joint and kind (`POSITION_LIMIT`,
+    `VELOCITY_LIMIT`) that set it (-1 and `NO_LIMIT` when s = 1).
+
+    Scaling the whole velocity keeps the tip on its path (only slower), so a limit is never
+    crossed and never clipped joint by joint.
+    """
+    scale = 1.0
+    joint = -1
+    kind = NO_LIMIT
+    for j in range(qd.shape[0]):
+        speed = abs(qd[j])
+        if speed * scale > chain.velocity_limits[j]:
+            scale = chain.velocity_limits[j] / speed
+            joint, kind = j, VELOCITY_LIMIT
+        if period > 0.0 and speed > 0.0:
+            room = chain.upper[j] - q[j] if qd[j] > 0.0 else q[j] - chain.lower[j]
+            allowed = max(0.0, room) / (speed * period)
+            if allowed < scale:
+                scale = allowed
+                joint, kind = j, POSITION_LIMIT
+    return scale, joint, kind
+
+
+@njit(cache=True)
 def joint_velocity(
     chain: ChainArrays,
     q: FloatArray,
@@ -308,13 +410,14 @@ def joint_velocity(
     spheres: SphereArrays,
     params: LawParams,
     slide_axis: FloatArray,
-) -> tuple[FloatArray, FloatArray, IntArray, float, int, bool]:
+) -> tuple[FloatArray, FloatArray, IntArray, float, int, bool, float, int, int]:
     """Joint velocity for one control cycle.
 
     Args:
-        chain: the chain's arrays (n joints, task dimension m).
+        chain: the chain's arrays (n joints, k collision capsules, task dimension m).
         q: joint positions, shape (n,).
-        xd_ee: commanded tip velocity on the path, shape (m,), length/s.
+        xd_ee: commanded tip velocity on the path, shape (m,) (length/s; rad/s for orientation
+            rows).
         spheres: the obstacles at this instant.
         params: the method's configuration.
         slide_axis: state kept between calls, shape (3,), NaN initially: the axis the tip
@@ -322,41 +425,47 @@ def joint_velocity(
 
     Returns:
         qd: joint velocity, shape (n,) (rad/s or length/s).
-        link_clearance: per link, min over spheres of d - r - r_link, shape (n,) (inf if none).
+        link_clearance: per link, min over its capsules and the spheres of d - r - r_capsule,
+            shape (n,) (inf if none).
         closest_sphere: per link, index of that sphere, shape (n,) (-1 if none).
         total_priority: Lambda = sum w lambda over active pairs, in [0, 1].
-        n_active: number of (link, sphere) pairs inside their safety zone.
+        n_active: number of (capsule, sphere) pairs inside their safety zone.
         tip_in_zone: the tip is inside a safety zone (and deviation is on).
+        limit_scale: the factor the velocity was scaled by to respect the joint limits (1: none).
+        limiting_joint: the joint that set it (-1 if none).
+        limit_kind: `NO_LIMIT`, `POSITION_LIMIT` or `VELOCITY_LIMIT`.
     """
     n = q.shape[0]
     n_spheres = spheres.centers.shape[0]
-    origins, axes = joint_frames(chain, q)
-    ends = link_ends(chain.joint_types, origins, axes, q)
+    n_bodies = chain.body_links.shape[0]
+    rotations, origins, axes = joint_poses(chain, q)
+    starts, ends = body_segments(chain, rotations, origins)
     J = tip_jacobian(chain, origins, axes)
     J_pinv, P = pinv_and_projector(J, params.sigma0, params.eps_j)
 
-    # Distances of every link to every sphere (eq 1-2) and the pairs in a zone.
+    # Distances of every capsule to every sphere (eq 1-2) and the pairs in a zone.
     link_clearance = np.full(n, np.inf)
     closest_sphere = np.full(n, -1, dtype=np.int64)
-    pair_link = np.empty(n * n_spheres, dtype=np.int64)
-    pair_sphere = np.empty(n * n_spheres, dtype=np.int64)
-    pair_t = np.empty(n * n_spheres)
-    pair_d = np.empty(n * n_spheres)
+    pairs = n_bodies * n_spheres
+    pair_body = np.empty(pairs, dtype=np.int64)
+    pair_sphere = np.empty(pairs, dtype=np.int64)
+    pair_t = np.empty(pairs)
+    pair_d = np.empty(pairs)
     n_active = 0
     zone_centers = spheres.centers + params.lookahead * spheres.velocities
-    for i in range(n):
-        a = origins[i]
-        b = ends[i]
+    for b in range(n_bodies):
+        link = chain.body_links[b]
+        radius = chain.body_radii[b]
         for j in range(n_spheres):
-            t, d = segment_distance(a, b, spheres.centers[j])
-            clearance = d - spheres.radii[j] - chain.link_radii[i]
-            if clearance < link_clearance[i]:
-                link_clearance[i] = clearance
-                closest_sphere[i] = j
+            t, d = segment_distance(starts[b], ends[b], spheres.centers[j])
+            clearance = d - spheres.radii[j] - radius
+            if clearance < link_clearance[link]:
+                link_clearance[link] = clearance
+                closest_sphere[link] = j
             if params.lookahead > 0.0:
-                t, d = segment_distance(a, b, zone_centers[j])
-            if params.avoid and 0.0 < d < spheres.safety_radii[j] + chain.link_radii[i]:
-                pair_link[n_active] = i
+                t, d = segment_distance(starts[b], ends[b], zone_centers[j])
+            if params.avoid and 0.0 < d < spheres.safety_radii[j] + radius:
+                pair_body[n_active] = b
                 pair_sphere[n_active] = j
                 pair_t[n_active] = t
                 pair_d[n_active] = d
@@ -366,14 +475,14 @@ def joint_velocity(
     depth_sum = 0.0
     for k in range(n_active):
         depth_sum += (
-            spheres.safety_radii[pair_sphere[k]] + chain.link_radii[pair_link[k]] - pair_d[k]
+            spheres.safety_radii[pair_sphere[k]] + chain.body_radii[pair_body[k]] - pair_d[k]
         )
     weighted_priority = np.zeros(n_active)
     total_priority = 0.0
     for k in range(n_active):
-        r_link = chain.link_radii[pair_link[k]]
-        d_safe = spheres.safety_radii[pair_sphere[k]] + r_link
-        d_full = full_priority_radius(spheres, pair_sphere[k], params) + r_link
+        radius = chain.body_radii[pair_body[k]]
+        d_safe = spheres.safety_radii[pair_sphere[k]] + radius
+        d_full = full_priority_radius(spheres, pair_sphere[k], params) + radius
         weight = (d_safe - pair_d[k]) / depth_sum
         weighted_priority[k] = weight * priority(pair_d[k], d_full, d_safe)
         total_priority += weighted_priority[k]
@@ -393,27 +502,64 @@ def joint_velocity(
     gain = params.nullspace_gain if params.literal_gain else 1.0
     rows = np.zeros((n_active, n))
     gradients = np.zeros((n_active, n))
-    targets = np.zeros(n_active)
     floors = np.zeros(n_active)
     for k in range(n_active):
-        i = pair_link[k]
+        b = pair_body[k]
         j = pair_sphere[k]
-        x0 = origins[i] + pair_t[k] * (ends[i] - origins[i])
+        x0 = starts[b] + pair_t[k] * (ends[b] - starts[b])
         n0 = (x0 - zone_centers[j]) / pair_d[k]
-        gradients[k] = n0 @ point_jacobian(chain.joint_types, origins, axes, i, x0)
+        gradients[k] = n0 @ point_jacobian(
+            chain.joint_types, origins, axes, chain.body_links[b], x0
+        )
         rows[k] = gain * (gradients[k] @ P)
-        d_safe = spheres.safety_radii[j] + chain.link_radii[i]
-        d_stop = spheres.radii[j] + chain.link_radii[i]
+        d_safe = spheres.safety_radii[j] + chain.body_radii[b]
+        d_stop = spheres.radii[j] + chain.body_radii[b]
         d_stop += DAMPER_MARGIN * (d_safe - d_stop)
         approach = np.sum(n0 * spheres.velocities[j])  # > 0: the sphere closes in
         floors[k] = approach - params.escape_speed * (pair_d[k] - d_stop) / (d_safe - d_stop)
-        targets[k] = escape_gain(pair_d[k], d_safe) * params.escape_speed
+        target = escape_gain(pair_d[k], d_safe) * params.escape_speed
         if params.feedforward:
-            targets[k] += max(0.0, np.sum(n0 * spheres.velocities[j]))
+            target += max(0.0, approach)
         norm_sq = np.sum(rows[k] ** 2) + params.eps_a * params.eps_a
         if weighted_priority[k] > 0.0 and norm_sq > 0.0:
-            residual = targets[k] - np.sum(gradients[k] * qd_ref)
+            residual = target - np.sum(gradients[k] * qd_ref)
             qd += (weighted_priority[k] * residual / norm_sq) * rows[k]
+
+    # Joints near a position limit: pushed off it through the null space.
+    limit_rows, limit_gradients, limit_targets, limit_floors = _limit_rows(chain, q, P, params)
+    limit_damping = LIMIT_DAMPING * LIMIT_DAMPING
+    for k in range(limit_rows.shape[0]):
+        shortfall = limit_targets[k] - np.sum(limit_gradients[k] * qd)
+        if shortfall > 0.0:
+            qd += (shortfall / (np.sum(limit_rows[k] ** 2) + limit_damping)) * limit_rows[k]
+
     if params.damper_sweeps > 0:
-        _velocity_damper(qd, qd_primary, rows, gradients, floors, params)
-    return qd, link_clearance, closest_sphere, total_priority, n_active, tip_in_zone
+        damping_sq = np.concatenate(
+            (
+                np.full(n_active, params.eps_a * params.eps_a),
+                np.full(limit_rows.shape[0], limit_damping),
+            )
+        )
+        _velocity_damper(
+            qd,
+            qd_primary,
+            np.concatenate((rows, limit_rows)),
+            np.concatenate((gradients, limit_gradients)),
+            np.concatenate((floors, limit_floors)),
+            damping_sq,
+            params.damper_sweeps,
+        )
+    scale, limiting_joint, limit_kind = limit_step(chain, q, qd, params.period)
+    if scale < 1.0:
+        qd *= scale
+    return (
+        qd,
+        link_clearance,
+        closest_sphere,
+        total_priority,
+        n_active,
+        tip_in_zone,
+        scale,
+        limiting_joint,
+        limit_kind,
+    )

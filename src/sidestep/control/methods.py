@@ -7,6 +7,10 @@ Every method is a configuration of the single velocity-law kernel (`sidestep.con
   safety zone and obstacle-velocity feed-forward.
 * ``paper-literal``: eq 20 as printed, undamped, (J_d N)^+ with N = k P, no safeguards.
 * ``pinv``: pseudo-inverse path following (damped like gp-wadv), no avoidance.
+
+Only ``gp-wadv`` steers joints off their position limits through the null space; every method's
+velocity is scaled down where it would pass a joint's speed or position limit
+(`sidestep.control.law.limit_step`).
 """
 
 from __future__ import annotations
@@ -17,11 +21,23 @@ from typing import Literal
 
 import numpy as np
 
-from sidestep.control.law import LawParams, joint_velocity
+from sidestep.control.law import (
+    NO_LIMIT,
+    POSITION_LIMIT,
+    VELOCITY_LIMIT,
+    LawParams,
+    joint_velocity,
+)
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import Chain, FloatArray, IntArray
 
 NullspaceForm = Literal["derived", "literal"]
+LimitKind = Literal["", "position", "velocity"]
+_LIMIT_KINDS: dict[int, LimitKind] = {
+    NO_LIMIT: "",
+    POSITION_LIMIT: "position",
+    VELOCITY_LIMIT: "velocity",
+}
 
 
 @dataclass(frozen=True)
@@ -43,6 +59,10 @@ class AvoidanceParams:
             control periods ahead (see `sidestep.control.law.LawParams.lookahead`); 0 disables.
         damper: bound every pair's closing speed by its clearance (a velocity damper, see
             `sidestep.control.law.LawParams.damper_sweeps`).
+        limit_band: joints within this fraction of their range from a position limit are pushed
+            away from it through the null space (`sidestep.control.law.LawParams.limit_band`).
+        limit_time: s, how fast a joint is pushed out of its limit band (band / limit_time, or
+            its speed limit if lower).
     """
 
     safety_radius: float
@@ -55,6 +75,8 @@ class AvoidanceParams:
     tip_deviation: bool = True
     lookahead_steps: float = 1.0
     damper: bool = True
+    limit_band: float = 0.1
+    limit_time: float = 0.5
 
     def __post_init__(self) -> None:
         positive = {
@@ -70,6 +92,10 @@ class AvoidanceParams:
             raise ValueError("AvoidanceParams.full_priority_radius must be in [0, safety_radius)")
         if not (np.isfinite(self.lookahead_steps) and self.lookahead_steps >= 0):
             raise ValueError("AvoidanceParams.lookahead_steps must be a finite number >= 0")
+        if not 0 <= self.limit_band < 0.5:
+            raise ValueError("AvoidanceParams.limit_band must be in [0, 0.5)")
+        if not (np.isfinite(self.limit_time) and self.limit_time > 0):
+            raise ValueError("AvoidanceParams.limit_time must be a finite number > 0")
         if self.nullspace_form not in ("derived", "literal"):
             raise ValueError("AvoidanceParams.nullspace_form must be 'derived' or 'literal'")
 
@@ -99,6 +125,9 @@ def _gp_wadv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
         priority_by_contact=True,
         lookahead=p.lookahead_steps * period,
         damper_sweeps=3 if p.damper else 0,
+        limit_band=p.limit_band,
+        limit_time=p.limit_time,
+        period=period,
     )
 
 
@@ -117,11 +146,14 @@ def _paper_literal(chain: Chain, p: AvoidanceParams, period: float) -> LawParams
         priority_by_contact=False,
         lookahead=0.0,
         damper_sweeps=0,
+        limit_band=0.0,
+        limit_time=p.limit_time,
+        period=period,
     )
 
 
 def _pinv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
-    return _gp_wadv(chain, p, period)._replace(avoid=False)
+    return _gp_wadv(chain, p, period)._replace(avoid=False, limit_band=0.0)
 
 
 METHODS: dict[str, Method] = {
@@ -155,6 +187,9 @@ class VelocityCommand:
         priority: Lambda, the weighted avoidance priority in [0, 1].
         n_active: (link, sphere) pairs inside their safety zone.
         tip_in_zone: the tip is inside a safety zone and deviates from the path.
+        limit_scale: the factor qd was scaled by so no joint passes a limit (1: not scaled).
+        limiting_joint: the joint that set it (-1 if none).
+        limit_kind: ``"position"``, ``"velocity"`` or ``""`` (none).
     """
 
     qd: FloatArray
@@ -163,6 +198,9 @@ class VelocityCommand:
     priority: float
     n_active: int
     tip_in_zone: bool
+    limit_scale: float = 1.0
+    limiting_joint: int = -1
+    limit_kind: LimitKind = ""
 
 
 class Controller:
@@ -209,7 +247,7 @@ class Controller:
             velocities: centre velocities, shape (s, m); zero if omitted.
         """
         rows = np.atleast_2d(np.asarray(spheres, dtype=float))
-        dim = self.chain.task_dim
+        dim = len(self.chain.position_rows)
         if rows.size == 0:
             rows = np.empty((0, dim + 1))
         if rows.ndim != 2 or rows.shape[1] != dim + 1:
@@ -253,15 +291,19 @@ class Controller:
             or any(a.shape != (s,) for a in spheres[2:])
         ):
             raise ValueError("spheres: centers and velocities need shape (s, 3), radii (s,)")
-        qd, clearance, closest, total_priority, n_active, tip_in_zone = joint_velocity(
-            self._arrays,
-            q,
-            xd_ee,
-            spheres,
-            self._law,
-            self._slide_axis,
+        out = joint_velocity(self._arrays, q, xd_ee, spheres, self._law, self._slide_axis)
+        qd, clearance, closest, total_priority, n_active, tip_in_zone, scale, joint, kind = out
+        return VelocityCommand(
+            qd,
+            clearance,
+            closest,
+            total_priority,
+            n_active,
+            tip_in_zone,
+            scale,
+            joint,
+            _LIMIT_KINDS[kind],
         )
-        return VelocityCommand(qd, clearance, closest, total_priority, n_active, tip_in_zone)
 
     def velocity(
         self,
@@ -274,7 +316,8 @@ class Controller:
 
         Args:
             q: joint positions, shape (n,).
-            xd_ee: desired tip velocity, shape (m,).
+            xd_ee: desired tip velocity, shape (m,) (angular velocity, rad/s, in the
+                orientation rows of a full-pose task).
             spheres: a `SphereArrays`, or rows (x, y, r) / (x, y, z, r) using the default zones.
             sphere_velocities: centre velocities when ``spheres`` is given as rows.
         """

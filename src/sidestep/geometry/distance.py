@@ -45,11 +45,11 @@ def point_segment_distance(a: FloatArray, b: FloatArray, p: FloatArray) -> float
 
 @njit(cache=True)
 def link_point_distances(starts: FloatArray, ends: FloatArray, points: FloatArray) -> FloatArray:
-    """Distance of every link segment to every point, shape (n_links, n_points).
+    """Distance of every segment to every point, shape (k, n_points).
 
     Args:
-        starts, ends: link segments, each shape (n_links, 3) (see
-            `sidestep.robots.kinematics.link_ends`).
+        starts, ends: segments, each shape (k, 3) (e.g. collision capsules, see
+            `sidestep.robots.kinematics.body_segments`).
         points: e.g. obstacle centres, shape (s, 3).
     """
     out = np.empty((starts.shape[0], points.shape[0]))

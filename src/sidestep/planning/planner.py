@@ -130,5 +130,8 @@ def plan(
         n_active=np.array([row[3].n_active for row in rows]),
         tip_in_zone=np.array([row[3].tip_in_zone for row in rows], dtype=np.int64),
         target=np.array([row[4] for row in rows]),
+        limit_scale=np.array([row[3].limit_scale for row in rows]),
+        limiting_joint=np.array([row[3].limiting_joint for row in rows], dtype=np.int64),
+        limit_kind=tuple(row[3].limit_kind for row in rows),
         wall_time_s=time.perf_counter() - started,
     )

@@ -14,9 +14,9 @@ from sidestep.robots.kinematics import joint_frames
 
 
 def tip_position(chain: Chain, q: FloatArray) -> FloatArray:
-    """Task-space tip position at q, shape (m,)."""
+    """The tip's position coordinates of the task at q, shape (m_p,) (x-y planar, else x-y-z)."""
     origins, _ = joint_frames(chain.arrays(), np.asarray(q, dtype=float))
-    return origins[-1, chain.task_rows]
+    return origins[-1, chain.position_rows]
 
 
 @dataclass(frozen=True, eq=False)

@@ -7,25 +7,27 @@ import numpy as np
 from sidestep.geometry.distance import link_point_distances
 from sidestep.geometry.obstacles import Obstacles
 from sidestep.robots.chain import PRISMATIC, Chain, FloatArray
-from sidestep.robots.kinematics import joint_frames, link_ends
+from sidestep.robots.kinematics import body_segments, joint_poses
 
 #: At most this many intermediate states are checked per step (and at least 1 / this of a step
 #: is advanced each time).
 MAX_SAMPLES = 256
 
 
-def _segments(chain: Chain, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+def capsule_segments(chain: Chain, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """World end points of the chain's collision capsules at q, each shape (k, 3)."""
     arrays = chain.arrays()
-    origins, axes = joint_frames(arrays, q)
-    return origins[:-1], link_ends(arrays.joint_types, origins, axes, q)
+    rotations, origins, _ = joint_poses(arrays, np.asarray(q, dtype=float))
+    return body_segments(arrays, rotations, origins)
 
 
 def clearances(chain: Chain, q: FloatArray, obstacles: Obstacles, t: float) -> FloatArray:
-    """Clearance of every link to every sphere at q and time t, shape (n, s)."""
+    """Clearance of every collision capsule to every sphere at q and time t, shape (k, s);
+    capsule b is carried by link ``chain.collision.links[b]``."""
     spheres = obstacles.at(t)
-    starts, ends = _segments(chain, q)
+    starts, ends = capsule_segments(chain, q)
     distances = link_point_distances(starts, ends, spheres.centers)
-    return distances - spheres.radii[None, :] - chain.link_radii[:, None]
+    return distances - spheres.radii[None, :] - chain.collision.radii[:, None]
 
 
 def first_collision_between(
@@ -75,11 +77,19 @@ def displacement_bound(chain: Chain, q0: FloatArray, q1: FloatArray) -> float:
 
     A point's speed is at most sum_j |qd_j| r_j, with r_j its distance from a revolute joint j
     (at most the lengths of the fixed offsets beyond j plus the extension of prismatic joints
-    beyond j) and r_j = 1 for a prismatic joint; integrated over the step with |dq_j| fixed.
+    beyond j, plus the farthest capsule end or the tip from its link's frame) and r_j = 1 for a
+    prismatic joint; integrated over the step with |dq_j| fixed.
     """
     dq = np.abs(np.asarray(q1) - np.asarray(q0))
     offsets = np.linalg.norm(chain.T_parent_joint[:, :3, 3], axis=1)
-    tip = float(np.linalg.norm(chain.T_last_tip[:3, 3]))
+    bodies = chain.collision
+    tip = float(
+        max(
+            np.linalg.norm(chain.T_last_tip[:3, 3]),
+            np.linalg.norm(bodies.starts, axis=1).max(initial=0.0),
+            np.linalg.norm(bodies.ends, axis=1).max(initial=0.0),
+        )
+    )
     prismatic = chain.joint_types == PRISMATIC
     extension = np.where(prismatic, np.maximum(np.abs(q0), np.abs(q1)), 0.0)
     bound = 0.0

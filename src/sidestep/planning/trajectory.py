@@ -35,6 +35,11 @@ class Trajectory:
         n_active: (link, sphere) pairs in a safety zone, shape (N,).
         tip_in_zone: the tip deviates inside a safety zone, shape (N,).
         target: index (1-based) of the waypoint pursued, shape (N,).
+        limit_scale: the factor the commanded velocity was scaled by so that no joint passes a
+            speed or position limit, shape (N,) (1 where it was not scaled).
+        limiting_joint: the joint that set it, shape (N,) (-1 where none did).
+        limit_kind: ``"position"`` or ``"velocity"`` for the limit that set it, ``""`` otherwise;
+            a tuple of N strings.
         wall_time_s: planning time, s.
     """
 
@@ -52,6 +57,9 @@ class Trajectory:
     n_active: IntArray
     tip_in_zone: IntArray
     target: IntArray
+    limit_scale: FloatArray
+    limiting_joint: IntArray
+    limit_kind: tuple[str, ...]
     wall_time_s: float
 
     @property

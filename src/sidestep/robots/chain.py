@@ -1,21 +1,24 @@
 """A serial kinematic chain as frozen arrays, ready for the compiled kernels.
 
 Conventions (METHOD.md section 2-3): joint ``i`` sits at the origin of frame ``i``; link ``i`` is
-the segment from joint ``i``'s origin toward joint ``i + 1``; the last link ends at the tip
-(the end-effector). Only joints ``0..i`` move a point on link ``i``: a link rides rigidly with its
-joint's frame (as a URDF child link), so a joint's origin is taken after its own motion, and a
-link followed by a prismatic joint ends where that joint sits before it slides
-(`sidestep.robots.kinematics.link_ends`).
+carried by joint ``i``'s frame after the joint's own motion (as a URDF child link), so only joints
+``0..i`` move a point on link ``i``; the last link carries the tip (the end-effector).
 
 Frame ``i`` is reached from the moved frame ``i - 1`` by the fixed transform ``T_parent_joint[i]``
 (``T_parent_joint[0]`` is the base-to-first-joint transform); the joint then moves its frame about
 (revolute, angle in rad) or along (prismatic, in length units) its unit axis, given in its own
-frame.
-The tip is ``T_last_tip`` after the last moved frame.
+frame. The tip is ``T_last_tip`` after the last moved frame.
+
+What can collide is a set of capsules (`Bodies`): segments fixed in a link's frame, each with a
+radius. By default each link is one capsule, the paper's cylindrical envelope: from its joint's
+origin to where the next joint sits before that joint's own motion (the tip for the last link; a
+prismatic joint's travel is the slide itself, not a link). A URDF's sphere and cylinder collision
+elements replace them link by link (`sidestep.robots.urdf`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -29,6 +32,26 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
+#: Task rows of the full pose: tip position (0-2) then tip orientation (3-5).
+POSE_ROWS = (0, 1, 2, 3, 4, 5)
+
+
+class Bodies(NamedTuple):
+    """Collision capsules, each a segment fixed in a link's frame with a radius.
+
+    Fields:
+        links: shape (k,), int64, index of the link (0..n-1) carrying each capsule.
+        starts: shape (k, 3), one end of each segment in its link's frame.
+        ends: shape (k, 3), the other end (equal to ``starts`` for a sphere).
+        radii: shape (k,), radius of each capsule (length unit).
+    """
+
+    links: IntArray
+    starts: FloatArray
+    ends: FloatArray
+    radii: FloatArray
+
+
 class ChainArrays(NamedTuple):
     """The chain as a tuple of arrays, the form the numba kernels take.
 
@@ -37,17 +60,28 @@ class ChainArrays(NamedTuple):
         joint_axes: shape (n, 3), unit axes in each joint's own frame.
         T_parent_joint: shape (n, 4, 4), fixed transforms to each joint frame.
         T_last_tip: shape (4, 4), fixed transform from the last joint frame to the tip.
-        link_radii: shape (n,), radius of each link's cylindrical envelope.
-        task_rows: shape (m,), int64, rows of the 3-D tip position that form the task (m = 2 for a
-            planar arm in x-y, 3 in space).
+        task_rows: shape (m,), int64, rows of the tip's 6-D velocity (linear x, y, z, then
+            angular) that form the task: (0, 1) for a planar arm in x-y, (0, 1, 2) for a position
+            in space, `POSE_ROWS` for the full pose.
+        body_links, body_starts, body_ends, body_radii: the collision capsules (`Bodies`).
+        tip_radius: radius of the tip's envelope (the largest capsule on the last link).
+        lower, upper: shape (n,), joint position limits (-inf / inf where there are none).
+        velocity_limits: shape (n,), joint speed limits, > 0 (inf where there are none).
     """
 
     joint_types: NDArray[np.int64]
     joint_axes: FloatArray
     T_parent_joint: FloatArray
     T_last_tip: FloatArray
-    link_radii: FloatArray
     task_rows: NDArray[np.int64]
+    body_links: NDArray[np.int64]
+    body_starts: FloatArray
+    body_ends: FloatArray
+    body_radii: FloatArray
+    tip_radius: float
+    lower: FloatArray
+    upper: FloatArray
+    velocity_limits: FloatArray
 
 
 def _readonly(array: NDArray[np.generic]) -> NDArray[np.generic]:
@@ -56,12 +90,37 @@ def _readonly(array: NDArray[np.generic]) -> NDArray[np.generic]:
     return array
 
 
+def link_segments(
+    joint_types: NDArray[np.int64],
+    T_parent_joint: FloatArray,
+    T_last_tip: FloatArray,
+    radii: FloatArray,
+) -> Bodies:
+    """The default bodies: link i is one capsule from its joint's origin to the next joint's
+    origin before that joint's motion (the tip for the last link), with radius ``radii[i]``.
+
+    The next joint's fixed transform already expresses that point in link i's frame, for a
+    revolute and a prismatic next joint alike.
+    """
+    n = len(joint_types)
+    ends = np.vstack([T_parent_joint[1:, :3, 3], T_last_tip[None, :3, 3]])
+    return Bodies(np.arange(n, dtype=np.int64), np.zeros((n, 3)), ends, np.asarray(radii, float))
+
+
 @dataclass(frozen=True, eq=False)
 class Chain:
     """A serial chain of revolute and prismatic joints (frozen; arrays are read-only).
 
-    Build one with a model function (`sidestep.robots.planar`, `sidestep.robots.sliding`) or
-    directly from arrays shaped as in `ChainArrays`.
+    Build one with a model function (`sidestep.robots.planar`, `sidestep.robots.sliding`,
+    `sidestep.robots.panda`, `sidestep.robots.load_urdf`) or directly from arrays shaped as in
+    `ChainArrays`.
+
+    Attributes:
+        link_radii: shape (n,), radius of each link's default capsule (used when ``bodies`` is
+            not given).
+        lower, upper: joint position limits, shape (n,); None for none (-inf, inf).
+        velocity_limits: joint speed limits, shape (n,); None for none (inf).
+        bodies: the collision capsules; None for the default link segments (`link_segments`).
     """
 
     name: str
@@ -72,6 +131,10 @@ class Chain:
     link_radii: FloatArray
     task_rows: NDArray[np.int64]
     joint_names: tuple[str, ...]
+    lower: FloatArray | None = None
+    upper: FloatArray | None = None
+    velocity_limits: FloatArray | None = None
+    bodies: Bodies | None = None
 
     def __post_init__(self) -> None:
         n = len(self.joint_types)
@@ -81,6 +144,9 @@ class Chain:
             "T_last_tip": (self.T_last_tip, (4, 4)),
             "link_radii": (self.link_radii, (n,)),
         }
+        for field in ("lower", "upper", "velocity_limits"):
+            if getattr(self, field) is not None:
+                shapes[field] = (getattr(self, field), (n,))
         for field, (value, shape) in shapes.items():
             if np.shape(value) != shape:
                 raise ValueError(f"Chain.{field} must have shape {shape}, got {np.shape(value)}")
@@ -90,16 +156,63 @@ class Chain:
             raise ValueError("Chain.joint_types must be REVOLUTE (0) or PRISMATIC (1)")
         if len(self.joint_names) != n:
             raise ValueError(f"Chain.joint_names must have {n} names")
+        if not set(np.asarray(self.task_rows).tolist()) <= set(POSE_ROWS):
+            raise ValueError("Chain.task_rows must be rows 0-5 of the tip's 6-D velocity")
         axes = np.asarray(self.joint_axes, dtype=float)
         norms = np.linalg.norm(axes, axis=1)
         if np.any(norms < 1e-12):
             raise ValueError("Chain.joint_axes must be non-zero")
-        object.__setattr__(self, "joint_types", _readonly(np.asarray(self.joint_types, np.int64)))
-        object.__setattr__(self, "joint_axes", _readonly(axes / norms[:, None]))
+        set_ = object.__setattr__
+        set_(self, "joint_types", _readonly(np.asarray(self.joint_types, np.int64)))
+        set_(self, "joint_axes", _readonly(axes / norms[:, None]))
         for field in ("T_parent_joint", "T_last_tip", "link_radii"):
-            value = np.asarray(getattr(self, field), dtype=np.float64)
-            object.__setattr__(self, field, _readonly(value))
-        object.__setattr__(self, "task_rows", _readonly(np.asarray(self.task_rows, np.int64)))
+            set_(self, field, _readonly(np.asarray(getattr(self, field), dtype=np.float64)))
+        set_(self, "task_rows", _readonly(np.asarray(self.task_rows, np.int64)))
+        self._set_limits(n)
+        self._set_bodies(n)
+
+    def _set_limits(self, n: int) -> None:
+        lower = np.full(n, -np.inf) if self.lower is None else np.asarray(self.lower, float)
+        upper = np.full(n, np.inf) if self.upper is None else np.asarray(self.upper, float)
+        speed = (
+            np.full(n, np.inf)
+            if self.velocity_limits is None
+            else np.asarray(self.velocity_limits, float)
+        )
+        if np.any(np.isnan(lower) | np.isnan(upper)) or np.any(lower > upper):
+            raise ValueError("Chain.lower must not exceed Chain.upper")
+        if np.any(np.isnan(speed) | (speed <= 0)):
+            raise ValueError("Chain.velocity_limits must be > 0")
+        object.__setattr__(self, "lower", _readonly(lower))
+        object.__setattr__(self, "upper", _readonly(upper))
+        object.__setattr__(self, "velocity_limits", _readonly(speed))
+
+    def _set_bodies(self, n: int) -> None:
+        bodies = self.bodies
+        if bodies is None:
+            bodies = link_segments(
+                self.joint_types, self.T_parent_joint, self.T_last_tip, self.link_radii
+            )
+        k = len(bodies.links)
+        if (
+            np.shape(bodies.starts) != (k, 3)
+            or np.shape(bodies.ends) != (k, 3)
+            or np.shape(bodies.radii) != (k,)
+        ):
+            raise ValueError("Chain.bodies: starts and ends need shape (k, 3), radii (k,)")
+        links = np.asarray(bodies.links, np.int64)
+        if k and (links.min() < 0 or links.max() >= n):
+            raise ValueError(f"Chain.bodies.links must be link indices in 0..{n - 1}")
+        radii = np.asarray(bodies.radii, float)
+        if np.any(~np.isfinite(radii) | (radii < 0)):
+            raise ValueError("Chain.bodies.radii must be finite and >= 0")
+        frozen = Bodies(
+            _readonly(links),
+            _readonly(np.asarray(bodies.starts, float)),
+            _readonly(np.asarray(bodies.ends, float)),
+            _readonly(radii),
+        )
+        object.__setattr__(self, "bodies", frozen)
 
     @property
     def n_joints(self) -> int:
@@ -108,8 +221,30 @@ class Chain:
 
     @property
     def task_dim(self) -> int:
-        """Dimension m of the end-effector position task (2 planar, 3 spatial)."""
+        """Dimension m of the task (2 planar, 3 spatial position, 6 full pose)."""
         return len(self.task_rows)
+
+    @property
+    def position_rows(self) -> NDArray[np.int64]:
+        """The task rows that are tip position coordinates (the rest are orientation)."""
+        return self.task_rows[self.task_rows < 3]
+
+    @property
+    def has_orientation(self) -> bool:
+        """True when the task includes the tip's orientation (the full pose)."""
+        return bool(np.any(self.task_rows >= 3))
+
+    @property
+    def collision(self) -> Bodies:
+        """The collision capsules (never None after construction)."""
+        assert self.bodies is not None
+        return self.bodies
+
+    @property
+    def tip_radius(self) -> float:
+        """Radius of the tip's envelope: the largest capsule carried by the last link."""
+        radii = self.collision.radii[self.collision.links == self.n_joints - 1]
+        return float(radii.max()) if len(radii) else 0.0
 
     @property
     def reach(self) -> float:
@@ -117,13 +252,27 @@ class Chain:
         offsets = np.linalg.norm(self.T_parent_joint[:, :3, 3], axis=1).sum()
         return float(offsets + np.linalg.norm(self.T_last_tip[:3, 3]))
 
+    def with_task(self, task_rows: tuple[int, ...]) -> Chain:
+        """The same robot with another task (e.g. `POSE_ROWS` for the full pose)."""
+        return dataclasses.replace(self, task_rows=np.asarray(task_rows, np.int64))
+
     def arrays(self) -> ChainArrays:
         """The chain in the tuple-of-arrays form the compiled kernels take."""
+        bodies = self.collision
+        assert self.lower is not None and self.upper is not None
+        assert self.velocity_limits is not None
         return ChainArrays(
             self.joint_types,
             self.joint_axes,
             self.T_parent_joint,
             self.T_last_tip,
-            self.link_radii,
             self.task_rows,
+            bodies.links,
+            bodies.starts,
+            bodies.ends,
+            bodies.radii,
+            self.tip_radius,
+            self.lower,
+            self.upper,
+            self.velocity_limits,
         )

@@ -45,20 +45,22 @@ def _apply(R: FloatArray, p: FloatArray, T: FloatArray) -> tuple[FloatArray, Flo
 
 
 @njit(cache=True)
-def joint_frames(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Joint origins and world joint axes.
+def joint_poses(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """World pose of every moved joint frame (the frame that carries link i), and the tip.
 
     Args:
         chain: the chain's arrays.
         q: joint positions, shape (n,).
 
     Returns:
-        origins: shape (n + 1, 3); row i < n is the origin of joint i's frame after its own
-            motion (for a prismatic joint the link it carries slides with it, as in URDF), row n
-            is the tip.
+        rotations: shape (n + 1, 3, 3); row i < n is joint i's frame after its own motion, row n
+            the tip frame.
+        origins: shape (n + 1, 3), the same frames' origins (for a prismatic joint the link it
+            carries slides with it, as in URDF).
         axes: shape (n, 3); joint i's unit axis in the base frame.
     """
     n = q.shape[0]
+    rotations = np.empty((n + 1, 3, 3))
     origins = np.empty((n + 1, 3))
     axes = np.empty((n, 3))
     R = np.eye(3)
@@ -71,31 +73,36 @@ def joint_frames(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatAr
             p = p + axes[i] * q[i]
         else:
             R = R @ _axis_rotation(axis, q[i])
+        rotations[i] = R
         origins[i] = p
     R, p = _apply(R, p, chain.T_last_tip)
+    rotations[n] = R
     origins[n] = p
+    return rotations, origins, axes
+
+
+@njit(cache=True)
+def joint_frames(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Joint origins, shape (n + 1, 3) (row n the tip), and world joint axes, shape (n, 3); see
+    `joint_poses`."""
+    _, origins, axes = joint_poses(chain, q)
     return origins, axes
 
 
 @njit(cache=True)
-def link_ends(
-    joint_types: IntArray, origins: FloatArray, axes: FloatArray, q: FloatArray
-) -> FloatArray:
-    """End of every link segment, shape (n, 3); link i runs from ``origins[i]`` to ``ends[i]``.
-
-    A link rides rigidly with its joint's frame, so it ends where the next joint sits *before*
-    that joint's own motion: for a revolute joint that is its origin, for a prismatic one its
-    origin less the slide (the travel between the two is the slide itself, not a link). The last
-    link ends at the tip.
-    """
-    n = axes.shape[0]
-    ends = np.empty((n, 3))
-    for i in range(n - 1):
-        ends[i] = origins[i + 1]
-        if joint_types[i + 1] == PRISMATIC:
-            ends[i] = ends[i] - axes[i + 1] * q[i + 1]
-    ends[n - 1] = origins[n]
-    return ends
+def body_segments(
+    chain: ChainArrays, rotations: FloatArray, origins: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """World end points of every collision capsule, each shape (k, 3), from `joint_poses`."""
+    k = chain.body_links.shape[0]
+    starts = np.empty((k, 3))
+    ends = np.empty((k, 3))
+    for b in range(k):
+        link = chain.body_links[b]
+        R = rotations[link]
+        starts[b] = origins[link] + R @ chain.body_starts[b]
+        ends[b] = origins[link] + R @ chain.body_ends[b]
+    return starts, ends
 
 
 @njit(cache=True)
@@ -133,11 +140,18 @@ def point_jacobian(
 
 @njit(cache=True)
 def tip_jacobian(chain: ChainArrays, origins: FloatArray, axes: FloatArray) -> FloatArray:
-    """Task Jacobian of the tip position, shape (m, n): the chain's task rows of the 3-D one."""
+    """Task Jacobian of the tip, shape (m, n): the chain's task rows of the tip's 6-D Jacobian
+    (linear velocity rows 0-2, then angular velocity rows 3-5, both in the base frame)."""
     n = axes.shape[0]
     J3 = point_jacobian(chain.joint_types, origins, axes, n - 1, origins[n])
     m = chain.task_rows.shape[0]
-    J = np.empty((m, n))
+    J = np.zeros((m, n))
     for r in range(m):
-        J[r] = J3[chain.task_rows[r]]
+        row = chain.task_rows[r]
+        if row < 3:
+            J[r] = J3[row]
+        else:
+            for j in range(n):
+                if chain.joint_types[j] != PRISMATIC:
+                    J[r, j] = axes[j, row - 3]
     return J
