@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import mixed_chain, random_q, reference_fk, reference_segments
-from sidestep.robots import PRISMATIC, Chain, planar, sliding
 from sidestep.planning.sweep import capsule_segments
+from sidestep.robots import PRISMATIC, Chain, planar, sliding
 from sidestep.robots.kinematics import joint_frames, point_jacobian, tip_jacobian
 
 CHAINS = {
@@ -276,7 +276,6 @@ def test_link_point_jacobian_against_pinocchio(name: str) -> None:
 def test_link_segments_ride_with_their_joint(name: str) -> None:
     """Each link segment is rigid in its joint's frame: only joints 0..i move either end."""
     chain = CHAINS[name]
-    arr = chain.arrays()
     rng = np.random.default_rng(5)
     q = random_q(chain, rng)
     starts, ends = capsule_segments(chain, q)

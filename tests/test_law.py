@@ -19,8 +19,8 @@ from sidestep.control.law import (
 from sidestep.control.methods import METHODS, AvoidanceParams, Controller
 from sidestep.control.pinv import pinv_and_projector
 from sidestep.geometry.distance import point_segment_distance, segment_parameter
-from sidestep.robots import PRISMATIC, Chain, planar, sliding
 from sidestep.planning.sweep import capsule_segments
+from sidestep.robots import PRISMATIC, Chain, planar, sliding
 from sidestep.robots.kinematics import joint_frames, point_jacobian, tip_jacobian
 
 PLANAR = planar([1.0] * 7, link_radius=0.05)
