@@ -31,5 +31,19 @@ class ScenarioError(SidestepError):
         super().__init__(f"{where}: {reason}")
 
 
+class RobotModelError(SidestepError, ValueError):
+    """A robot description that cannot be used (a URDF file, its links, a rail).
+
+    Attributes:
+        field: the offending field of the robot's description, e.g. ``"tip_link"``.
+        reason: what is wrong, in words.
+    """
+
+    def __init__(self, field: str, reason: str) -> None:
+        self.field = field
+        self.reason = reason
+        super().__init__(f"{field}: {reason}")
+
+
 class OutputError(SidestepError):
     """An output folder that cannot be written, or that holds something sidestep did not write."""

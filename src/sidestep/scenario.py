@@ -29,13 +29,14 @@ from pydantic import (
 )
 
 from sidestep.control.methods import METHODS, AvoidanceParams, NullspaceForm
-from sidestep.errors import ScenarioError
+from sidestep.errors import RobotModelError, ScenarioError
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
 from sidestep.geometry.rings import ring_count, sphere_ring
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import clearances
 from sidestep.robots.chain import Chain
-from sidestep.robots.models import SLIDING_LINK_LENGTH_MM, planar, sliding
+from sidestep.robots.models import SLIDING_LINK_LENGTH_MM, builtin_arm, planar, sliding
+from sidestep.robots.urdf import CollisionModel, Rail, load_urdf
 
 Vector = list[float]
 
@@ -55,7 +56,7 @@ class PlanarRobot(_Strict):
     link_lengths: Annotated[list[PositiveFloat], Field(min_length=1)]
     link_radius: NonNegativeFloat = 0.0
 
-    def chain(self) -> Chain:
+    def chain(self, folder: FilePath) -> Chain:
         return planar(self.link_lengths, self.link_radius)
 
 
@@ -68,11 +69,64 @@ class SlidingRobot(_Strict):
     )
     link_radius: NonNegativeFloat = 0.0
 
-    def chain(self) -> Chain:
+    def chain(self, folder: FilePath) -> Chain:
         return sliding(self.link_lengths, self.link_radius)
 
 
-RobotSpec = Annotated[PlanarRobot | SlidingRobot, Field(discriminator="type")]
+class RailSpec(_Strict):
+    """A linear axis under the arm's base (a prismatic joint first in q)."""
+
+    axis: Vector
+    travel: Annotated[list[float], Field(min_length=2, max_length=2)]
+    speed: PositiveFloat | None = None
+
+    def rail(self) -> Rail:
+        if len(self.axis) != 3:
+            raise RobotModelError("rail.axis", f"needs 3 coordinates, got {len(self.axis)}")
+        speed = float("inf") if self.speed is None else self.speed
+        return Rail(
+            (self.axis[0], self.axis[1], self.axis[2]), (self.travel[0], self.travel[1]), speed
+        )
+
+
+class UrdfRobot(_Strict):
+    """``type: urdf``: the serial chain of a URDF file from ``base_link`` to ``tip_link``.
+
+    ``file`` is relative to the scenario file's folder.
+    """
+
+    type: Literal["urdf"]
+    file: Annotated[str, Field(min_length=1)]
+    base_link: Annotated[str, Field(min_length=1)]
+    tip_link: Annotated[str, Field(min_length=1)]
+    link_radius: NonNegativeFloat = 0.0
+    collision: CollisionModel = "urdf"
+    rail: RailSpec | None = None
+
+    def chain(self, folder: FilePath) -> Chain:
+        rail = None if self.rail is None else self.rail.rail()
+        path = folder / self.file
+        return load_urdf(
+            path, self.base_link, self.tip_link, self.link_radius, self.collision, rail
+        )
+
+
+class ArmRobot(_Strict):
+    """``type: panda`` or ``type: iiwa14``: a built-in arm, base to flange, in metres."""
+
+    type: Literal["panda", "iiwa14"]
+    link_radius: NonNegativeFloat = 0.06
+    collision: CollisionModel = "urdf"
+    rail: RailSpec | None = None
+
+    def chain(self, folder: FilePath) -> Chain:
+        rail = None if self.rail is None else self.rail.rail()
+        return builtin_arm(self.type, rail, self.collision, self.link_radius)
+
+
+RobotSpec = Annotated[
+    PlanarRobot | SlidingRobot | UrdfRobot | ArmRobot, Field(discriminator="type")
+]
 
 
 class PathSpec(_Strict):
@@ -173,6 +227,8 @@ class AvoidanceSpec(_Strict):
     tip_deviation: bool = True
     lookahead_steps: NonNegativeFloat = AvoidanceParams.lookahead_steps
     damper: bool = True
+    limit_band: Annotated[float, Field(ge=0.0, lt=0.5)] = AvoidanceParams.limit_band
+    limit_time: PositiveFloat = AvoidanceParams.limit_time
 
     @model_validator(mode="after")
     def _ordered(self) -> AvoidanceSpec:
@@ -196,7 +252,10 @@ class ScenarioSpec(_Strict):
     stall_steps: PositiveInt = 200
 
 
-_UNION_TAGS = {("robot",): {"planar", "sliding"}, ("obstacles", int): {"sphere", "ring"}}
+_UNION_TAGS = {
+    ("robot",): {"planar", "sliding", "urdf", "panda", "iiwa14"},
+    ("obstacles", int): {"sphere", "ring"},
+}
 
 
 def _field_path(loc: tuple[int | str, ...]) -> str:
@@ -266,21 +325,29 @@ class Scenario:
     Build one with `load_scenario` (file or built-in name) or `Scenario.from_dict`.
     """
 
-    def __init__(self, spec: ScenarioSpec, source: str) -> None:
+    def __init__(self, spec: ScenarioSpec, source: str, folder: FilePath | None = None) -> None:
         self.spec = spec
         self.source = source
+        self.folder = FilePath.cwd() if folder is None else folder
         self.problem = self._build_problem()
 
     @classmethod
-    def from_dict(cls, data: Any, source: str = "<dict>") -> Scenario:
-        """Validate a scenario given as a mapping (as loaded from YAML)."""
+    def from_dict(
+        cls, data: Any, source: str = "<dict>", folder: FilePath | None = None
+    ) -> Scenario:
+        """Validate a scenario given as a mapping (as loaded from YAML).
+
+        Args:
+            folder: where files the scenario names (a URDF) are looked up; default: the current
+                folder.
+        """
         if not isinstance(data, dict):
             raise ScenarioError(source, "", "a scenario must be a mapping of fields")
         try:
             spec = ScenarioSpec.model_validate(data)
         except ValidationError as error:
             raise _first_error(source, error) from None
-        return cls(spec, source)
+        return cls(spec, source, folder)
 
     @property
     def name(self) -> str:
@@ -375,7 +442,9 @@ class Scenario:
     def _build_problem(self) -> Problem:
         spec, src = self.spec, self.source
         try:
-            chain = spec.robot.chain()
+            chain = spec.robot.chain(self.folder)
+        except RobotModelError as error:
+            raise ScenarioError(src, f"robot.{error.field}", error.reason) from None
         except ValueError as error:
             raise ScenarioError(src, "robot", str(error)) from None
         n, dim = chain.n_joints, chain.task_dim
@@ -384,6 +453,7 @@ class Scenario:
                 src, "q0", f"needs {n} joint values for this robot, got {len(spec.q0)}"
             )
         q0 = _vector(src, "q0", spec.q0, n)
+        self._check_limits(chain, q0)
         waypoints = np.array(
             [
                 _vector(src, f"path.waypoints[{i}]", w, dim)
@@ -410,6 +480,8 @@ class Scenario:
             tip_deviation=a.tip_deviation,
             lookahead_steps=a.lookahead_steps,
             damper=a.damper,
+            limit_band=a.limit_band,
+            limit_time=a.limit_time,
         )
         return Problem.create(
             name=spec.name,
@@ -425,6 +497,18 @@ class Scenario:
             stall_steps=spec.stall_steps,
             description=spec.description,
         )
+
+    def _check_limits(self, chain: Chain, q0: np.ndarray) -> None:
+        assert chain.lower is not None and chain.upper is not None
+        outside = (q0 < chain.lower) | (q0 > chain.upper)
+        if np.any(outside):
+            i = int(np.argmax(outside))
+            raise ScenarioError(
+                self.source,
+                f"q0[{i}]",
+                f"{q0[i]:g} is outside the limits of {chain.joint_names[i]} "
+                f"[{chain.lower[i]:g}, {chain.upper[i]:g}]",
+            )
 
     def _check_start(
         self, chain: Chain, q0: np.ndarray, obstacles: Obstacles, fields: list[str]
@@ -471,21 +555,22 @@ def builtin_scenarios() -> dict[str, str]:
     return out
 
 
-def _read(source: str) -> tuple[str, str]:
-    """The text of a scenario file or built-in name, and the name to report it by."""
+def _read(source: str) -> tuple[str, str, FilePath]:
+    """The text of a scenario file or built-in name, the name to report it by, and its folder."""
     path = FilePath(source)
     if path.is_dir():
         raise ScenarioError(source, "", "is a folder, not a scenario file")
     if path.is_file():
         try:
-            return path.read_text(encoding="utf-8"), str(path)
+            return path.read_text(encoding="utf-8"), str(path), path.parent
         except UnicodeDecodeError:
             raise ScenarioError(source, "", "is not a UTF-8 text file") from None
         except OSError as error:
             raise ScenarioError(source, "", f"cannot be read ({error.strerror})") from None
     builtin = resources.files("sidestep") / "scenarios" / f"{source}.yaml"
     if not path.suffix and builtin.is_file():
-        return builtin.read_text(encoding="utf-8"), f"builtin:{source}"
+        folder = FilePath(str(builtin)).parent
+        return builtin.read_text(encoding="utf-8"), f"builtin:{source}", folder
     raise ScenarioError(
         source, "", "no such file or built-in scenario (`sidestep scenarios` lists them)"
     )
@@ -511,7 +596,7 @@ _Loader.add_implicit_resolver(
 
 def load_scenario(source: str) -> Scenario:
     """Load and validate a scenario from a file path or a built-in name such as ``paper/case1``."""
-    text, name = _read(source)
+    text, name, folder = _read(source)
     try:
         data = yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
     except yaml.YAMLError as error:
@@ -521,4 +606,4 @@ def load_scenario(source: str) -> Scenario:
         context = getattr(error, "context", None)
         what = ": " + " ".join(str(p) for p in (context, problem) if p) if problem else ""
         raise ScenarioError(name, "", f"invalid YAML{where}{what}") from None
-    return Scenario.from_dict(data, name)
+    return Scenario.from_dict(data, name, folder)

@@ -1,12 +1,14 @@
-"""Built-in chains: the paper's planar arm and its sliding (rail) manipulator."""
+"""Built-in chains: the paper's planar arm and sliding (rail) manipulator, and real 7-axis arms."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from importlib import resources
 
 import numpy as np
 
 from sidestep.robots.chain import PRISMATIC, REVOLUTE, Chain, FloatArray
+from sidestep.robots.urdf import CollisionModel, Rail, load_urdf
 
 #: Revolute link length of the paper's sliding manipulator, mm (METHOD.md section 7: inferred from
 #: its initial configuration and position; the real lengths are not published).
@@ -79,3 +81,47 @@ def sliding(
         task_rows=np.array([0, 1, 2]),
         joint_names=("rail", *(f"joint{i + 1}" for i in range(1, n))),
     )
+
+
+#: The arms shipped as URDF files in ``sidestep/robots/data``: file, base link, tip link (the
+#: flange).
+BUILTIN_ARMS = {
+    "panda": ("panda.urdf", "panda_link0", "panda_link8"),
+    "iiwa14": ("iiwa14.urdf", "iiwa_link_0", "iiwa_link_ee"),
+}
+
+
+def builtin_arm(
+    name: str,
+    rail: Rail | None = None,
+    collision: CollisionModel = "urdf",
+    link_radius: float = 0.06,
+) -> Chain:
+    """A built-in arm (`BUILTIN_ARMS`: ``"panda"``, ``"iiwa14"``), base to flange, in metres.
+
+    Kinematics and limits are the manufacturers' published values; collision capsules are
+    approximate envelopes of the links (see the URDF files' headers).
+
+    Args:
+        name: a key of `BUILTIN_ARMS`.
+        rail: mount the base on a linear axis (a prismatic joint first in q).
+        collision: ``"urdf"`` (the files' capsules) or ``"segments"`` (joint-to-joint segments of
+            ``link_radius``, the paper's envelope).
+        link_radius: radius of the default segments, m.
+    """
+    if name not in BUILTIN_ARMS:
+        raise ValueError(f"unknown arm {name!r} (known: {', '.join(BUILTIN_ARMS)})")
+    filename, base_link, tip_link = BUILTIN_ARMS[name]
+    with resources.as_file(resources.files("sidestep.robots") / "data" / filename) as path:
+        return load_urdf(path, base_link, tip_link, link_radius, collision, rail)
+
+
+def panda(rail: Rail | None = None, collision: CollisionModel = "urdf") -> Chain:
+    """Franka Emika Panda, base (``panda_link0``) to flange (``panda_link8``); see `builtin_arm`."""
+    return builtin_arm("panda", rail, collision)
+
+
+def iiwa14(rail: Rail | None = None, collision: CollisionModel = "urdf") -> Chain:
+    """KUKA LBR iiwa 14 R820, base (``iiwa_link_0``) to flange (``iiwa_link_ee``); see
+    `builtin_arm`."""
+    return builtin_arm("iiwa14", rail, collision)

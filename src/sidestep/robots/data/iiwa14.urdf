@@ -7,8 +7,8 @@
   0.126 m from A6 to the flange, all axes in one line when the arm is stretched; axis ranges
   +-170, +-120, +-170, +-120, +-170, +-120, +-175 deg; maximum speeds 85, 85, 100, 75, 130, 135,
   135 deg/s; maximum torques 320, 320, 176, 176, 110, 40, 40 N m). The zero configuration is the
-  arm straight up; axes alternate z / y, with A4 turning about -y so that positive angles match
-  the robot controller's sign convention (as in the ROS-Industrial description). Every link frame
+  arm straight up; axes alternate z / y, with A4 turning about -y as in the ROS-Industrial
+  description (so that the same joint angles give the same pose there). Every link frame
   has the world's orientation at zero; iiwa_link_ee is the flange frame, 0.126 m along z of
   iiwa_link_7 with no rotation.
 

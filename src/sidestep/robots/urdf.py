@@ -1,0 +1,242 @@
+"""Serial chains read from URDF files (parsed with yourdfpy, imported only when a URDF is loaded).
+
+The chain runs from ``base_link`` down the tree to ``tip_link``. Fixed joints are folded into the
+transforms around them; revolute, continuous and prismatic joints become the chain's joints, with
+their position limits (continuous: none) and speed limits (``<limit velocity>``, none if absent or
+0). Floating and planar joints, and mimic joints, are not supported.
+
+Collision geometry: every link's ``<collision>`` spheres and cylinders become capsules on the
+chain link whose frame carries it (a cylinder is read as the capsule that contains it: its axis
+segment with its radius; a ``<capsule>`` element, which URDF itself does not define but some
+tools write, is the same capsule). A link with neither keeps the default segment with
+``link_radius``; boxes and meshes are not used. Geometry on the base link (and links fixed to it)
+cannot move and is not modelled, except on a `Rail`, whose carriage carries the base.
+"""
+
+from __future__ import annotations
+
+import difflib
+import io
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+from sidestep.errors import RobotModelError
+from sidestep.robots.chain import PRISMATIC, REVOLUTE, Bodies, Chain, FloatArray, link_segments
+
+if TYPE_CHECKING:
+    import yourdfpy
+
+CollisionModel = Literal["urdf", "segments"]
+
+_MOVING = {"revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC}
+
+
+@dataclass(frozen=True)
+class Rail:
+    """A linear axis the arm's base rides on: a prismatic joint placed first in q.
+
+    Attributes:
+        axis: direction of travel in the world frame, shape (3,) (normalised).
+        travel: (lower, upper) limits of the carriage position, length unit.
+        speed: speed limit of the carriage, length/s (inf for none).
+    """
+
+    axis: tuple[float, float, float]
+    travel: tuple[float, float]
+    speed: float = float("inf")
+
+    def __post_init__(self) -> None:
+        axis = np.asarray(self.axis, dtype=float)
+        if axis.shape != (3,) or not np.all(np.isfinite(axis)) or np.linalg.norm(axis) == 0:
+            raise RobotModelError("rail.axis", "must be a non-zero 3-vector")
+        lower, upper = self.travel
+        if not lower <= upper:
+            raise RobotModelError("rail.travel", "must be [lower, upper] with lower <= upper")
+        if not self.speed > 0:
+            raise RobotModelError("rail.speed", "must be > 0")
+
+
+def _parse(path: Path) -> yourdfpy.URDF:
+    """The URDF at ``path``, with ``<capsule>`` elements read as cylinders (same capsule here)."""
+    import yourdfpy
+    from lxml import etree
+
+    if not path.is_file():
+        raise RobotModelError("file", f"no such URDF file: {path}")
+    try:
+        tree = etree.parse(str(path))
+    except (OSError, etree.XMLSyntaxError) as error:
+        raise RobotModelError("file", f"{path} is not valid XML ({error})") from None
+    for capsule in tree.getroot().iter("capsule"):
+        capsule.tag = "cylinder"
+    try:
+        return yourdfpy.URDF.load(
+            io.BytesIO(etree.tostring(tree)),
+            build_scene_graph=False,
+            build_collision_scene_graph=False,
+            load_meshes=False,
+            load_collision_meshes=False,
+        )
+    except (ValueError, KeyError, AttributeError, TypeError) as error:
+        raise RobotModelError("file", f"{path} is not a valid URDF ({error})") from None
+
+
+def _known_link(robot: yourdfpy.URDF, name: str, field: str) -> None:
+    if name not in robot.link_map:
+        close = difflib.get_close_matches(name, list(robot.link_map), n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise RobotModelError(field, f"no link {name!r} in the URDF{hint}")
+
+
+def _joint_path(robot: yourdfpy.URDF, base_link: str, tip_link: str) -> list[Any]:
+    """The joints from ``base_link`` down to ``tip_link``, in order."""
+    _known_link(robot, base_link, "base_link")
+    _known_link(robot, tip_link, "tip_link")
+    parent_joint = {joint.child: joint for joint in robot.robot.joints}
+    joints = []
+    link = tip_link
+    while link != base_link:
+        joint = parent_joint.get(link)
+        if joint is None:
+            raise RobotModelError(
+                "tip_link",
+                f"{tip_link!r} is not below {base_link!r}: going up from it reaches the root "
+                f"{link!r} (the two links are on different branches)",
+            )
+        joints.append(joint)
+        link = joint.parent
+    if not joints:
+        raise RobotModelError("tip_link", "must differ from base_link")
+    return joints[::-1]
+
+
+def _origin(T: np.ndarray | None) -> FloatArray:
+    return np.eye(4) if T is None else np.asarray(T, dtype=float)
+
+
+def _capsules(link: Any, T_frame_link: FloatArray) -> list[tuple[FloatArray, FloatArray, float]]:
+    """The link's sphere and cylinder collision elements as (start, end, radius) in the frame
+    that carries the link (``T_frame_link``: that frame to the link's own)."""
+    out = []
+    for collision in link.collisions:
+        T = T_frame_link @ _origin(collision.origin)
+        geometry = collision.geometry
+        if geometry.sphere is not None:
+            center = T[:3, 3].copy()
+            out.append((center, center, float(geometry.sphere.radius)))
+        elif geometry.cylinder is not None:
+            half = 0.5 * float(geometry.cylinder.length) * T[:3, 2]
+            out.append((T[:3, 3] - half, T[:3, 3] + half, float(geometry.cylinder.radius)))
+    return out
+
+
+def load_urdf(
+    path: str | Path,
+    base_link: str,
+    tip_link: str,
+    link_radius: float = 0.0,
+    collision: CollisionModel = "urdf",
+    rail: Rail | None = None,
+) -> Chain:
+    """The serial chain of a URDF from ``base_link`` to ``tip_link`` (see the module docstring).
+
+    Args:
+        path: the URDF file (lengths in its unit, metres by the URDF convention).
+        base_link, tip_link: link names; the tip is the origin of ``tip_link``.
+        link_radius: radius of the default segment of a link without collision spheres or
+            cylinders (all links with ``collision="segments"``).
+        collision: ``"urdf"`` to use the file's collision elements, ``"segments"`` for the
+            paper's segment envelope everywhere.
+        rail: mount the base on a linear axis (a prismatic joint first in q).
+
+    Raises:
+        RobotModelError: naming the field (``file``, ``base_link``, ``tip_link``) and the problem.
+    """
+    robot = _parse(Path(path))
+    joints = _joint_path(robot, base_link, tip_link)
+    types: list[int] = []
+    axes: list[FloatArray] = []
+    T_parents: list[FloatArray] = []
+    names: list[str] = []
+    lower: list[float] = []
+    upper: list[float] = []
+    speed: list[float] = []
+    # link name -> (index of the moving frame that carries it, -1 for the base; that frame to it)
+    frames: dict[str, tuple[int, FloatArray]] = {base_link: (-1, np.eye(4))}
+    T_acc = np.eye(4)
+    for joint in joints:
+        T_acc = T_acc @ _origin(joint.origin)
+        if joint.mimic is not None:
+            raise RobotModelError("file", f"joint {joint.name!r} mimics another: not supported")
+        if joint.type == "fixed":
+            frames[joint.child] = (len(types) - 1, T_acc.copy())
+            continue
+        if joint.type not in _MOVING:
+            raise RobotModelError(
+                "file",
+                f"joint {joint.name!r} has type {joint.type!r}, not supported "
+                "(revolute, continuous, prismatic, fixed)",
+            )
+        axis = np.asarray(joint.axis, dtype=float)
+        if not np.linalg.norm(axis) > 0:
+            raise RobotModelError("file", f"joint {joint.name!r} has a zero axis")
+        types.append(_MOVING[joint.type])
+        axes.append(axis)
+        T_parents.append(T_acc)
+        names.append(joint.name)
+        limit = joint.limit
+        bounded = joint.type != "continuous" and limit is not None
+        lower.append(limit.lower if bounded and limit.lower is not None else -np.inf)
+        upper.append(limit.upper if bounded and limit.upper is not None else np.inf)
+        speed.append(limit.velocity if limit is not None and limit.velocity else np.inf)
+        frames[joint.child] = (len(types) - 1, np.eye(4))
+        T_acc = np.eye(4)
+    if not types:
+        raise RobotModelError("tip_link", f"no movable joint between {base_link!r} and it")
+
+    if rail is not None:
+        types.insert(0, PRISMATIC)
+        axes.insert(0, np.asarray(rail.axis, dtype=float))
+        T_parents.insert(0, np.eye(4))
+        names.insert(0, "rail")
+        lower.insert(0, rail.travel[0])
+        upper.insert(0, rail.travel[1])
+        speed.insert(0, rail.speed)
+        frames = {name: (index + 1, T) for name, (index, T) in frames.items()}
+
+    chain_types = np.array(types, dtype=np.int64)
+    T_parent_joint = np.stack(T_parents)
+    n = len(types)
+    capsules: list[list[tuple[FloatArray, FloatArray, float]]] = [[] for _ in range(n)]
+    if collision == "urdf":
+        for name, (index, T) in frames.items():
+            if index >= 0:
+                capsules[index].extend(_capsules(robot.link_map[name], T))
+    defaults = link_segments(chain_types, T_parent_joint, T_acc, np.full(n, float(link_radius)))
+    links, starts, ends, radii = [], [], [], []
+    for i in range(n):
+        own = capsules[i] or [(defaults.starts[i], defaults.ends[i], float(defaults.radii[i]))]
+        for start, end, radius in own:
+            links.append(i)
+            starts.append(start)
+            ends.append(end)
+            radii.append(radius)
+    return Chain(
+        name=robot.robot.name + ("-on-rail" if rail is not None else ""),
+        joint_types=chain_types,
+        joint_axes=np.array(axes),
+        T_parent_joint=T_parent_joint,
+        T_last_tip=T_acc,
+        link_radii=np.full(n, float(link_radius)),
+        task_rows=np.array([0, 1, 2]),
+        joint_names=tuple(names),
+        lower=np.array(lower, dtype=float),
+        upper=np.array(upper, dtype=float),
+        velocity_limits=np.array(speed, dtype=float),
+        bodies=Bodies(
+            np.array(links, dtype=np.int64), np.array(starts), np.array(ends), np.array(radii)
+        ),
+    )
