@@ -499,7 +499,6 @@ class Scenario:
         )
 
     def _check_limits(self, chain: Chain, q0: np.ndarray) -> None:
-        assert chain.lower is not None and chain.upper is not None
         outside = (q0 < chain.lower) | (q0 > chain.upper)
         if np.any(outside):
             i = int(np.argmax(outside))

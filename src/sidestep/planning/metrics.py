@@ -46,14 +46,42 @@ def _json_safe(value: Any) -> Any:
     return value
 
 
+def joint_limit_report(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
+    """How the joint limits shaped the plan, for the summary.
+
+    Keys: ``steps_scaled`` (steps whose velocity was scaled down so no joint passed a limit),
+    ``min_scale``, ``events`` (per joint and kind of limit that set a scale: the joint's name,
+    ``"position"`` or ``"velocity"``, the number of steps and the first time), and
+    ``max_violation`` (how far any recorded joint position is outside its limits: 0 when they
+    all held; speeds are within their limits by construction of the scaling).
+    """
+    chain = problem.chain
+    scaled = trajectory.limit_scale < 1.0
+    events: dict[tuple[int, str], list[float]] = {}
+    for k in np.flatnonzero(scaled):
+        key = (int(trajectory.limiting_joint[k]), trajectory.limit_kind[k])
+        events.setdefault(key, []).append(float(trajectory.t[k]))
+    violation = np.maximum(chain.lower - trajectory.q, trajectory.q - chain.upper)
+    return {
+        "steps_scaled": int(np.count_nonzero(scaled)),
+        "min_scale": float(trajectory.limit_scale.min()),
+        "events": [
+            {"joint": chain.joint_names[j], "limit": kind, "steps": len(times), "first_t": times[0]}
+            for (j, kind), times in sorted(events.items())
+        ],
+        "max_violation": float(max(0.0, violation.max())),
+    }
+
+
 def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
     """The plan's summary as a JSON-ready dict.
 
     Keys: scenario, description, method, status, reason, reached, steps, dt, duration,
     min_clearance, min_clearance_link (1-based), min_clearance_step, max_joint_speed,
     max_joint_speed_per_joint, max_joint_accel, max_path_deviation, rms_path_deviation,
-    waypoints_reached, waypoints_total, steps_in_zone, steps_tip_in_zone, wall_time_s, and the
-    robot and method parameters. Speeds are in each joint's unit per second (rad/s or length/s).
+    waypoints_reached, waypoints_total, steps_in_zone, steps_tip_in_zone, joint_limits (see
+    `joint_limit_report`), wall_time_s, and the robot and method parameters. Speeds are in each
+    joint's unit per second (rad/s or length/s).
     Values that are not finite (a diverged plan) are written as None.
     """
     dt = problem.path.dt
@@ -88,11 +116,15 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
             "waypoints_total": problem.path.n_waypoints,
             "steps_in_zone": int(np.count_nonzero(trajectory.n_active)),
             "steps_tip_in_zone": int(np.count_nonzero(trajectory.tip_in_zone)),
+            "joint_limits": joint_limit_report(problem, trajectory),
             "wall_time_s": trajectory.wall_time_s,
             "robot": {
                 "name": problem.chain.name,
                 "joints": list(problem.chain.joint_names),
                 "task_dim": problem.chain.task_dim,
+                "lower": [float(v) for v in problem.chain.lower],
+                "upper": [float(v) for v in problem.chain.upper],
+                "velocity_limits": [float(v) for v in problem.chain.velocity_limits],
             },
             "parameters": {
                 "safety_radius": params.safety_radius,
@@ -105,6 +137,8 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
                 "tip_deviation": params.tip_deviation,
                 "lookahead_steps": params.lookahead_steps,
                 "damper": params.damper,
+                "limit_band": params.limit_band,
+                "limit_time": params.limit_time,
                 "step": problem.path.step,
                 "speed": problem.path.speed,
                 "tolerance": problem.path.tolerance,

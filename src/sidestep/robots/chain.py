@@ -19,7 +19,7 @@ elements replace them link by link (`sidestep.robots.urdf`).
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -107,6 +107,11 @@ def link_segments(
     return Bodies(np.arange(n, dtype=np.int64), np.zeros((n, 3)), ends, np.asarray(radii, float))
 
 
+def _no_limits() -> FloatArray:
+    """Default of the limit fields: an empty array, read as no limits."""
+    return np.empty(0)
+
+
 @dataclass(frozen=True, eq=False)
 class Chain:
     """A serial chain of revolute and prismatic joints (frozen; arrays are read-only).
@@ -118,8 +123,8 @@ class Chain:
     Attributes:
         link_radii: shape (n,), radius of each link's default capsule (used when ``bodies`` is
             not given).
-        lower, upper: joint position limits, shape (n,); None for none (-inf, inf).
-        velocity_limits: joint speed limits, shape (n,); None for none (inf).
+        lower, upper: joint position limits, shape (n,); left out (or empty): none (-inf, inf).
+        velocity_limits: joint speed limits, shape (n,); left out (or empty): none (inf).
         bodies: the collision capsules; None for the default link segments (`link_segments`).
     """
 
@@ -131,9 +136,9 @@ class Chain:
     link_radii: FloatArray
     task_rows: NDArray[np.int64]
     joint_names: tuple[str, ...]
-    lower: FloatArray | None = None
-    upper: FloatArray | None = None
-    velocity_limits: FloatArray | None = None
+    lower: FloatArray = field(default_factory=_no_limits)
+    upper: FloatArray = field(default_factory=_no_limits)
+    velocity_limits: FloatArray = field(default_factory=_no_limits)
     bodies: Bodies | None = None
 
     def __post_init__(self) -> None:
@@ -144,12 +149,12 @@ class Chain:
             "T_last_tip": (self.T_last_tip, (4, 4)),
             "link_radii": (self.link_radii, (n,)),
         }
-        for field in ("lower", "upper", "velocity_limits"):
-            if getattr(self, field) is not None:
-                shapes[field] = (getattr(self, field), (n,))
-        for field, (value, shape) in shapes.items():
+        for name in ("lower", "upper", "velocity_limits"):
+            if np.size(getattr(self, name)):
+                shapes[name] = (getattr(self, name), (n,))
+        for name, (value, shape) in shapes.items():
             if np.shape(value) != shape:
-                raise ValueError(f"Chain.{field} must have shape {shape}, got {np.shape(value)}")
+                raise ValueError(f"Chain.{name} must have shape {shape}, got {np.shape(value)}")
         if n == 0:
             raise ValueError("Chain needs at least one joint")
         if not set(np.asarray(self.joint_types).tolist()) <= {REVOLUTE, PRISMATIC}:
@@ -165,20 +170,19 @@ class Chain:
         set_ = object.__setattr__
         set_(self, "joint_types", _readonly(np.asarray(self.joint_types, np.int64)))
         set_(self, "joint_axes", _readonly(axes / norms[:, None]))
-        for field in ("T_parent_joint", "T_last_tip", "link_radii"):
-            set_(self, field, _readonly(np.asarray(getattr(self, field), dtype=np.float64)))
+        for name in ("T_parent_joint", "T_last_tip", "link_radii"):
+            set_(self, name, _readonly(np.asarray(getattr(self, name), dtype=np.float64)))
         set_(self, "task_rows", _readonly(np.asarray(self.task_rows, np.int64)))
         self._set_limits(n)
         self._set_bodies(n)
 
     def _set_limits(self, n: int) -> None:
-        lower = np.full(n, -np.inf) if self.lower is None else np.asarray(self.lower, float)
-        upper = np.full(n, np.inf) if self.upper is None else np.asarray(self.upper, float)
-        speed = (
-            np.full(n, np.inf)
-            if self.velocity_limits is None
-            else np.asarray(self.velocity_limits, float)
-        )
+        def given(value: FloatArray, default: float) -> FloatArray:
+            return np.asarray(value, float) if np.size(value) else np.full(n, default)
+
+        lower = given(self.lower, -np.inf)
+        upper = given(self.upper, np.inf)
+        speed = given(self.velocity_limits, np.inf)
         if np.any(np.isnan(lower) | np.isnan(upper)) or np.any(lower > upper):
             raise ValueError("Chain.lower must not exceed Chain.upper")
         if np.any(np.isnan(speed) | (speed <= 0)):
@@ -259,8 +263,6 @@ class Chain:
     def arrays(self) -> ChainArrays:
         """The chain in the tuple-of-arrays form the compiled kernels take."""
         bodies = self.collision
-        assert self.lower is not None and self.upper is not None
-        assert self.velocity_limits is not None
         return ChainArrays(
             self.joint_types,
             self.joint_axes,

@@ -1,0 +1,138 @@
+"""Every scenario in scenarios/robots/, planned with gp-wadv and checked from its trajectory alone.
+
+The arm's collision geometry is recomputed from the joint trajectory by Pinocchio (its own URDF
+parser, kinematics and collision placements; a rail is Pinocchio's prismatic root joint), so a
+bug in sidestep's loader or kernels cannot hide a collision. Joint positions are checked against
+the limits in the URDF file itself.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sidestep import builtin_scenarios, load_scenario, plan
+from sidestep.robots.models import BUILTIN_ARMS
+
+pin = pytest.importorskip("pinocchio")
+
+ROBOTS = sorted(name for name in builtin_scenarios() if name.startswith("robots/"))
+SUBSAMPLES = 4  # states checked between recorded steps (q and spheres interpolated linearly)
+
+
+def test_the_issue_s_robot_scenarios_are_built_in() -> None:
+    assert len(ROBOTS) >= 4
+    kinds = {load_scenario(name).spec.robot.type for name in ROBOTS}
+    assert {"panda", "iiwa14"} <= kinds
+    assert any(load_scenario(name).spec.robot.rail is not None for name in ROBOTS)  # type: ignore[union-attr]
+
+
+class PinocchioArm:
+    """The scenario's arm as Pinocchio sees it: world capsules of its moving collision shapes."""
+
+    def __init__(self, robot_type: str, rail_axis: list[float] | None) -> None:
+        filename = BUILTIN_ARMS[robot_type][0]
+        path = Path(str(resources.files("sidestep.robots") / "data" / filename))
+        if rail_axis is None:
+            self.model = pin.buildModelFromUrdf(str(path))
+        else:
+            assert rail_axis == [1.0, 0.0, 0.0]  # the scenarios' rails run along x
+            self.model = pin.buildModelFromUrdf(str(path), pin.JointModelPX())
+        self.geometry = pin.buildGeomFromUrdf(self.model, str(path), pin.GeometryType.COLLISION)
+        self.data = self.model.createData()
+        self.geometry_data = pin.GeometryData(self.geometry)
+        self.lower = self.model.lowerPositionLimit.copy()
+        self.upper = self.model.upperPositionLimit.copy()
+        # shapes on the fixed base cannot move: the planner does not model them
+        self.moving = [k for k, g in enumerate(self.geometry.geometryObjects) if g.parentJoint != 0]
+
+    def capsules(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """World segment ends, each shape (k, 3), and radii (k,) of the moving shapes at q."""
+        pin.forwardKinematics(self.model, self.data, q)
+        pin.updateGeometryPlacements(self.model, self.data, self.geometry, self.geometry_data)
+        starts, ends, radii = [], [], []
+        for k in self.moving:
+            shape = self.geometry.geometryObjects[k].geometry
+            placement = self.geometry_data.oMg[k]
+            center = placement.translation
+            # a cylinder's capsule runs along its z axis; a sphere has no half length
+            half = getattr(shape, "halfLength", 0.0) * placement.rotation[:, 2]
+            starts.append(center - half)
+            ends.append(center + half)
+            radii.append(shape.radius)
+        return np.array(starts), np.array(ends), np.array(radii)
+
+
+def segment_point_distances(a: np.ndarray, b: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Distance of each segment a[i]-b[i] to each point, shape (k, s)."""
+    ab = (b - a)[:, None, :]
+    length_sq = np.maximum(np.sum(ab * ab, axis=-1), 1e-300)
+    t = np.clip(np.sum((points[None] - a[:, None]) * ab, axis=-1) / length_sq, 0.0, 1.0)
+    closest = a[:, None] + t[..., None] * ab
+    return np.linalg.norm(points[None] - closest, axis=-1)
+
+
+@pytest.fixture(scope="module", params=ROBOTS)
+def planned(request: pytest.FixtureRequest):  # type: ignore[no-untyped-def]
+    scenario = load_scenario(request.param)
+    return request.param, scenario, plan(scenario.problem, "gp-wadv")
+
+
+def test_reaches_every_waypoint(planned) -> None:  # type: ignore[no-untyped-def]
+    name, scenario, trajectory = planned
+    assert trajectory.status == "reached", (name, trajectory.reason)
+    path = scenario.problem.path
+    for waypoint in path.points[1:]:
+        assert np.linalg.norm(trajectory.tip - waypoint, axis=1).min() <= path.tolerance
+
+
+def test_positive_clearance_everywhere_by_pinocchio(planned) -> None:  # type: ignore[no-untyped-def]
+    """Clearance > 0 at every step and between steps, from Pinocchio's collision placements."""
+    name, scenario, trajectory = planned
+    spec = scenario.spec.robot
+    rail = None if spec.rail is None else [float(v) for v in spec.rail.axis]
+    arm = PinocchioArm(spec.type, rail)
+    obstacles = scenario.problem.obstacles
+    worst = np.inf
+    for k in range(trajectory.steps):
+        for f in np.linspace(0.0, 1.0, SUBSAMPLES + 1)[:-1]:
+            q = (1 - f) * trajectory.q[k] + f * trajectory.q[k + 1]
+            t = (1 - f) * trajectory.t[k] + f * trajectory.t[k + 1]
+            spheres = obstacles.at(float(t))
+            starts, ends, radii = arm.capsules(q)
+            clearance = (
+                segment_point_distances(starts, ends, spheres.centers)
+                - radii[:, None]
+                - spheres.radii[None, :]
+            )
+            worst = min(worst, float(clearance.min()))
+    assert worst > 0.0, (name, worst)
+    # sidestep's own record agrees with the independent check to the resolution of the samples
+    assert trajectory.min_clearance.min() >= worst - 5e-3
+
+
+def test_no_joint_outside_the_urdf_limits(planned) -> None:  # type: ignore[no-untyped-def]
+    """Every recorded joint position within the limits the URDF file states (rail: travel)."""
+    name, scenario, trajectory = planned
+    spec = scenario.spec.robot
+    rail = None if spec.rail is None else [float(v) for v in spec.rail.axis]
+    arm = PinocchioArm(spec.type, rail)
+    q = trajectory.q
+    if rail is not None:
+        arm.lower[0], arm.upper[0] = spec.rail.travel
+    assert np.all(q >= arm.lower - 1e-12) and np.all(q <= arm.upper + 1e-12), name
+    speeds = np.abs(trajectory.qd)
+    limits = scenario.problem.chain.velocity_limits
+    assert np.all(speeds <= limits * (1 + 1e-12)), name
+
+
+def test_the_summary_reports_the_limits(planned) -> None:  # type: ignore[no-untyped-def]
+    from sidestep import summarize
+
+    _, scenario, trajectory = planned
+    report = summarize(scenario.problem, trajectory)["joint_limits"]
+    assert report["max_violation"] == 0.0
+    assert report["steps_scaled"] == int(np.count_nonzero(trajectory.limit_scale < 1))
