@@ -25,9 +25,12 @@ from sidestep.planning.trajectory import Trajectory
 
 
 def trajectory_columns(problem: Problem) -> list[str]:
-    """CSV header: step, t, q1..qn, qd1..qdn, ee_x, ee_y[, ee_z], min_clearance."""
+    """CSV header: step, t, q1..qn, qd1..qdn, ee_x, ee_y[, ee_z][, ee_qx, ee_qy, ee_qz, ee_qw],
+    min_clearance (the quaternion of the tip's orientation only for a full-pose path)."""
     n = problem.chain.n_joints
-    axes = ["ee_x", "ee_y", "ee_z"][: problem.chain.task_dim]
+    axes = ["ee_x", "ee_y", "ee_z"][: len(problem.chain.position_rows)]
+    if problem.path.has_orientation:
+        axes += ["ee_qx", "ee_qy", "ee_qz", "ee_qw"]
     return [
         "step",
         "t",
@@ -44,12 +47,14 @@ def write_trajectory_csv(problem: Problem, trajectory: Trajectory, path: Path) -
         writer = csv.writer(handle)
         writer.writerow(trajectory_columns(problem))
         clearance = trajectory.min_clearance
+        pose = problem.path.has_orientation
         for k in range(len(trajectory.t)):
             values = [
                 trajectory.t[k],
                 *trajectory.q[k],
                 *trajectory.qd[k],
                 *trajectory.tip[k],
+                *(trajectory.tip_orientation[k] if pose else ()),
                 clearance[k],
             ]
             writer.writerow([k, *(repr(float(v)) for v in values)])
@@ -62,11 +67,11 @@ def obstacles_record(problem: Problem) -> dict[str, Any]:
         "spheres": [
             {
                 "index": k,
-                "center": sphere.motion.points[0][: problem.chain.task_dim].tolist(),
+                "center": sphere.motion.points[0][: len(problem.chain.position_rows)].tolist(),
                 "radius": sphere.radius,
                 "safety_radius": sphere.safety_radius,
                 "full_priority_radius": sphere.full_priority_radius,
-                "motion": sphere.motion.to_dict(problem.chain.task_dim),
+                "motion": sphere.motion.to_dict(len(problem.chain.position_rows)),
             }
             for k, sphere in enumerate(problem.obstacles.spheres)
         ],
@@ -132,12 +137,15 @@ def write_results(
             q=trajectory.q,
             qd=trajectory.qd,
             tip=trajectory.tip,
+            tip_orientation=trajectory.tip_orientation,
             link_clearance=trajectory.link_clearance,
             closest_sphere=trajectory.closest_sphere,
             priority=trajectory.priority,
             n_active=trajectory.n_active,
             tip_in_zone=trajectory.tip_in_zone,
             target=trajectory.target,
+            limit_scale=trajectory.limit_scale,
+            limiting_joint=trajectory.limiting_joint,
         )
         if figures:
             from sidestep.report.figures import write_figures

@@ -27,6 +27,7 @@ from pydantic import (
     ValidationError,
     model_validator,
 )
+from scipy.spatial.transform import Rotation
 
 from sidestep.control.methods import METHODS, AvoidanceParams, NullspaceForm
 from sidestep.errors import RobotModelError, ScenarioError
@@ -129,13 +130,53 @@ RobotSpec = Annotated[
 ]
 
 
-class PathSpec(_Strict):
-    """The tip path: waypoints after the start, the step per planning step, speed and tolerance."""
+class PoseWaypoint(_Strict):
+    """A waypoint with an orientation (a full-pose task): ``quaternion`` (x, y, z, w) or ``rpy``
+    (roll, pitch, yaw in rad about the fixed x, y, z axes, as in URDF)."""
 
-    waypoints: Annotated[list[Vector], Field(min_length=1)]
+    position: Vector
+    quaternion: Annotated[list[float], Field(min_length=4, max_length=4)] | None = None
+    rpy: Annotated[list[float], Field(min_length=3, max_length=3)] | None = None
+
+    @model_validator(mode="after")
+    def _one_orientation(self) -> PoseWaypoint:
+        if (self.quaternion is None) == (self.rpy is None):
+            raise ValueError("give exactly one of quaternion and rpy")
+        if self.quaternion is not None and not np.linalg.norm(self.quaternion) > 0:
+            raise ValueError("quaternion must be non-zero")
+        return self
+
+    def rotation(self) -> np.ndarray:
+        """World-from-tip rotation matrix, shape (3, 3)."""
+        if self.quaternion is not None:
+            return Rotation.from_quat(self.quaternion).as_matrix()
+        assert self.rpy is not None
+        return Rotation.from_euler("xyz", self.rpy).as_matrix()
+
+
+def _waypoint_kind(value: Any) -> str:
+    return "pose" if isinstance(value, dict) else "point"
+
+
+WaypointSpec = Annotated[
+    Annotated[Vector, Tag("point")] | Annotated[PoseWaypoint, Tag("pose")],
+    Discriminator(_waypoint_kind),
+]
+
+
+class PathSpec(_Strict):
+    """The tip path: waypoints after the start, the step per planning step, speed and tolerance.
+
+    Waypoints are positions, or all carry an orientation (`PoseWaypoint`): then the task is the
+    tip's full pose, the orientation interpolated along each segment.
+    """
+
+    waypoints: Annotated[list[WaypointSpec], Field(min_length=1)]
     step: PositiveFloat
     speed: PositiveFloat | None = None
     tolerance: PositiveFloat = 1e-3
+    angular_speed: PositiveFloat = 0.5
+    angular_tolerance: PositiveFloat = 0.01
 
 
 class TimedPoint(_Strict):
@@ -255,6 +296,7 @@ class ScenarioSpec(_Strict):
 _UNION_TAGS = {
     ("robot",): {"planar", "sliding", "urdf", "panda", "iiwa14"},
     ("obstacles", int): {"sphere", "ring"},
+    ("path", "waypoints", int): {"point", "pose"},
 }
 
 
@@ -454,12 +496,7 @@ class Scenario:
             )
         q0 = _vector(src, "q0", spec.q0, n)
         self._check_limits(chain, q0)
-        waypoints = np.array(
-            [
-                _vector(src, f"path.waypoints[{i}]", w, dim)
-                for i, w in enumerate(spec.path.waypoints)
-            ]
-        )
+        waypoints, orientations = self._waypoints(chain)
         if spec.method is not None and spec.method not in METHODS:
             known = ", ".join(METHODS)
             raise ScenarioError(src, "method", f"unknown method {spec.method!r} (known: {known})")
@@ -496,7 +533,34 @@ class Scenario:
             max_steps=spec.max_steps,
             stall_steps=spec.stall_steps,
             description=spec.description,
+            orientations=orientations,
+            angular_speed=spec.path.angular_speed,
+            angular_tolerance=spec.path.angular_tolerance,
         )
+
+    def _waypoints(self, chain: Chain) -> tuple[np.ndarray, np.ndarray | None]:
+        """Waypoint positions, shape (k, m_p), and orientations, shape (k, 3, 3) or None."""
+        src, dim = self.source, len(chain.position_rows)
+        given = self.spec.path.waypoints
+        poses = [isinstance(w, PoseWaypoint) for w in given]
+        if any(poses) and not all(poses):
+            i = poses.index(not poses[0])
+            raise ScenarioError(
+                src, f"path.waypoints[{i}]", "give an orientation for every waypoint or for none"
+            )
+        if any(poses) and dim != 3:
+            raise ScenarioError(src, "path.waypoints[0]", "an orientation needs a 3-D robot")
+        positions = []
+        for i, w in enumerate(given):
+            field = f"path.waypoints[{i}]"
+            if isinstance(w, PoseWaypoint):
+                positions.append(_vector(src, f"{field}.position", w.position, dim))
+            else:
+                positions.append(_vector(src, field, w, dim))
+        if not any(poses):
+            return np.array(positions), None
+        rotations = np.array([w.rotation() for w in given if isinstance(w, PoseWaypoint)])
+        return np.array(positions), rotations
 
     def _check_limits(self, chain: Chain, q0: np.ndarray) -> None:
         outside = (q0 < chain.lower) | (q0 > chain.upper)

@@ -1,10 +1,15 @@
-"""The end-effector path: straight segments through waypoints, followed a fixed step at a time."""
+"""The end-effector path: straight segments through waypoints, followed a fixed step at a time.
+
+A path may also carry an orientation at every point (a full-pose task): along each segment the
+commanded orientation is interpolated (slerp) in proportion to the progress along the segment.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
 
 from sidestep.robots.chain import FloatArray
 
@@ -18,12 +23,19 @@ class TipPath:
         step: advance per planning step along the path (length unit).
         speed: nominal tip speed, length/s; the planning time step is ``step / speed``.
         tolerance: a waypoint is reached when the tip is within this distance of it.
+        rotations: for a full-pose task, the tip orientation (world from tip) at every point,
+            shape (k + 1, 3, 3); None for a position task.
+        angular_speed: rad/s, the fastest the commanded orientation turns.
+        angular_tolerance: rad, a waypoint's orientation is reached within this angle.
     """
 
     points: FloatArray
     step: float
     speed: float
     tolerance: float
+    rotations: FloatArray | None = None
+    angular_speed: float = 0.5
+    angular_tolerance: float = 0.01
 
     def __post_init__(self) -> None:
         points = np.asarray(self.points, dtype=float)
@@ -31,7 +43,19 @@ class TipPath:
             raise ValueError("a path needs a start and at least one waypoint")
         if not (self.step > 0 and self.speed > 0 and self.tolerance > 0):
             raise ValueError("step, speed and tolerance must be > 0")
+        if not (self.angular_speed > 0 and self.angular_tolerance > 0):
+            raise ValueError("angular_speed and angular_tolerance must be > 0")
         object.__setattr__(self, "points", points)
+        if self.rotations is not None:
+            rotations = np.asarray(self.rotations, dtype=float)
+            if rotations.shape != (len(points), 3, 3):
+                raise ValueError(f"rotations must have shape ({len(points)}, 3, 3)")
+            object.__setattr__(self, "rotations", rotations)
+
+    @property
+    def has_orientation(self) -> bool:
+        """True for a full-pose path."""
+        return self.rotations is not None
 
     @property
     def dt(self) -> float:
@@ -47,6 +71,19 @@ class TipPath:
         """Length of each segment, shape (k,)."""
         return np.linalg.norm(np.diff(self.points, axis=0), axis=1)
 
+    def _aim(self, tip: FloatArray, target: int) -> tuple[FloatArray, float]:
+        """The point one ``step`` ahead of the tip's projection on the segment ending at waypoint
+        ``target`` (never past it), and its fraction of the segment in [0, 1]."""
+        a = self.points[target - 1]
+        b = self.points[target]
+        ab = b - a
+        length = float(np.linalg.norm(ab))
+        if length <= 0:
+            return b, 1.0
+        s = float(np.clip(np.dot(tip - a, ab) / length, 0.0, length))
+        fraction = min(s + self.step, length) / length
+        return a + ab * fraction, fraction
+
     def command(self, tip: FloatArray, target: int) -> FloatArray:
         """Tip velocity toward waypoint ``target`` (1-based index into ``points``), shape (m,).
 
@@ -54,20 +91,41 @@ class TipPath:
         the waypoint (never past it), at most at ``speed``: on the path this advances one step per
         time step along the segment; off it (after a deviation) it steers back to the segment.
         """
-        a = self.points[target - 1]
-        b = self.points[target]
-        ab = b - a
-        length = float(np.linalg.norm(ab))
-        if length > 0:
-            s = float(np.clip(np.dot(tip - a, ab) / length, 0.0, length))
-            aim = a + ab * (min(s + self.step, length) / length)
-        else:
-            aim = b
+        aim, _ = self._aim(tip, target)
         offset = aim - tip
         distance = float(np.linalg.norm(offset))
         if distance <= 0:
             return np.zeros_like(tip)
         return offset * (min(self.speed, distance / self.dt) / distance)
+
+    def orientation_at(self, tip: FloatArray, target: int) -> FloatArray:
+        """Commanded orientation, shape (3, 3): the slerp between the segment's end orientations
+        at the fraction of the aim point (`command`'s), toward waypoint ``target``."""
+        assert self.rotations is not None
+        ends = Rotation.from_matrix(self.rotations[target - 1 : target + 1])
+        _, fraction = self._aim(tip, target)
+        return Slerp([0.0, 1.0], ends)(fraction).as_matrix()
+
+    def angular_command(self, tip: FloatArray, R_world_tip: FloatArray, target: int) -> FloatArray:
+        """Tip angular velocity toward the commanded orientation, shape (3,), rad/s (world frame):
+        the rotation still to make in one time step, at most ``angular_speed``."""
+        error = Rotation.from_matrix(
+            self.orientation_at(tip, target) @ np.asarray(R_world_tip).T
+        ).as_rotvec()
+        angle = float(np.linalg.norm(error))
+        if angle <= 0:
+            return np.zeros(3)
+        return error * (min(self.angular_speed, angle / self.dt) / angle)
+
+    def at_waypoint(self, tip: FloatArray, R_world_tip: FloatArray | None, target: int) -> bool:
+        """True when the tip is within the tolerances of waypoint ``target``'s position (and,
+        for a full-pose path, orientation)."""
+        if np.linalg.norm(tip - self.points[target]) > self.tolerance:
+            return False
+        if self.rotations is None or R_world_tip is None:
+            return True
+        error = Rotation.from_matrix(self.rotations[target] @ np.asarray(R_world_tip).T)
+        return bool(error.magnitude() <= self.angular_tolerance)
 
     def remaining(self, tip: FloatArray, target: int) -> float:
         """Distance still to go: tip to waypoint ``target``, then along the rest of the polyline."""

@@ -6,9 +6,10 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from sidestep.control.methods import DEFAULT_METHOD, Controller, VelocityCommand
-from sidestep.planning.problem import Problem, tip_position
+from sidestep.planning.problem import Problem, tip_position, tip_rotation
 from sidestep.planning.sweep import first_collision_between
 from sidestep.planning.trajectory import Status, Trajectory
 
@@ -46,7 +47,8 @@ def plan(
     controller = Controller(problem.chain, problem.params, method, period=path.dt)
     dt = path.dt
     # compile (or load) the kernel before timing, so wall_time_s is planning time
-    controller.evaluate(problem.q0, np.zeros(problem.chain.task_dim), problem.obstacles.at(0.0))
+    task_dim = problem.chain.task_dim
+    controller.evaluate(problem.q0, np.zeros(task_dim), problem.obstacles.at(0.0))
     controller.reset()
     started = time.perf_counter()
     min_progress = 0.25 * path.step
@@ -56,21 +58,24 @@ def plan(
     best_remaining = np.inf
     last_progress_step = 0
     rows: list[tuple[float, np.ndarray, np.ndarray, VelocityCommand, int]] = []
+    orientations: list[np.ndarray] = []
     status: Status = "step_limit"
     reason = f"step limit of {problem.max_steps} reached"
     for step in range(problem.max_steps + 1):
         t = step * dt
         tip = tip_position(problem.chain, q)
-        while target <= path.n_waypoints and np.linalg.norm(tip - path.points[target]) <= (
-            path.tolerance
-        ):
+        rotation = tip_rotation(problem.chain, q)
+        while target <= path.n_waypoints and path.at_waypoint(tip, rotation, target):
             target += 1
         done = target > path.n_waypoints
         aim = min(target, path.n_waypoints)
-        xd = np.zeros_like(tip) if done else path.command(tip, aim)
+        xd = np.zeros(task_dim) if done else path.command(tip, aim)
+        if path.has_orientation and not done:
+            xd = np.concatenate([xd, path.angular_command(tip, rotation, aim)])
         command = controller.evaluate(q, xd, problem.obstacles.at(t))
         clearance = float(command.link_clearance.min()) if len(problem.obstacles) else np.inf
         rows.append((t, q.copy(), tip, command, aim))
+        orientations.append(rotation)
 
         if not np.all(np.isfinite(command.qd)):
             status, reason = "diverged", f"the joint velocity is not finite at t = {t:.6g} s"
@@ -105,8 +110,9 @@ def plan(
         if hit is not None:  # record where, within the step, the arm meets the sphere
             t_hit, q_hit = hit
             tip_hit = tip_position(problem.chain, q_hit)
-            command = controller.evaluate(q_hit, np.zeros_like(tip), problem.obstacles.at(t_hit))
+            command = controller.evaluate(q_hit, np.zeros(task_dim), problem.obstacles.at(t_hit))
             rows.append((t_hit, q_hit, tip_hit, command, aim))
+            orientations.append(tip_rotation(problem.chain, q_hit))
             status, reason = "collision", _collision(command, t_hit) + " (between steps)"
             break
         q = q_next
@@ -124,6 +130,7 @@ def plan(
         q=np.array([row[1] for row in rows]),
         qd=qd,
         tip=np.array([row[2] for row in rows]),
+        tip_orientation=Rotation.from_matrix(np.array(orientations)).as_quat(),
         link_clearance=np.array([row[3].link_clearance for row in rows]),
         closest_sphere=np.array([row[3].closest_sphere for row in rows]),
         priority=np.array([row[3].priority for row in rows]),

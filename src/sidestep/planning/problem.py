@@ -9,14 +9,20 @@ import numpy as np
 from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import Obstacles
 from sidestep.planning.path import TipPath
-from sidestep.robots.chain import Chain, FloatArray
-from sidestep.robots.kinematics import joint_frames
+from sidestep.robots.chain import POSE_ROWS, Chain, FloatArray
+from sidestep.robots.kinematics import joint_frames, joint_poses
 
 
 def tip_position(chain: Chain, q: FloatArray) -> FloatArray:
     """The tip's position coordinates of the task at q, shape (m_p,) (x-y planar, else x-y-z)."""
     origins, _ = joint_frames(chain.arrays(), np.asarray(q, dtype=float))
     return origins[-1, chain.position_rows]
+
+
+def tip_rotation(chain: Chain, q: FloatArray) -> FloatArray:
+    """The tip's orientation at q (world from tip), shape (3, 3)."""
+    rotations, _, _ = joint_poses(chain.arrays(), np.asarray(q, dtype=float))
+    return rotations[-1]
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,15 +67,33 @@ class Problem:
         max_steps: int = 5000,
         stall_steps: int = 200,
         description: str = "",
+        orientations: FloatArray | None = None,
+        angular_speed: float = 0.5,
+        angular_tolerance: float = 0.01,
     ) -> Problem:
-        """A problem whose path starts at the tip's position at ``q0``.
+        """A problem whose path starts at the tip's pose at ``q0``.
 
         Args:
-            waypoints: shape (k, m).
+            waypoints: shape (k, m_p), tip positions.
             speed: nominal tip speed, length/s (default: the escape speed v0, METHOD.md section 4).
+            orientations: tip orientations (world from tip) at the waypoints, shape (k, 3, 3),
+                for a full-pose task (the chain's task becomes `POSE_ROWS`); None: position only.
+            angular_speed, angular_tolerance: see `TipPath`.
         """
         q0 = np.asarray(q0, dtype=float)
         start = tip_position(chain, q0)
         points = np.vstack([start, np.asarray(waypoints, dtype=float)])
-        path = TipPath(points, step, params.escape_speed if speed is None else speed, tolerance)
+        rotations = None
+        if orientations is not None:
+            chain = chain.with_task(POSE_ROWS)
+            rotations = np.concatenate([tip_rotation(chain, q0)[None], orientations])
+        path = TipPath(
+            points,
+            step,
+            params.escape_speed if speed is None else speed,
+            tolerance,
+            rotations,
+            angular_speed,
+            angular_tolerance,
+        )
         return cls(name, chain, q0, path, obstacles, params, max_steps, stall_steps, description)
