@@ -282,7 +282,7 @@ def _velocity_damper(
     floors: FloatArray,
     damping_sq: FloatArray,
     sweeps: int,
-) -> None:
+) -> tuple[float, int]:
     """Limit every active pair's closing speed in proportion to its clearance, in place.
 
     Eq 20 adds the pairs' minimum-norm corrections independently, each scaled by its weight w < 1,
@@ -306,6 +306,10 @@ def _velocity_damper(
         gradients: J_d of the active pairs, shape (p, n).
         floors: the least rate J_d qd each pair's point must move away at, shape (p,).
         damping_sq: squared damping of each row's inverse, shape (p,).
+
+    Returns:
+        keep: the fraction of the primary motion kept (1: not slowed).
+        row: the pair that slowed it (-1 if none).
     """
     for _ in range(sweeps):
         for k in range(rows.shape[0]):
@@ -315,19 +319,22 @@ def _velocity_damper(
                 qd += (shortfall / norm_sq) * rows[k]
     # What the null space cannot make up, the primary motion gives up: slow it just enough.
     keep = 1.0
+    slowest = -1
     for k in range(rows.shape[0]):
         shortfall = floors[k] - np.sum(gradients[k] * qd)
         closing = -np.sum(gradients[k] * qd_primary)
-        if shortfall > 0.0 and closing > 0.0:
-            keep = min(keep, max(0.0, 1.0 - shortfall / closing))
+        if shortfall > 0.0 and closing > 0.0 and 1.0 - shortfall / closing < keep:
+            keep = max(0.0, 1.0 - shortfall / closing)
+            slowest = k
     if keep < 1.0:
         qd -= (1.0 - keep) * qd_primary
+    return keep, slowest
 
 
 @njit(cache=True)
 def _limit_rows(
     chain: ChainArrays, q: FloatArray, P: FloatArray, params: LawParams
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+) -> tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray]:
     """Null-space rows for the joints inside their limit band (the paper's Remarks 2 and 5).
 
     A joint within ``limit_band`` of its range from a limit is treated as one more pair whose
@@ -337,8 +344,8 @@ def _limit_rows(
     v = min(speed limit, beta / limit_time) and delta_s = `DAMPER_MARGIN` beta.
 
     Returns:
-        rows: shape (p, n); gradients: shape (p, n); targets: push speeds, shape (p,);
-        floors: shape (p,).
+        joints: the joints concerned, shape (p,); rows: shape (p, n); gradients: shape (p, n);
+        targets: push speeds, shape (p,); floors: shape (p,).
     """
     n = q.shape[0]
     active = np.zeros(n, dtype=np.int64)
@@ -371,7 +378,7 @@ def _limit_rows(
         targets[k] = speed * (1.0 - delta[j] / band[j]) ** 2
         stop = DAMPER_MARGIN * band[j]
         floors[k] = -speed * (delta[j] - stop) / (band[j] - stop)
-    return rows, gradients, targets, floors
+    return active[:count], rows, gradients, targets, floors
 
 
 @njit(cache=True)
@@ -431,8 +438,10 @@ def joint_velocity(
         total_priority: Lambda = sum w lambda over active pairs, in [0, 1].
         n_active: number of (capsule, sphere) pairs inside their safety zone.
         tip_in_zone: the tip is inside a safety zone (and deviation is on).
-        limit_scale: the factor the velocity was scaled by to respect the joint limits (1: none).
-        limiting_joint: the joint that set it (-1 if none).
+        limit_scale: the factor the motion was slowed by for the joint limits (1: not slowed):
+            the primary motion's share kept where a joint's limit band slowed the path, times the
+            scale of the whole velocity where it would pass a speed or position limit.
+        limiting_joint: the joint whose limit set it last (-1 if none).
         limit_kind: `NO_LIMIT`, `POSITION_LIMIT` or `VELOCITY_LIMIT`.
     """
     n = q.shape[0]
@@ -526,13 +535,17 @@ def joint_velocity(
             qd += (weighted_priority[k] * residual / norm_sq) * rows[k]
 
     # Joints near a position limit: pushed off it through the null space.
-    limit_rows, limit_gradients, limit_targets, limit_floors = _limit_rows(chain, q, P, params)
+    limited, limit_rows, limit_gradients, limit_targets, limit_floors = _limit_rows(
+        chain, q, P, params
+    )
     limit_damping = LIMIT_DAMPING * LIMIT_DAMPING
     for k in range(limit_rows.shape[0]):
         shortfall = limit_targets[k] - np.sum(limit_gradients[k] * qd)
         if shortfall > 0.0:
             qd += (shortfall / (np.sum(limit_rows[k] ** 2) + limit_damping)) * limit_rows[k]
 
+    # The path slowed for a joint near its limit counts as scaled by that limit.
+    limit_scale, limiting_joint, limit_kind = 1.0, -1, NO_LIMIT
     if params.damper_sweeps > 0:
         damping_sq = np.concatenate(
             (
@@ -540,7 +553,7 @@ def joint_velocity(
                 np.full(limit_rows.shape[0], limit_damping),
             )
         )
-        _velocity_damper(
+        keep, slowest = _velocity_damper(
             qd,
             qd_primary,
             np.concatenate((rows, limit_rows)),
@@ -549,9 +562,14 @@ def joint_velocity(
             damping_sq,
             params.damper_sweeps,
         )
-    scale, limiting_joint, limit_kind = limit_step(chain, q, qd, params.period)
+        if slowest >= n_active:
+            limit_scale = keep
+            limiting_joint, limit_kind = limited[slowest - n_active], POSITION_LIMIT
+    scale, joint, kind = limit_step(chain, q, qd, params.period)
     if scale < 1.0:
         qd *= scale
+        limit_scale *= scale
+        limiting_joint, limit_kind = joint, kind
     return (
         qd,
         link_clearance,
@@ -559,7 +577,7 @@ def joint_velocity(
         total_priority,
         n_active,
         tip_in_zone,
-        scale,
+        limit_scale,
         limiting_joint,
         limit_kind,
     )
