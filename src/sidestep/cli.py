@@ -109,6 +109,11 @@ def _run(args: argparse.Namespace) -> int:
             )
             if not trajectory.reached:
                 print(f"  {s['reason']}")
+            for event in s["joint_limits"]["events"]:
+                print(
+                    f"  {event['joint']} {event['limit']} limit slowed {event['steps']} steps "
+                    f"(first at t = {event['first_t']:.4g} s)"
+                )
     return EXIT_PLAN_FAILED if failed else EXIT_OK
 
 

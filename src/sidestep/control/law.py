@@ -339,8 +339,9 @@ def _limit_rows(
 
     A joint within ``limit_band`` of its range from a limit is treated as one more pair whose
     distance is the joint's distance delta to that limit, gradient +-e_j (the way out), row
-    +-e_j P. Inside the band of width beta it is pushed out at v (1 - delta / beta)^2 and may
-    close in at most at v (delta - delta_s) / (beta - delta_s) (the damper's floor), with
+    +-e_j P. Inside the band of width beta an additional deviation velocity pushes it out at
+    v (1 - delta / beta)^2 (added to the rest, so it fades in smoothly from the band's edge), and
+    it may close in at most at v (delta - delta_s) / (beta - delta_s) (the damper's floor), with
     v = min(speed limit, beta / limit_time) and delta_s = `DAMPER_MARGIN` beta.
 
     Returns:
@@ -540,9 +541,7 @@ def joint_velocity(
     )
     limit_damping = LIMIT_DAMPING * LIMIT_DAMPING
     for k in range(limit_rows.shape[0]):
-        shortfall = limit_targets[k] - np.sum(limit_gradients[k] * qd)
-        if shortfall > 0.0:
-            qd += (shortfall / (np.sum(limit_rows[k] ** 2) + limit_damping)) * limit_rows[k]
+        qd += (limit_targets[k] / (np.sum(limit_rows[k] ** 2) + limit_damping)) * limit_rows[k]
 
     # The path slowed for a joint near its limit counts as scaled by that limit.
     limit_scale, limiting_joint, limit_kind = 1.0, -1, NO_LIMIT

@@ -10,7 +10,9 @@ chain link whose frame carries it (a cylinder is read as the capsule that contai
 segment with its radius; a ``<capsule>`` element, which URDF itself does not define but some
 tools write, is the same capsule). A link with neither keeps the default segment with
 ``link_radius``; boxes and meshes are not used. Geometry on the base link (and links fixed to it)
-cannot move and is not modelled, except on a `Rail`, whose carriage carries the base.
+cannot move and is not modelled, except on a `Rail`, whose carriage carries the base. Links fixed
+to a chain link off the base-tip path (a hand past the tip, a sensor on a side branch) ride that
+link's frame, their shapes included.
 """
 
 from __future__ import annotations
@@ -98,19 +100,71 @@ def _joint_path(robot: yourdfpy.URDF, base_link: str, tip_link: str) -> list[Any
     parent_joint = {joint.child: joint for joint in robot.robot.joints}
     joints = []
     link = tip_link
+    seen = {link}
     while link != base_link:
         joint = parent_joint.get(link)
         if joint is None:
-            raise RobotModelError(
-                "tip_link",
-                f"{tip_link!r} is not below {base_link!r}: going up from it reaches the root "
-                f"{link!r} (the two links are on different branches)",
+            reason = (
+                f"{base_link!r} is below it: swap base_link and tip_link"
+                if _is_above(parent_joint, tip_link, base_link)
+                else f"{tip_link!r} is not below {base_link!r}: going up from it reaches the "
+                f"root {link!r} (the two links are on different branches)"
             )
+            raise RobotModelError("tip_link", reason)
         joints.append(joint)
         link = joint.parent
+        if link in seen:
+            raise RobotModelError("file", f"the joints form a loop through link {link!r}")
+        seen.add(link)
     if not joints:
         raise RobotModelError("tip_link", "must differ from base_link")
     return joints[::-1]
+
+
+def _is_above(parent_joint: dict[str, Any], upper: str, lower: str) -> bool:
+    """True if ``upper`` is an ancestor of ``lower`` (loops end the walk)."""
+    link, seen = lower, set()
+    while link in parent_joint and link not in seen:
+        seen.add(link)
+        link = parent_joint[link].parent
+        if link == upper:
+            return True
+    return False
+
+
+def _attach_fixed(robot: yourdfpy.URDF, frames: dict[str, tuple[int, FloatArray]]) -> None:
+    """Add to ``frames`` every link rigidly fixed (by fixed joints) to a link already there: a
+    hand past the tip, a sensor on a side branch; they ride the same chain frame."""
+    children: dict[str, list[Any]] = {}
+    for joint in robot.robot.joints:
+        if joint.type == "fixed":
+            children.setdefault(joint.parent, []).append(joint)
+    pending = list(frames)
+    while pending:
+        link = pending.pop()
+        index, T = frames[link]
+        for joint in children.get(link, ()):
+            if joint.child not in frames:
+                frames[joint.child] = (index, T @ _origin(joint.origin))
+                pending.append(joint.child)
+
+
+def _limits(joint: Any) -> tuple[float, float, float]:
+    """Position limits (lower, upper) and speed limit of a moving joint, as the URDF spec reads
+    them: a continuous joint has no position limits, an absent lower or upper is 0, an absent or
+    zero velocity is no speed limit."""
+    limit = joint.limit
+    if joint.type == "continuous" or limit is None:
+        lower, upper = -np.inf, np.inf
+    else:
+        lower = 0.0 if limit.lower is None else float(limit.lower)
+        upper = 0.0 if limit.upper is None else float(limit.upper)
+    speed = float(limit.velocity) if limit is not None and limit.velocity else np.inf
+    if np.isnan(lower) or np.isnan(upper) or lower > upper:
+        raise RobotModelError("file", f"joint {joint.name!r} has lower limit above upper")
+    if not speed > 0:
+        raise RobotModelError("file", f"joint {joint.name!r} has a velocity limit <= 0")
+    return lower, upper, speed
 
 
 def _origin(T: np.ndarray | None) -> FloatArray:
@@ -126,10 +180,16 @@ def _capsules(link: Any, T_frame_link: FloatArray) -> list[tuple[FloatArray, Flo
         geometry = collision.geometry
         if geometry.sphere is not None:
             center = T[:3, 3].copy()
-            out.append((center, center, float(geometry.sphere.radius)))
+            radius = float(geometry.sphere.radius)
+            out.append((center, center, radius))
         elif geometry.cylinder is not None:
             half = 0.5 * float(geometry.cylinder.length) * T[:3, 2]
-            out.append((T[:3, 3] - half, T[:3, 3] + half, float(geometry.cylinder.radius)))
+            radius = float(geometry.cylinder.radius)
+            out.append((T[:3, 3] - half, T[:3, 3] + half, radius))
+        else:
+            continue
+        if not (np.isfinite(radius) and radius >= 0):
+            raise RobotModelError("file", f"link {link.name!r} has a collision radius < 0")
     return out
 
 
@@ -187,15 +247,15 @@ def load_urdf(
         axes.append(axis)
         T_parents.append(T_acc)
         names.append(joint.name)
-        limit = joint.limit
-        bounded = joint.type != "continuous" and limit is not None
-        lower.append(limit.lower if bounded and limit.lower is not None else -np.inf)
-        upper.append(limit.upper if bounded and limit.upper is not None else np.inf)
-        speed.append(limit.velocity if limit is not None and limit.velocity else np.inf)
+        low, high, top = _limits(joint)
+        lower.append(low)
+        upper.append(high)
+        speed.append(top)
         frames[joint.child] = (len(types) - 1, np.eye(4))
         T_acc = np.eye(4)
     if not types:
         raise RobotModelError("tip_link", f"no movable joint between {base_link!r} and it")
+    _attach_fixed(robot, frames)
 
     if rail is not None:
         types.insert(0, PRISMATIC)

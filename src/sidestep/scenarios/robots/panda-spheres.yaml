@@ -1,7 +1,8 @@
 name: panda-spheres
 description: >-
-  Panda: the flange sweeps 0.6 m sideways past two spheres placed just beside the straight path,
-  one at the elbow's height; the arm swings its elbow out of the way through the null space.
+  Panda: the flange sweeps 0.6 m sideways past three spheres, two beside and below its straight
+  path and one above the forearm; the tip skirts their zones and the wrist and elbow move out of
+  the way through the null space.
 robot:
   type: panda
 q0: [0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398]
