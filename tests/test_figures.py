@@ -156,3 +156,215 @@ def test_snapshot_steps_are_evenly_spaced_and_include_both_ends() -> None:
     assert steps[0] == 0 and steps[-1] == 113
     assert np.ptp(np.diff(steps)) <= 1
     assert figures._snapshot_steps(3).tolist() == [0, 1, 2]
+
+
+# --- spatial robots: the 3-D snapshots ------------------------------------------------------------
+
+ALL = {"moving": True, "rail": True, "orientation": True}
+PANDA_Q0 = [0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398]  # flange at (0.307, 0, 0.59)
+
+
+def tiny_panda(
+    moving: bool = False, rail: bool = False, orientation: bool = False
+) -> tuple[Problem, Trajectory]:
+    """A Panda (optionally on a rail along x) moving its flange 6 cm sideways in 15 steps, past a
+    sphere above the path (and a moving one if ``moving``); a full-pose path if ``orientation``."""
+    from sidestep.control.methods import AvoidanceParams
+    from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
+    from sidestep.robots import Rail, panda
+
+    key = f"tiny-panda:{moving}:{rail}:{orientation}"
+    if key not in _plans:
+        chain = panda(Rail((1.0, 0.0, 0.0), (-0.5, 0.5), 0.5) if rail else None)
+        q0 = np.array(([0.0] if rail else []) + PANDA_Q0)
+        spheres = [Sphere(Motion.static([0.33, 0.0, 0.88]), 0.04, 0.2, 0.1)]
+        if moving:
+            motion = Motion.linear([0.6, -0.3, 0.5], [0.6, 0.3, 0.5], 0.6)
+            spheres.append(Sphere(motion, 0.03, 0.15, 0.08))
+        rotations = None
+        if orientation:
+            from scipy.spatial.transform import Rotation
+
+            rotations = Rotation.from_euler("xyz", [[np.pi, 0.0, 0.0]]).as_matrix()
+        problem = Problem.create(
+            "tiny-panda",
+            chain,
+            q0,
+            np.array([[0.31, 0.06, 0.59]]),
+            0.004,
+            Obstacles(tuple(spheres)),
+            AvoidanceParams(0.2, 0.1, 0.1),
+            description="A Panda's flange moves 0.06 m sideways.",
+            orientations=rotations,
+            angular_speed=2.0,
+            angular_tolerance=0.05,
+            max_steps=200,
+        )
+        _plans[key] = (problem, plan(problem))
+    return _plans[key]
+
+
+def test_a_spatial_robot_writes_all_figures(tmp_path: Path) -> None:
+    problem, trajectory = tiny_panda(**ALL)  # on a rail, a moving sphere, a full-pose path
+    assert trajectory.status == "reached" and trajectory.n_active.any()
+    assert len(problem.chain.position_rows) == 3
+    assert_figures(write_figures(problem, trajectory, tmp_path), tmp_path)
+
+
+def test_the_snapshots_of_a_spatial_robot_are_3d_at_equal_scale_and_cover_the_scene() -> None:
+    from sidestep.planning.sweep import capsule_segments
+
+    problem, trajectory = tiny_panda(**ALL)
+    figure = figures._snapshots_figure(problem, trajectory)
+    ax = figure.axes[0]
+    assert ax.name == "3d"
+    assert figure.get_suptitle().startswith("Arm snapshots (3-D view)\n")
+    assert [ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()] == ["x [m]", "y [m]", "z [m]"]
+    limits = np.array([ax.get_xlim(), ax.get_ylim(), ax.get_zlim()])
+    ranges = limits[:, 1] - limits[:, 0]
+    aspect = np.asarray(ax.get_box_aspect())
+    assert aspect / aspect.max() == pytest.approx(ranges / ranges.max())  # equal scale
+    inside = [*capsule_segments(problem.chain, trajectory.q[-1]), problem.path.points]
+    inside += [s.motion.position(0.0)[None] for s in problem.obstacles.spheres]
+    for points in inside:
+        assert np.all(points >= limits[:, 0]) and np.all(points <= limits[:, 1])
+
+
+def test_capsules_are_drawn_in_proportion_to_their_radii() -> None:
+    problem, trajectory = tiny_panda()
+    lines = figures._snapshots_figure(problem, trajectory).axes[0].lines
+    final = figures._shaded(figures._ARM_COLORS)(1.0)  # the last drawn step's capsule bodies
+    bodies = [line for line in lines if line.get_color() == final and line.get_alpha() is None]
+    capsules = problem.chain.collision
+    spheres = np.array([np.array_equal(a, b) for a, b in zip(*capsules[1:3], strict=True)])
+    segments = [line for line in bodies if line.get_marker() != "o"]
+    dots = [line for line in bodies if line.get_marker() == "o"]
+    assert (len(segments), len(dots)) == (int((~spheres).sum()), int(spheres.sum()))
+    widths = np.array([line.get_linewidth() for line in segments])
+    expected = capsules.radii[~spheres]
+    assert widths / widths.max() == pytest.approx(expected / expected.max(), rel=1e-6)
+    # at `_WIDTH` of the true width: 0.35 x 16 cm across a box of about a metre at 9 inches
+    assert 10.0 < widths.max() < 60.0
+
+
+def test_the_closest_approach_is_the_plans_smallest_clearance() -> None:
+    problem, trajectory = tiny_panda(**ALL)
+    approach = figures._closest_approach(problem, trajectory)
+    assert approach is not None
+    assert approach.step == int(np.argmin(trajectory.min_clearance))
+    assert approach.clearance == pytest.approx(trajectory.min_clearance[approach.step], abs=1e-9)
+    gap = float(np.linalg.norm(approach.on_sphere - approach.on_arm))
+    assert gap == pytest.approx(abs(approach.clearance), abs=1e-9)
+    free, free_trajectory = planned("paper/case1")
+    no_obstacles = Scenario.from_dict(case1_data(name="free", obstacles=[])).problem
+    assert figures._closest_approach(no_obstacles, plan(no_obstacles)) is None
+    assert figures._closest_approach(free, free_trajectory) is not None
+
+
+def test_the_closest_step_replaces_the_nearest_inner_snapshot() -> None:
+    steps = figures._snapshot_steps(101, 6)
+    assert steps.tolist() == [0, 20, 40, 60, 80, 100]
+    assert figures._with_step(steps, 43).tolist() == [0, 20, 43, 60, 80, 100]
+    assert figures._with_step(steps, 40).tolist() == steps.tolist()
+    assert figures._with_step(steps, 2).tolist() == [0, 2, 20, 40, 60, 80, 100]
+    assert figures._with_step(np.array([0, 10]), 5).tolist() == [0, 5, 10]
+
+
+def test_the_view_looks_at_the_arm_from_the_front_with_the_path_across() -> None:
+    base = np.zeros(3)
+    sideways = np.array([[0.3, 0.0, 0.6], [0.45, -0.3, 0.45], [0.45, 0.3, 0.45]])
+    assert figures._azimuth(sideways, base) == pytest.approx(-50.0)
+    outwards = np.array([[0.3, 0.0, 0.6], [0.6, 0.0, 0.5]])  # along the reach: from the side
+    assert abs(figures._azimuth(outwards, base)) == pytest.approx(50.0)
+    diagonal = np.array([[0.3, 0.0, 0.6], [0.45, 0.2, 0.4]])
+    azimuth = figures._azimuth(diagonal, base)
+    eye = figures._eye(0.0, azimuth)[:2]
+    across = (diagonal[-1] - diagonal[0])[:2]
+    assert abs(eye @ across) / np.linalg.norm(across) < 0.2  # the path runs across the image
+    assert figures._azimuth(np.array([[0.0, 0.0, 0.5], [0.0, 0.0, 0.8]]), base) == -60.0
+
+
+def test_the_view_turns_so_that_no_sphere_hides_behind_another() -> None:
+    sideways = np.array([[0.3, 0.0, 0.6], [0.45, -0.3, 0.45], [0.45, 0.3, 0.45]])
+    front = np.array([0.5, -0.1, 0.4])
+    behind = front - 0.3 * figures._eye(figures._ELEVATION, -50.0)  # right behind it at -50
+    spheres = [(front, 0.05), (behind, 0.05)]
+    assert figures._hidden(spheres, figures._eye(figures._ELEVATION, -50.0)) == 1
+    azimuth = figures._azimuth(sideways, np.zeros(3), spheres)
+    assert azimuth == pytest.approx(50.0)  # the other side: the path runs just as much across
+    assert figures._hidden(spheres, figures._eye(figures._ELEVATION, azimuth)) == 0
+
+
+def test_the_length_unit_comes_from_the_description_or_the_builtin_arm() -> None:
+    panda_problem, _ = tiny_panda(**ALL)
+    assert figures._length_unit(panda_problem) == "m"
+    sliding, _ = planned("paper/sliding-two-holes")
+    assert figures._length_unit(sliding) == "mm"
+    planar, _ = planned("paper/case1")
+    assert figures._length_unit(planar) == "length unit"
+    metres = Scenario.from_dict(case1_data(description="a planar arm with 1 m links")).problem
+    assert figures._length_unit(metres) == "m"
+    assert (
+        figures._length_unit(Scenario.from_dict(case1_data(description="I'm 3 min")).problem)
+        == "length unit"
+    )
+
+
+def test_only_a_spatial_motion_is_drawn_in_3d() -> None:
+    sliding, sliding_trajectory = planned("paper/sliding-two-holes")  # keeps to the x-z plane
+    positions = figures._joint_positions(sliding, sliding_trajectory)
+    assert figures._fixed_axis(sliding, sliding_trajectory, positions) == 1
+    assert figures._snapshots_figure(sliding, sliding_trajectory).axes[0].name == "rectilinear"
+    problem, trajectory = tiny_panda()
+    positions = figures._joint_positions(problem, trajectory)
+    assert figures._fixed_axis(problem, trajectory, positions) is None
+    assert figures._snapshots_figure(problem, trajectory).axes[0].name == "3d"
+
+
+def test_the_planar_snapshot_is_the_2d_one() -> None:
+    problem, trajectory = planned("paper/dynamic")
+    figure = figures._snapshots_figure(problem, trajectory)
+    ax = figure.axes[0]
+    assert ax.name == "rectilinear"
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [length unit]", "y [length unit]")
+    assert ax.get_aspect() == 1.0
+    steps = figures._snapshot_steps(len(trajectory.t))
+    arm_lines = [line for line in ax.lines if line.get_marker() == "o" and line.get_zorder() == 3]
+    assert len(arm_lines) == len(steps)  # one polyline of joint origins per drawn step
+    for line, k in zip(arm_lines, steps, strict=True):
+        origins = figures._joint_positions(problem, trajectory)[k]
+        assert np.allclose(np.column_stack(line.get_data()), origins[:, :2])
+    assert figure.get_suptitle().startswith("Arm snapshots\n")
+
+
+def test_the_clearance_figure_names_links_and_skips_links_without_capsules() -> None:
+    from sidestep.robots import Bodies, planar
+    from sidestep.robots.chain import Chain
+
+    problem, trajectory = tiny_panda(**ALL)
+    ax = figures._clearance_figure(problem, trajectory).axes[0]
+    labels = [text.get_text() for text in ax.get_legend().get_texts()]
+    assert labels[:2] == ["link 1 (rail)", "link 2 (panda_joint1)"]
+    assert "nearest capsule" in ax.get_ylabel()
+    assert ax.get_ylabel().endswith("[m]")
+
+    base = planar([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])  # paper/case1's arm, link 3 bare
+    keep = np.arange(7) != 2
+    bodies = base.collision
+    fields = {f: getattr(base, f) for f in Chain.__dataclass_fields__ if f != "bodies"}
+    chain = Chain(
+        **fields,
+        bodies=Bodies(
+            bodies.links[keep], bodies.starts[keep], bodies.ends[keep], bodies.radii[keep]
+        ),
+    )
+    case1 = load_scenario("paper/case1").problem
+    bare = Problem(case1.name, chain, case1.q0, case1.path, case1.obstacles, case1.params)
+    bare_trajectory = plan(bare)
+    assert np.isinf(bare_trajectory.link_clearance[:, 2]).all()
+    ax = figures._clearance_figure(bare, bare_trajectory).axes[0]
+    labels = [text.get_text() for text in ax.get_legend().get_texts()]
+    assert [label for label in labels if label.startswith("link")] == [
+        f"link {i}" for i in (1, 2, 4, 5, 6, 7)
+    ]
+    assert ax.get_ylabel() == "clearance $d - r - r_{link}$ [length unit]"
