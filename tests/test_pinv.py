@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.stats import ortho_group
 
-from sidestep.control.pinv import pinv_and_projector
+from sidestep.control.pinv import _jacobi_svd, pinv_and_projector
 from sidestep.robots import sliding
 from sidestep.robots.kinematics import joint_frames, tip_jacobian
 
@@ -91,10 +91,13 @@ def test_damped_near_singular(
     J = _with_singular_values(m, n, s, seed)
     J_pinv, P = pinv_and_projector(J, sigma0, eps)
     assert np.all(np.isfinite(J_pinv))
-    # the singular values of J^+ are exactly the damped gains of J's singular values
+    # the singular values of J^+ are the damped gains of J's singular values; J in floating
+    # point knows its singular values only to about n eps |J| (Weyl), and below sigma0 the gain
+    # is about sigma / eps^2, so that is the absolute resolution of the comparison
     gains = sorted(_gain(v, sigma0, eps) for v in np.linalg.svd(J, compute_uv=False))
+    resolution = 10 * n * np.finfo(float).eps * s.max() / eps**2
     np.testing.assert_allclose(
-        sorted(np.linalg.svd(J_pinv, compute_uv=False)), gains, rtol=1e-6, atol=1e-12
+        sorted(np.linalg.svd(J_pinv, compute_uv=False)), gains, rtol=1e-6, atol=resolution
     )
     # bounded, whatever the tiny singular value: sup over sigma of the gain
     if eps < sigma0 / np.sqrt(2.0):
@@ -177,3 +180,27 @@ def test_sliding_arm_task_jacobian_drops_its_y_row() -> None:
         assert np.all(np.isfinite(J_pinv))
         if np.linalg.svd(J, compute_uv=False)[1] >= eps:
             np.testing.assert_allclose(J @ J_pinv @ J, J, atol=1e-9 * np.abs(J).max())
+
+
+@FAST
+@given(
+    m=st.integers(1, 6),
+    n=st.integers(6, 12),
+    rank_drop=st.integers(0, 2),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_jacobi_svd_matches_lapack(m: int, n: int, rank_drop: int, seed: int) -> None:
+    """The one-sided Jacobi SVD: orthogonal factors, J rebuilt to rounding, LAPACK's values,
+    also for rank-deficient J (zero rows of V for the zero singular values)."""
+    rng = np.random.default_rng(seed)
+    rank = max(0, m - rank_drop)
+    J = rng.normal(size=(m, rank)) @ rng.normal(size=(rank, n)) if rank else np.zeros((m, n))
+    U, s, V = _jacobi_svd(J)
+    scale = max(1.0, float(np.abs(J).max()))
+    np.testing.assert_allclose(U.T @ U, np.eye(m), atol=1e-12)
+    np.testing.assert_allclose((U * s) @ V, J, atol=1e-12 * scale)
+    big = s > 1e-9 * scale
+    np.testing.assert_allclose(V[big] @ V[big].T, np.eye(int(big.sum())), atol=1e-12)
+    np.testing.assert_allclose(
+        np.sort(s), np.sort(np.linalg.svd(J, compute_uv=False)), atol=1e-12 * scale
+    )

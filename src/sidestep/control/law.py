@@ -46,7 +46,7 @@ from sidestep.control.pinv import pinv_and_projector
 from sidestep.geometry.distance import segment_distance
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
-from sidestep.robots.kinematics import body_segments, joint_poses, point_jacobian, tip_jacobian
+from sidestep.robots.kinematics import body_segments, distance_gradient, joint_poses, tip_jacobian
 
 #: The velocity damper stops a pair this fraction of its zone band (d_m - contact) short of
 #: contact, so the discrete steps' second-order error cannot carry it across.
@@ -131,6 +131,33 @@ def full_priority_radius(spheres: SphereArrays, j: int, params: LawParams) -> fl
     if params.priority_by_contact:
         return max(spheres.full_priority_radii[j], spheres.radii[j])
     return spheres.full_priority_radii[j]
+
+
+@njit(cache=True)
+def _dot(a: FloatArray, b: FloatArray) -> float:
+    """a . b for equal-length vectors (a loop: no temporary array)."""
+    total = 0.0
+    for i in range(a.shape[0]):
+        total += a[i] * b[i]
+    return total
+
+
+@njit(cache=True)
+def _add_scaled(out: FloatArray, scale: float, v: FloatArray) -> None:
+    """out += scale v, in place."""
+    for i in range(out.shape[0]):
+        out[i] += scale * v[i]
+
+
+@njit(cache=True)
+def _project_row(gradient: FloatArray, P: FloatArray, gain: float, out: FloatArray) -> None:
+    """out = gain gradient^T P (shapes (n,), (n, n), (n,)): a pair's null-space row."""
+    n = gradient.shape[0]
+    for j in range(n):
+        total = 0.0
+        for i in range(n):
+            total += gradient[i] * P[i, j]
+        out[j] = gain * total
 
 
 @njit(cache=True)
@@ -311,18 +338,21 @@ def _velocity_damper(
         keep: the fraction of the primary motion kept (1: not slowed).
         row: the pair that slowed it (-1 if none).
     """
+    p = rows.shape[0]
+    norm_sq = np.empty(p)
+    for k in range(p):
+        norm_sq[k] = _dot(rows[k], rows[k]) + damping_sq[k]
     for _ in range(sweeps):
-        for k in range(rows.shape[0]):
-            shortfall = floors[k] - np.sum(gradients[k] * qd)
-            norm_sq = np.sum(rows[k] ** 2) + damping_sq[k]
-            if shortfall > 0.0 and norm_sq > 0.0:
-                qd += (shortfall / norm_sq) * rows[k]
+        for k in range(p):
+            shortfall = floors[k] - _dot(gradients[k], qd)
+            if shortfall > 0.0 and norm_sq[k] > 0.0:
+                _add_scaled(qd, shortfall / norm_sq[k], rows[k])
     # What the null space cannot make up, the primary motion gives up: slow it just enough.
     keep = 1.0
     slowest = -1
-    for k in range(rows.shape[0]):
-        shortfall = floors[k] - np.sum(gradients[k] * qd)
-        closing = -np.sum(gradients[k] * qd_primary)
+    for k in range(p):
+        shortfall = floors[k] - _dot(gradients[k], qd)
+        closing = -_dot(gradients[k], qd_primary)
         if shortfall > 0.0 and closing > 0.0 and 1.0 - shortfall / closing < keep:
             keep = max(0.0, 1.0 - shortfall / closing)
             slowest = k
@@ -513,27 +543,29 @@ def joint_velocity(
     rows = np.zeros((n_active, n))
     gradients = np.zeros((n_active, n))
     floors = np.zeros(n_active)
+    x0 = np.empty(3)
+    n0 = np.empty(3)
     for k in range(n_active):
         b = pair_body[k]
         j = pair_sphere[k]
-        x0 = starts[b] + pair_t[k] * (ends[b] - starts[b])
-        n0 = (x0 - zone_centers[j]) / pair_d[k]
-        gradients[k] = n0 @ point_jacobian(
-            chain.joint_types, origins, axes, chain.body_links[b], x0
-        )
-        rows[k] = gain * (gradients[k] @ P)
+        for r in range(3):
+            x0[r] = starts[b, r] + pair_t[k] * (ends[b, r] - starts[b, r])
+            n0[r] = (x0[r] - zone_centers[j, r]) / pair_d[k]
+        link = chain.body_links[b]
+        distance_gradient(chain.joint_types, origins, axes, link, x0, n0, gradients[k])
+        _project_row(gradients[k], P, gain, rows[k])
         d_safe = spheres.safety_radii[j] + chain.body_radii[b]
         d_stop = spheres.radii[j] + chain.body_radii[b]
         d_stop += DAMPER_MARGIN * (d_safe - d_stop)
-        approach = np.sum(n0 * spheres.velocities[j])  # > 0: the sphere closes in
+        approach = _dot(n0, spheres.velocities[j])  # > 0: the sphere closes in
         floors[k] = approach - params.escape_speed * (pair_d[k] - d_stop) / (d_safe - d_stop)
         target = escape_gain(pair_d[k], d_safe) * params.escape_speed
         if params.feedforward:
             target += max(0.0, approach)
-        norm_sq = np.sum(rows[k] ** 2) + params.eps_a * params.eps_a
+        norm_sq = _dot(rows[k], rows[k]) + params.eps_a * params.eps_a
         if weighted_priority[k] > 0.0 and norm_sq > 0.0:
-            residual = target - np.sum(gradients[k] * qd_ref)
-            qd += (weighted_priority[k] * residual / norm_sq) * rows[k]
+            residual = target - _dot(gradients[k], qd_ref)
+            _add_scaled(qd, weighted_priority[k] * residual / norm_sq, rows[k])
 
     # Joints near a position limit: pushed off it through the null space.
     limited, limit_rows, limit_gradients, limit_targets, limit_floors = _limit_rows(

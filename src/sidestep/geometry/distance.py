@@ -34,7 +34,10 @@ def closest_point_on_segment(a: FloatArray, b: FloatArray, p: FloatArray) -> Flo
 def segment_distance(a: FloatArray, b: FloatArray, p: FloatArray) -> tuple[float, float]:
     """Parameter of the point of segment a-b nearest p, and the distance to it (eq 1-2)."""
     t = segment_parameter(a, b, p)
-    return t, np.sqrt(np.sum((a + t * (b - a) - p) ** 2))
+    d0 = a[0] + t * (b[0] - a[0]) - p[0]
+    d1 = a[1] + t * (b[1] - a[1]) - p[1]
+    d2 = a[2] + t * (b[2] - a[2]) - p[2]
+    return t, np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
 
 
 @njit(cache=True)

@@ -12,36 +12,31 @@ from sidestep.robots.chain import PRISMATIC, ChainArrays, FloatArray, IntArray
 
 
 @njit(cache=True)
-def _axis_rotation(axis: FloatArray, angle: float) -> FloatArray:
-    """Rotation matrix, shape (3, 3), of ``angle`` rad about the unit ``axis`` (Rodrigues)."""
+def _place(
+    R_out: FloatArray, p_out: FloatArray, R: FloatArray, p: FloatArray, T: FloatArray
+) -> None:
+    """Write the pose (R, p) * T into R_out (3, 3) and p_out (3,); T is homogeneous, (4, 4)."""
+    for i in range(3):
+        p_out[i] = p[i] + R[i, 0] * T[0, 3] + R[i, 1] * T[1, 3] + R[i, 2] * T[2, 3]
+        for j in range(3):
+            R_out[i, j] = R[i, 0] * T[0, j] + R[i, 1] * T[1, j] + R[i, 2] * T[2, j]
+
+
+@njit(cache=True)
+def _rotate_about(R: FloatArray, axis: FloatArray, angle: float) -> None:
+    """R <- R Rot(axis, angle) in place (Rodrigues; ``axis`` a unit vector of R's frame)."""
     x, y, z = axis[0], axis[1], axis[2]
     c = np.cos(angle)
     s = np.sin(angle)
     v = 1.0 - c
-    R = np.empty((3, 3))
-    R[0, 0] = c + x * x * v
-    R[0, 1] = x * y * v - z * s
-    R[0, 2] = x * z * v + y * s
-    R[1, 0] = y * x * v + z * s
-    R[1, 1] = c + y * y * v
-    R[1, 2] = y * z * v - x * s
-    R[2, 0] = z * x * v - y * s
-    R[2, 1] = z * y * v + x * s
-    R[2, 2] = c + z * z * v
-    return R
-
-
-@njit(cache=True)
-def _apply(R: FloatArray, p: FloatArray, T: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Compose the pose (R, p) with the homogeneous transform T, shape (4, 4): (R, p) * T."""
-    R_new = np.empty((3, 3))
-    p_new = np.empty(3)
+    r00, r01, r02 = c + x * x * v, x * y * v - z * s, x * z * v + y * s
+    r10, r11, r12 = y * x * v + z * s, c + y * y * v, y * z * v - x * s
+    r20, r21, r22 = z * x * v - y * s, z * y * v + x * s, c + z * z * v
     for i in range(3):
-        p_new[i] = p[i]
-        for j in range(3):
-            R_new[i, j] = R[i, 0] * T[0, j] + R[i, 1] * T[1, j] + R[i, 2] * T[2, j]
-            p_new[i] += R[i, j] * T[j, 3]
-    return R_new, p_new
+        a, b, d = R[i, 0], R[i, 1], R[i, 2]
+        R[i, 0] = a * r00 + b * r10 + d * r20
+        R[i, 1] = a * r01 + b * r11 + d * r21
+        R[i, 2] = a * r02 + b * r12 + d * r22
 
 
 @njit(cache=True)
@@ -66,18 +61,18 @@ def joint_poses(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatArr
     R = np.eye(3)
     p = np.zeros(3)
     for i in range(n):
-        R, p = _apply(R, p, chain.T_parent_joint[i])
+        _place(rotations[i], origins[i], R, p, chain.T_parent_joint[i])
+        R = rotations[i]
+        p = origins[i]
         axis = chain.joint_axes[i]
-        axes[i] = R @ axis
+        for r in range(3):
+            axes[i, r] = R[r, 0] * axis[0] + R[r, 1] * axis[1] + R[r, 2] * axis[2]
         if chain.joint_types[i] == PRISMATIC:
-            p = p + axes[i] * q[i]
+            for r in range(3):
+                p[r] += axes[i, r] * q[i]
         else:
-            R = R @ _axis_rotation(axis, q[i])
-        rotations[i] = R
-        origins[i] = p
-    R, p = _apply(R, p, chain.T_last_tip)
-    rotations[n] = R
-    origins[n] = p
+            _rotate_about(R, axis, q[i])
+    _place(rotations[n], origins[n], R, p, chain.T_last_tip)
     return rotations, origins, axes
 
 
@@ -100,8 +95,12 @@ def body_segments(
     for b in range(k):
         link = chain.body_links[b]
         R = rotations[link]
-        starts[b] = origins[link] + R @ chain.body_starts[b]
-        ends[b] = origins[link] + R @ chain.body_ends[b]
+        a = chain.body_starts[b]
+        e = chain.body_ends[b]
+        for r in range(3):
+            o = origins[link, r]
+            starts[b, r] = o + R[r, 0] * a[0] + R[r, 1] * a[1] + R[r, 2] * a[2]
+            ends[b, r] = o + R[r, 0] * e[0] + R[r, 1] * e[1] + R[r, 2] * e[2]
     return starts, ends
 
 
@@ -136,6 +135,40 @@ def point_jacobian(
             J[1, j] = a[2] * r0 - a[0] * r2
             J[2, j] = a[0] * r1 - a[1] * r0
     return J
+
+
+@njit(cache=True)
+def distance_gradient(
+    joint_types: IntArray,
+    origins: FloatArray,
+    axes: FloatArray,
+    link: int,
+    point: FloatArray,
+    normal: FloatArray,
+    out: FloatArray,
+) -> None:
+    """Write n^T J(point) into ``out``, shape (n,): the rate of a distance along the unit
+    ``normal`` (3,) measured at a point fixed to ``link`` (eq 12's J_d, without forming J).
+
+    Column j <= link is ``n . (axes[j] x (point - origins[j]))`` for a revolute joint and
+    ``n . axes[j]`` for a prismatic one; the rest are zero (as `point_jacobian`).
+    """
+    for j in range(axes.shape[0]):
+        if j > link:
+            out[j] = 0.0
+            continue
+        a0, a1, a2 = axes[j, 0], axes[j, 1], axes[j, 2]
+        if joint_types[j] == PRISMATIC:
+            out[j] = normal[0] * a0 + normal[1] * a1 + normal[2] * a2
+        else:
+            r0 = point[0] - origins[j, 0]
+            r1 = point[1] - origins[j, 1]
+            r2 = point[2] - origins[j, 2]
+            out[j] = (
+                normal[0] * (a1 * r2 - a2 * r1)
+                + normal[1] * (a2 * r0 - a0 * r2)
+                + normal[2] * (a0 * r1 - a1 * r0)
+            )
 
 
 @njit(cache=True)
