@@ -136,10 +136,23 @@ class Obstacles:
 
     spheres: tuple[Sphere, ...]
     _moving: tuple[int, ...] = field(init=False, repr=False)
+    _static: SphereArrays = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         moving = tuple(k for k, s in enumerate(self.spheres) if not s.motion.is_static)
         object.__setattr__(self, "_moving", moving)
+        s = len(self.spheres)
+        centers = np.empty((s, 3))
+        for k, sphere in enumerate(self.spheres):
+            centers[k] = sphere.motion.points[0]
+        static = SphereArrays(
+            centers,
+            np.zeros((s, 3)),
+            np.array([sp.radius for sp in self.spheres], dtype=float),
+            np.array([sp.safety_radius for sp in self.spheres], dtype=float),
+            np.array([sp.full_priority_radius for sp in self.spheres], dtype=float),
+        )
+        object.__setattr__(self, "_static", static)
 
     def __len__(self) -> int:
         return len(self.spheres)
@@ -150,19 +163,16 @@ class Obstacles:
         return bool(self._moving)
 
     def at(self, t: float) -> SphereArrays:
-        """All spheres at time t (s), in the form the velocity law takes."""
-        s = len(self.spheres)
-        centers = np.empty((s, 3))
-        velocities = np.zeros((s, 3))
-        for k, sphere in enumerate(self.spheres):
-            centers[k] = sphere.motion.points[0]
+        """All spheres at time t (s), in the form the velocity law takes.
+
+        With no moving sphere these are the same arrays every time: treat them as read-only
+        (they stay writable so the compiled kernels see one array type).
+        """
+        if not self._moving:
+            return self._static
+        centers = self._static.centers.copy()
+        velocities = np.zeros_like(centers)
         for k in self._moving:
             centers[k] = self.spheres[k].motion.position(t)
             velocities[k] = self.spheres[k].motion.velocity(t)
-        return SphereArrays(
-            centers,
-            velocities,
-            np.array([sp.radius for sp in self.spheres]),
-            np.array([sp.safety_radius for sp in self.spheres]),
-            np.array([sp.full_priority_radius for sp in self.spheres]),
-        )
+        return self._static._replace(centers=centers, velocities=velocities)

@@ -9,7 +9,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from sidestep.control.methods import DEFAULT_METHOD, Controller, VelocityCommand
-from sidestep.planning.problem import Problem, tip_position, tip_rotation
+from sidestep.planning.problem import Problem, tip_pose
 from sidestep.planning.sweep import first_collision_between
 from sidestep.planning.trajectory import Status, Trajectory
 
@@ -63,8 +63,7 @@ def plan(
     reason = f"step limit of {problem.max_steps} reached"
     for step in range(problem.max_steps + 1):
         t = step * dt
-        tip = tip_position(problem.chain, q)
-        rotation = tip_rotation(problem.chain, q)
+        tip, rotation = tip_pose(problem.chain, q)
         while target <= path.n_waypoints and path.at_waypoint(tip, rotation, target):
             target += 1
         done = target > path.n_waypoints
@@ -109,10 +108,10 @@ def plan(
         )
         if hit is not None:  # record where, within the step, the arm meets the sphere
             t_hit, q_hit = hit
-            tip_hit = tip_position(problem.chain, q_hit)
+            tip_hit, rotation_hit = tip_pose(problem.chain, q_hit)
             command = controller.evaluate(q_hit, np.zeros(task_dim), problem.obstacles.at(t_hit))
             rows.append((t_hit, q_hit, tip_hit, command, aim))
-            orientations.append(tip_rotation(problem.chain, q_hit))
+            orientations.append(rotation_hit)
             status, reason = "collision", _collision(command, t_hit) + " (between steps)"
             break
         q = q_next

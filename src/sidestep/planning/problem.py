@@ -19,10 +19,11 @@ def tip_position(chain: Chain, q: FloatArray) -> FloatArray:
     return origins[-1, chain.position_rows]
 
 
-def tip_rotation(chain: Chain, q: FloatArray) -> FloatArray:
-    """The tip's orientation at q (world from tip), shape (3, 3)."""
-    rotations, _, _ = joint_poses(chain.arrays(), np.asarray(q, dtype=float))
-    return rotations[-1]
+def tip_pose(chain: Chain, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The tip's task position coordinates, shape (m_p,), and orientation (world from tip),
+    shape (3, 3), at q, from one forward-kinematics pass."""
+    rotations, origins, _ = joint_poses(chain.arrays(), np.asarray(q, dtype=float))
+    return origins[-1, chain.position_rows], rotations[-1]
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,7 +87,7 @@ class Problem:
         rotations = None
         if orientations is not None:
             chain = chain.with_task(POSE_ROWS)
-            rotations = np.concatenate([tip_rotation(chain, q0)[None], orientations])
+            rotations = np.concatenate([tip_pose(chain, q0)[1][None], orientations])
         path = TipPath(
             points,
             step,

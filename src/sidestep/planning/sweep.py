@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from sidestep.geometry.distance import link_point_distances
@@ -81,22 +83,28 @@ def displacement_bound(chain: Chain, q0: FloatArray, q1: FloatArray) -> float:
     prismatic joint; integrated over the step with |dq_j| fixed.
     """
     dq = np.abs(np.asarray(q1) - np.asarray(q0))
-    offsets = np.linalg.norm(chain.T_parent_joint[:, :3, 3], axis=1)
+    prismatic = chain.joint_types == PRISMATIC
+    extension = np.where(prismatic, np.maximum(np.abs(q0), np.abs(q1)), 0.0)
+    # reach beyond joint j: the fixed offsets and slides of the joints after it, then the tip
+    beyond = np.cumsum((_offsets(chain) + extension)[::-1])[::-1]
+    levers = np.append(beyond[1:], 0.0) + _tip_reach(chain)
+    return float(np.sum(np.where(prismatic, dq, dq * levers)))
+
+
+@functools.cache
+def _offsets(chain: Chain) -> FloatArray:
+    """Length of each joint's fixed offset from the previous frame, shape (n,)."""
+    return np.linalg.norm(chain.T_parent_joint[:, :3, 3], axis=1)
+
+
+@functools.cache
+def _tip_reach(chain: Chain) -> float:
+    """The farthest a capsule end or the tip lies from the origin of the link carrying it."""
     bodies = chain.collision
-    tip = float(
+    return float(
         max(
             np.linalg.norm(chain.T_last_tip[:3, 3]),
             np.linalg.norm(bodies.starts, axis=1).max(initial=0.0),
             np.linalg.norm(bodies.ends, axis=1).max(initial=0.0),
         )
     )
-    prismatic = chain.joint_types == PRISMATIC
-    extension = np.where(prismatic, np.maximum(np.abs(q0), np.abs(q1)), 0.0)
-    bound = 0.0
-    for j in range(chain.n_joints):
-        if prismatic[j]:
-            bound += dq[j]
-        else:
-            lever = offsets[j + 1 :].sum() + tip + extension[j + 1 :].sum()
-            bound += dq[j] * lever
-    return float(bound)

@@ -140,6 +140,7 @@ class Chain:
     upper: FloatArray = field(default_factory=_no_limits)
     velocity_limits: FloatArray = field(default_factory=_no_limits)
     bodies: Bodies | None = None
+    _arrays: ChainArrays = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         n = len(self.joint_types)
@@ -175,6 +176,7 @@ class Chain:
         set_(self, "task_rows", _readonly(np.asarray(self.task_rows, np.int64)))
         self._set_limits(n)
         self._set_bodies(n)
+        set_(self, "_arrays", self._build_arrays())
 
     def _set_limits(self, n: int) -> None:
         def given(value: FloatArray, default: float) -> FloatArray:
@@ -261,7 +263,10 @@ class Chain:
         return dataclasses.replace(self, task_rows=np.asarray(task_rows, np.int64))
 
     def arrays(self) -> ChainArrays:
-        """The chain in the tuple-of-arrays form the compiled kernels take."""
+        """The chain in the tuple-of-arrays form the compiled kernels take (built once)."""
+        return self._arrays
+
+    def _build_arrays(self) -> ChainArrays:
         bodies = self.collision
         return ChainArrays(
             self.joint_types,
