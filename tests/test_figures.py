@@ -1,4 +1,4 @@
-"""The PNG figures of `sidestep.report.figures`."""
+"""The PNG figures of `sidestep.report` (written by `sidestep.report.figures.write_figures`)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ import yaml
 from sidestep.planning.planner import plan
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
-from sidestep.report import figures
+from sidestep.report import poses, scene3d, series, snapshots, style
 from sidestep.report.figures import write_figures
 from sidestep.scenario import Scenario, load_scenario
 
@@ -104,8 +104,10 @@ def test_a_failed_save_leaves_no_partial_file(
 
 def test_matplotlib_is_imported_lazily_and_pyplot_never() -> None:
     code = (
-        "import sys\n"
-        "import sidestep.report.figures\n"
+        "import sys, pkgutil, importlib\n"
+        "import sidestep, sidestep.report, sidestep.report.figures\n"
+        "for module in pkgutil.iter_modules(sidestep.report.__path__):\n"
+        "    importlib.import_module(f'sidestep.report.{module.name}')\n"
         "assert 'matplotlib' not in sys.modules, 'imported at module import'\n"
         "import tempfile, pathlib\n"
         "from sidestep.scenario import load_scenario\n"
@@ -120,42 +122,62 @@ def test_matplotlib_is_imported_lazily_and_pyplot_never() -> None:
     assert result.returncode == 0, result.stderr
 
 
+def legend_labels(ax: Any) -> list[str]:
+    """The texts of the legend of ``ax``."""
+    return [text.get_text() for text in ax.get_legend().get_texts()]
+
+
 def test_mixed_joints_get_one_panel_per_unit() -> None:
-    sliding, _ = planned("paper/sliding-two-holes")
-    groups = figures._unit_groups(sliding)
-    assert [unit for unit, _ in groups] == ["rad", "mm"]
-    assert [joints.tolist() for _, joints in groups] == [[1, 2, 3, 4, 5, 6], [0]]
-    planar, _ = planned("paper/case1")
-    assert [unit for unit, _ in figures._unit_groups(planar)] == ["rad"]
+    sliding, sliding_trajectory = planned("paper/sliding-two-holes")
+    axes = series.joint_angles_figure(sliding, sliding_trajectory).axes
+    assert [ax.get_ylabel() for ax in axes] == ["q [rad]", "q [mm]"]
+    assert [legend_labels(ax) for ax in axes] == [[f"joint{i}" for i in range(2, 8)], ["rail"]]
+    axes = series.joint_velocities_figure(sliding, sliding_trajectory).axes
+    assert [ax.get_ylabel() for ax in axes] == [r"$\dot{q}$ [rad/s]", r"$\dot{q}$ [mm/s]"]
+    planar, planar_trajectory = planned("paper/case1")
+    axes = series.joint_angles_figure(planar, planar_trajectory).axes
+    assert [ax.get_ylabel() for ax in axes] == ["q [rad]"]
 
 
 def test_side_view_of_the_sliding_arm_is_x_z() -> None:
     problem, trajectory = planned("paper/sliding-two-holes")
-    positions = figures._joint_positions(problem, trajectory)
+    positions = poses.joint_positions(problem, trajectory)
     assert positions.shape == (len(trajectory.t), problem.chain.n_joints + 1, 3)
-    assert figures._view(problem, positions) == (0, 2, 1)
-    planar, planar_trajectory = planned("paper/case1")
-    assert figures._view(planar, figures._joint_positions(planar, planar_trajectory)) == (0, 1, 2)
+    figure = snapshots.snapshots_figure(problem, trajectory)
+    ax = figure.axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [mm]", "z [mm]")
+    assert figure.get_suptitle().startswith("Arm snapshots (side view)\n")
+
+
+def zone_edges(problem: Problem, trajectory: Trajectory) -> list[tuple[float, str]]:
+    """The safety-zone and full-priority edges of the clearance figure: (height, label) each."""
+    ax = series.clearance_figure(problem, trajectory).axes[0]
+    edges = ("safety-zone edge", "full-priority edge")
+    lines = [line for line in ax.lines if str(line.get_label()).startswith(edges)]
+    return [(float(line.get_ydata()[0]), str(line.get_label())) for line in lines]
 
 
 def test_zone_edges_of_one_sphere_and_of_differing_spheres() -> None:
     problem, trajectory = planned("paper/case1")  # d_m 1.5, d_i 1, r 1
-    assert figures._zone_edges(problem, trajectory) == pytest.approx((0.5, 0.0, ""))
+    (safety, safety_label), (full, full_label) = zone_edges(problem, trajectory)
+    assert (safety, full) == pytest.approx((0.5, 0.0))
+    assert "spheres differ" not in safety_label
+    assert full_label.endswith("(on the collision line)")
     spheres = [{"center": [2.0, 2.0], "radius": 1.0}, {"center": [4.5, 4.5], "radius": 0.5}]
     two = Scenario.from_dict(case1_data(name="two", obstacles=spheres)).problem
     two_trajectory = plan(two)
     assert set(two_trajectory.closest_sphere.ravel().tolist()) == {0, 1}
-    safety, full, note = figures._zone_edges(two, two_trajectory)
+    (safety, safety_label), (full, full_label) = zone_edges(two, two_trajectory)
     assert (safety, full) == pytest.approx((1.5 - 0.5, 1.0 - 0.5))
-    assert "spheres differ" in note
+    assert "spheres differ" in safety_label and "spheres differ" in full_label
 
 
 def test_snapshot_steps_are_evenly_spaced_and_include_both_ends() -> None:
-    steps = figures._snapshot_steps(114)
+    steps = poses.snapshot_steps(114)
     assert 8 <= len(steps) <= 12
     assert steps[0] == 0 and steps[-1] == 113
     assert np.ptp(np.diff(steps)) <= 1
-    assert figures._snapshot_steps(3).tolist() == [0, 1, 2]
+    assert poses.snapshot_steps(3).tolist() == [0, 1, 2]
 
 
 # --- spatial robots: the 3-D snapshots ------------------------------------------------------------
@@ -215,7 +237,7 @@ def test_the_snapshots_of_a_spatial_robot_are_3d_at_equal_scale_and_cover_the_sc
     from sidestep.planning.sweep import capsule_segments
 
     problem, trajectory = tiny_panda(**ALL)
-    figure = figures._snapshots_figure(problem, trajectory)
+    figure = snapshots.snapshots_figure(problem, trajectory)
     ax = figure.axes[0]
     assert ax.name == "3d"
     assert figure.get_suptitle().startswith("Arm snapshots (3-D view)\n")
@@ -232,8 +254,8 @@ def test_the_snapshots_of_a_spatial_robot_are_3d_at_equal_scale_and_cover_the_sc
 
 def test_capsules_are_drawn_in_proportion_to_their_radii() -> None:
     problem, trajectory = tiny_panda()
-    lines = figures._snapshots_figure(problem, trajectory).axes[0].lines
-    final = figures._shaded(figures._ARM_COLORS)(1.0)  # the last drawn step's capsule bodies
+    lines = snapshots.snapshots_figure(problem, trajectory).axes[0].lines
+    final = style.shaded(style.ARM_COLORS)(1.0)  # the last drawn step's capsule bodies
     bodies = [line for line in lines if line.get_color() == final and line.get_alpha() is None]
     capsules = problem.chain.collision
     spheres = np.array([np.array_equal(a, b) for a, b in zip(*capsules[1:3], strict=True)])
@@ -249,7 +271,7 @@ def test_capsules_are_drawn_in_proportion_to_their_radii() -> None:
 
 def test_the_closest_approach_is_the_plans_smallest_clearance() -> None:
     problem, trajectory = tiny_panda(**ALL)
-    approach = figures._closest_approach(problem, trajectory)
+    approach = scene3d.closest_approach(problem, trajectory)
     assert approach is not None
     assert approach.step == int(np.argmin(trajectory.min_clearance))
     assert approach.clearance == pytest.approx(trajectory.min_clearance[approach.step], abs=1e-9)
@@ -257,93 +279,89 @@ def test_the_closest_approach_is_the_plans_smallest_clearance() -> None:
     assert gap == pytest.approx(abs(approach.clearance), abs=1e-9)
     free, free_trajectory = planned("paper/case1")
     no_obstacles = Scenario.from_dict(case1_data(name="free", obstacles=[])).problem
-    assert figures._closest_approach(no_obstacles, plan(no_obstacles)) is None
-    assert figures._closest_approach(free, free_trajectory) is not None
+    assert scene3d.closest_approach(no_obstacles, plan(no_obstacles)) is None
+    assert scene3d.closest_approach(free, free_trajectory) is not None
 
 
 def test_the_closest_step_replaces_the_nearest_inner_snapshot() -> None:
-    steps = figures._snapshot_steps(101, 6)
+    steps = poses.snapshot_steps(101, 6)
     assert steps.tolist() == [0, 20, 40, 60, 80, 100]
-    assert figures._with_step(steps, 43).tolist() == [0, 20, 43, 60, 80, 100]
-    assert figures._with_step(steps, 40).tolist() == steps.tolist()
-    assert figures._with_step(steps, 2).tolist() == [0, 2, 20, 40, 60, 80, 100]
-    assert figures._with_step(np.array([0, 10]), 5).tolist() == [0, 5, 10]
+    assert poses.with_step(steps, 43).tolist() == [0, 20, 43, 60, 80, 100]
+    assert poses.with_step(steps, 40).tolist() == steps.tolist()
+    assert poses.with_step(steps, 2).tolist() == [0, 2, 20, 40, 60, 80, 100]
+    assert poses.with_step(np.array([0, 10]), 5).tolist() == [0, 5, 10]
 
 
 def test_the_view_looks_at_the_arm_from_the_front_with_the_path_across() -> None:
     base = np.zeros(3)
     sideways = np.array([[0.3, 0.0, 0.6], [0.45, -0.3, 0.45], [0.45, 0.3, 0.45]])
-    assert figures._azimuth(sideways, base) == pytest.approx(-50.0)
+    assert scene3d.view_azimuth(sideways, base) == pytest.approx(-50.0)
     outwards = np.array([[0.3, 0.0, 0.6], [0.6, 0.0, 0.5]])  # along the reach: from the side
-    assert abs(figures._azimuth(outwards, base)) == pytest.approx(50.0)
+    assert abs(scene3d.view_azimuth(outwards, base)) == pytest.approx(50.0)
     diagonal = np.array([[0.3, 0.0, 0.6], [0.45, 0.2, 0.4]])
-    azimuth = figures._azimuth(diagonal, base)
-    eye = figures._eye(0.0, azimuth)[:2]
+    azimuth = scene3d.view_azimuth(diagonal, base)
+    eye = scene3d.eye_direction(0.0, azimuth)[:2]
     across = (diagonal[-1] - diagonal[0])[:2]
     assert abs(eye @ across) / np.linalg.norm(across) < 0.2  # the path runs across the image
-    assert figures._azimuth(np.array([[0.0, 0.0, 0.5], [0.0, 0.0, 0.8]]), base) == -60.0
+    assert scene3d.view_azimuth(np.array([[0.0, 0.0, 0.5], [0.0, 0.0, 0.8]]), base) == -60.0
 
 
 def test_the_view_turns_so_that_no_sphere_hides_behind_another() -> None:
     sideways = np.array([[0.3, 0.0, 0.6], [0.45, -0.3, 0.45], [0.45, 0.3, 0.45]])
     front = np.array([0.5, -0.1, 0.4])
-    behind = front - 0.3 * figures._eye(figures._ELEVATION, -50.0)  # right behind it at -50
+    assert scene3d.view_azimuth(sideways, np.zeros(3)) == pytest.approx(-50.0)  # no spheres
+    behind = front - 0.3 * scene3d.eye_direction(scene3d.ELEVATION, -50.0)  # right behind it
     spheres = [(front, 0.05), (behind, 0.05)]
-    assert figures._hidden(spheres, figures._eye(figures._ELEVATION, -50.0)) == 1
-    azimuth = figures._azimuth(sideways, np.zeros(3), spheres)
+    azimuth = scene3d.view_azimuth(sideways, np.zeros(3), spheres)
     assert azimuth == pytest.approx(50.0)  # the other side: the path runs just as much across
-    assert figures._hidden(spheres, figures._eye(figures._ELEVATION, azimuth)) == 0
 
 
 def test_the_length_unit_comes_from_the_description_or_the_builtin_arm() -> None:
     panda_problem, _ = tiny_panda(**ALL)
-    assert figures._length_unit(panda_problem) == "m"
+    assert style.length_unit(panda_problem) == "m"
     sliding, _ = planned("paper/sliding-two-holes")
-    assert figures._length_unit(sliding) == "mm"
+    assert style.length_unit(sliding) == "mm"
     planar, _ = planned("paper/case1")
-    assert figures._length_unit(planar) == "length unit"
+    assert style.length_unit(planar) == "length unit"
     metres = Scenario.from_dict(case1_data(description="a planar arm with 1 m links")).problem
-    assert figures._length_unit(metres) == "m"
+    assert style.length_unit(metres) == "m"
     assert (
-        figures._length_unit(Scenario.from_dict(case1_data(description="I'm 3 min")).problem)
+        style.length_unit(Scenario.from_dict(case1_data(description="I'm 3 min")).problem)
         == "length unit"
     )
 
 
 def test_only_a_spatial_motion_is_drawn_in_3d() -> None:
     sliding, sliding_trajectory = planned("paper/sliding-two-holes")  # keeps to the x-z plane
-    positions = figures._joint_positions(sliding, sliding_trajectory)
-    assert figures._fixed_axis(sliding, sliding_trajectory, positions) == 1
-    assert figures._snapshots_figure(sliding, sliding_trajectory).axes[0].name == "rectilinear"
+    assert snapshots.snapshots_figure(sliding, sliding_trajectory).axes[0].name == "rectilinear"
     problem, trajectory = tiny_panda()
-    positions = figures._joint_positions(problem, trajectory)
-    assert figures._fixed_axis(problem, trajectory, positions) is None
-    assert figures._snapshots_figure(problem, trajectory).axes[0].name == "3d"
+    assert snapshots.snapshots_figure(problem, trajectory).axes[0].name == "3d"
 
 
 def test_the_planar_snapshot_is_the_2d_one() -> None:
     problem, trajectory = planned("paper/dynamic")
-    figure = figures._snapshots_figure(problem, trajectory)
+    figure = snapshots.snapshots_figure(problem, trajectory)
     ax = figure.axes[0]
     assert ax.name == "rectilinear"
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [length unit]", "y [length unit]")
     assert ax.get_aspect() == 1.0
-    steps = figures._snapshot_steps(len(trajectory.t))
+    steps = poses.snapshot_steps(len(trajectory.t))
     arm_lines = [line for line in ax.lines if line.get_marker() == "o" and line.get_zorder() == 3]
     assert len(arm_lines) == len(steps)  # one polyline of joint origins per drawn step
     for line, k in zip(arm_lines, steps, strict=True):
-        origins = figures._joint_positions(problem, trajectory)[k]
+        origins = poses.joint_positions(problem, trajectory)[k]
         assert np.allclose(np.column_stack(line.get_data()), origins[:, :2])
     assert figure.get_suptitle().startswith("Arm snapshots\n")
 
 
 def test_the_clearance_figure_names_links_and_skips_links_without_capsules() -> None:
+    from dataclasses import replace
+
     from sidestep.robots import Bodies, planar
-    from sidestep.robots.chain import Chain
 
     problem, trajectory = tiny_panda(**ALL)
-    ax = figures._clearance_figure(problem, trajectory).axes[0]
-    labels = [text.get_text() for text in ax.get_legend().get_texts()]
+    ax = series.clearance_figure(problem, trajectory).axes[0]
+    labels = legend_labels(ax)
     assert labels[:2] == ["link 1 (rail)", "link 2 (panda_joint1)"]
     assert "nearest capsule" in ax.get_ylabel()
     assert ax.get_ylabel().endswith("[m]")
@@ -351,9 +369,8 @@ def test_the_clearance_figure_names_links_and_skips_links_without_capsules() -> 
     base = planar([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])  # paper/case1's arm, link 3 bare
     keep = np.arange(7) != 2
     bodies = base.collision
-    fields = {f: getattr(base, f) for f in Chain.__dataclass_fields__ if f != "bodies"}
-    chain = Chain(
-        **fields,
+    chain = replace(
+        base,
         bodies=Bodies(
             bodies.links[keep], bodies.starts[keep], bodies.ends[keep], bodies.radii[keep]
         ),
@@ -362,8 +379,8 @@ def test_the_clearance_figure_names_links_and_skips_links_without_capsules() -> 
     bare = Problem(case1.name, chain, case1.q0, case1.path, case1.obstacles, case1.params)
     bare_trajectory = plan(bare)
     assert np.isinf(bare_trajectory.link_clearance[:, 2]).all()
-    ax = figures._clearance_figure(bare, bare_trajectory).axes[0]
-    labels = [text.get_text() for text in ax.get_legend().get_texts()]
+    ax = series.clearance_figure(bare, bare_trajectory).axes[0]
+    labels = legend_labels(ax)
     assert [label for label in labels if label.startswith("link")] == [
         f"link {i}" for i in (1, 2, 4, 5, 6, 7)
     ]

@@ -10,12 +10,16 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 from sidestep.control.methods import DEFAULT_METHOD, METHODS
 from sidestep.errors import OutputError, ScenarioError
+
+if TYPE_CHECKING:
+    from sidestep.planning.trajectory import Trajectory
+    from sidestep.scenario import Scenario
 
 EXIT_OK = 0
 EXIT_PLAN_FAILED = 1
@@ -27,6 +31,16 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(EXIT_BAD_INPUT, f"sidestep: error: {message}\n")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} is not >= 1")
+    return value
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -47,6 +61,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     run.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+    run.add_argument(
+        "-j",
+        "--jobs",
+        type=_positive_int,
+        default=1,
+        help="plan this many scenarios at once in worker processes (default 1)",
+    )
     commands.add_parser("scenarios", help="list the built-in scenarios")
     return parser
 
@@ -73,10 +94,42 @@ class _Progress:
             self.stream.flush()
 
 
+def _plans(
+    args: argparse.Namespace, scenarios: list[Scenario], methods: list[str]
+) -> Iterator[tuple[int, Trajectory]]:
+    """(index, trajectory) of every scenario: here with a progress line, or on a process pool."""
+    from sidestep.planning.batch import plan_many
+    from sidestep.planning.planner import plan
+
+    if args.jobs > 1:
+        yield from plan_many([s.problem for s in scenarios], methods, args.jobs)
+        return
+    for k, (source, scenario) in enumerate(zip(args.scenarios, scenarios, strict=True)):
+        progress = _Progress(source, sys.stderr)
+        trajectory = plan(scenario.problem, methods[k], None if args.quiet else progress)
+        progress.done()
+        yield k, trajectory
+
+
+def _report(source: str, s: dict[str, Any], folder: Path) -> None:
+    """One line per plan (and its failure reason and joint-limit events, if any)."""
+    clearance = "none" if s["min_clearance"] is None else f"{s['min_clearance']:.4g}"
+    print(
+        f"{source}: {s['status']} ({s['method']}) in {s['steps']} steps, "
+        f"min clearance {clearance}, max joint speed {s['max_joint_speed']:.3g} -> {folder}"
+    )
+    if not s["reached"]:
+        print(f"  {s['reason']}")
+    for event in s["joint_limits"]["events"]:
+        print(
+            f"  {event['joint']} {event['limit']} limit slowed {event['steps']} steps "
+            f"(first at t = {event['first_t']:.4g} s)"
+        )
+
+
 def _run(args: argparse.Namespace) -> int:
     from sidestep.outputs import check_output_folder, write_results
     from sidestep.planning.metrics import summarize
-    from sidestep.planning.planner import plan
     from sidestep.scenario import load_scenario
 
     scenarios = [load_scenario(source) for source in args.scenarios]
@@ -91,29 +144,14 @@ def _run(args: argparse.Namespace) -> int:
             )
         seen[scenario.name] = source
         check_output_folder(args.out, scenario.name)
+    methods = [args.method or scenario.method or DEFAULT_METHOD for scenario in scenarios]
     failed = 0
-    for source, scenario in zip(args.scenarios, scenarios, strict=True):
-        method = args.method or scenario.method or DEFAULT_METHOD
-        progress = _Progress(source, sys.stderr)
-        trajectory = plan(scenario.problem, method, progress=None if args.quiet else progress)
-        progress.done()
+    for k, trajectory in _plans(args, scenarios, methods):
+        source, scenario = args.scenarios[k], scenarios[k]
         folder = write_results(scenario.problem, trajectory, args.out, not args.no_figures)
         failed += not trajectory.reached
         if not args.quiet:
-            s = summarize(scenario.problem, trajectory)
-            clearance = "none" if s["min_clearance"] is None else f"{s['min_clearance']:.4g}"
-            print(
-                f"{source}: {s['status']} ({method}) in {s['steps']} steps, "
-                f"min clearance {clearance}, max joint speed {s['max_joint_speed']:.3g}"
-                f" -> {folder}"
-            )
-            if not trajectory.reached:
-                print(f"  {s['reason']}")
-            for event in s["joint_limits"]["events"]:
-                print(
-                    f"  {event['joint']} {event['limit']} limit slowed {event['steps']} steps "
-                    f"(first at t = {event['first_t']:.4g} s)"
-                )
+            _report(source, summarize(scenario.problem, trajectory), folder)
     return EXIT_PLAN_FAILED if failed else EXIT_OK
 
 

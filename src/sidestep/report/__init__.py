@@ -1,1 +1,1 @@
-"""Reports of a planned trajectory: the PNG figures of `sidestep.report.figures`."""
+"""Reports of a planned trajectory: the PNG figures written by `sidestep.report.figures`."""

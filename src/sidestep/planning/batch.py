@@ -1,0 +1,51 @@
+"""Many plans at once on a local process pool (batch studies, `sidestep run --jobs N`)."""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+
+from sidestep.control.methods import DEFAULT_METHOD
+from sidestep.planning.planner import plan
+from sidestep.planning.problem import Problem
+from sidestep.planning.trajectory import Trajectory
+
+
+def _plan_one(task: tuple[int, Problem, str]) -> tuple[int, Trajectory]:
+    index, problem, method = task
+    return index, plan(problem, method)
+
+
+def plan_many(
+    problems: Sequence[Problem], methods: Sequence[str] | str = DEFAULT_METHOD, jobs: int = 1
+) -> Iterator[tuple[int, Trajectory]]:
+    """Plan every problem, yielding ``(index, trajectory)`` in the problems' order.
+
+    With ``jobs`` > 1 the plans run in that many worker processes (spawned, so each loads the
+    compiled kernels from numba's cache once); with 1 they run here. A failed plan is a
+    trajectory status like any other; an exception in a worker (a bug) is raised here.
+
+    Args:
+        problems: what to plan.
+        methods: one method for all, or one per problem.
+        jobs: worker processes (1: plan in this process).
+    """
+    if isinstance(methods, str):
+        methods = [methods] * len(problems)
+    if len(methods) != len(problems):
+        raise ValueError("give one method, or one per problem")
+    if jobs < 1:
+        raise ValueError("jobs must be >= 1")
+    tasks = [
+        (k, problem, method)
+        for k, (problem, method) in enumerate(zip(problems, methods, strict=True))
+    ]
+    if jobs == 1 or len(tasks) <= 1:
+        for task in tasks:
+            yield _plan_one(task)
+        return
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=context) as pool:
+        chunk = max(1, len(tasks) // (8 * jobs))
+        yield from pool.map(_plan_one, tasks, chunksize=chunk)

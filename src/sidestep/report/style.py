@@ -1,0 +1,89 @@
+"""The look every figure shares: its canvas, title, length unit, colour maps and time colour bar.
+
+matplotlib is imported inside the functions only, and only through its Agg canvas (no pyplot).
+"""
+
+from __future__ import annotations
+
+import re
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from sidestep.planning.problem import Problem
+from sidestep.planning.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.colors import Colormap
+    from matplotlib.figure import Figure
+
+ARM_COLORS = "Blues"  # colormap of the arm's drawn steps
+OBSTACLE_COLORS = "Reds"  # colormap of the obstacles
+AXIS_NAMES = "xyz"  # names of the world axes 0, 1, 2
+
+_DPI = 150
+_SHADES = (0.3, 1.0)  # colormap range used from the first drawn step (light) to the last (dark)
+_UNIT_IN_TEXT = re.compile(r"\b(mm|cm)\b")
+_METRES_IN_TEXT = re.compile(r"\d\s?m\b|\bmet(?:re|er)s?\b")
+
+
+def new_figure(width: float, height: float) -> Figure:
+    """An empty figure, ``width`` x ``height`` inches, on its own Agg canvas (no pyplot state)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(width, height), dpi=_DPI, layout="constrained")
+    FigureCanvasAgg(figure)
+    return figure
+
+
+def title(problem: Problem, trajectory: Trajectory, what: str) -> str:
+    """Figure title: what is shown, then scenario, method and status."""
+    return f"{what}\n{problem.name} · method {trajectory.method} · status: {trajectory.status}"
+
+
+def length_unit(problem: Problem) -> str:
+    """Name of the problem's length unit.
+
+    A chain carries no unit; the scenario files name it in their description (the paper's sliding
+    manipulator: "mm"; a length in metres, "0.6 m", or the word "metres" make it "m"). The
+    built-in arms (`sidestep.robots.BUILTIN_ARMS`, on a rail or not) are in metres. Else it is the
+    generic "length unit" (the paper's planar cases are dimensionless).
+    """
+    from sidestep.robots.models import BUILTIN_ARMS
+
+    found = _UNIT_IN_TEXT.search(problem.description)
+    if found:
+        return found.group(1)
+    builtin = problem.chain.name.removesuffix("-on-rail") in BUILTIN_ARMS
+    if builtin or _METRES_IN_TEXT.search(problem.description):
+        return "m"
+    return "length unit"
+
+
+def shaded(name: str) -> Colormap:
+    """The colormap ``name`` cut to the `_SHADES` range: light at 0, dark at 1."""
+    from matplotlib import colormaps
+    from matplotlib.colors import ListedColormap
+
+    return ListedColormap(colormaps[name](np.linspace(*_SHADES, 256)), name=f"{name}_shaded")
+
+
+def time_colorbar(
+    figure: Figure, ax: Axes, trajectory: Trajectory, drawn: int, **placement: Any
+) -> None:
+    """The colour bar of the arm's shades: time, s, from the plan's start to its end (to 1 for a
+    plan of one instant); ``drawn`` of its steps are drawn; ``placement`` goes to
+    `Figure.colorbar`."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+
+    start, end = float(trajectory.t[0]), float(trajectory.t[-1])
+    norm = Normalize(start, end if end > start else 1.0)
+    figure.colorbar(
+        ScalarMappable(norm, shaded(ARM_COLORS)),
+        ax=ax,
+        label=f"t [s] of the drawn steps ({drawn} of {len(trajectory.t)})",
+        **placement,
+    )
