@@ -143,6 +143,16 @@ def _dot(a: FloatArray, b: FloatArray) -> float:
 
 
 @njit(cache=True)
+def _matvec(A: FloatArray, x: FloatArray) -> FloatArray:
+    """A x for a small A, shape (r, c), x (c,) -> (r,) (a loop: no BLAS call overhead)."""
+    out = np.zeros(A.shape[0])
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            out[i] += A[i, j] * x[j]
+    return out
+
+
+@njit(cache=True)
 def _add_scaled(out: FloatArray, scale: float, v: FloatArray) -> None:
     """out += scale v, in place."""
     for i in range(out.shape[0]):
@@ -534,8 +544,8 @@ def joint_velocity(
         tip_in_zone = _deviate_tip(
             chain, origins[n], J, xd_cmd, zone_centers, spheres, params, slide_axis
         )
-    qd_primary = J_pinv @ xd_cmd
-    qd_ref = qd_primary if params.compensate_actual else J_pinv @ xd_ee
+    qd_primary = _matvec(J_pinv, xd_cmd)
+    qd_ref = qd_primary if params.compensate_actual else _matvec(J_pinv, xd_ee)
 
     # Additional deviation velocity of every active pair (eq 20).
     qd = qd_primary.copy()
@@ -611,4 +621,21 @@ def joint_velocity(
         limit_scale,
         limiting_joint,
         limit_kind,
+    )
+
+
+@njit(cache=True)
+def joint_velocity_from_tuples(
+    chain: tuple,  # type: ignore[type-arg]
+    q: FloatArray,
+    xd_ee: FloatArray,
+    spheres: tuple,  # type: ignore[type-arg]
+    params: tuple,  # type: ignore[type-arg]
+    slide_axis: FloatArray,
+) -> tuple[FloatArray, FloatArray, IntArray, float, int, bool, float, int, int]:
+    """`joint_velocity` with its three named tuples passed as plain tuples (the same fields in
+    the same order), for callers in Python: numba types plain tuples in its fast dispatch path
+    and named ones in Python, which costs about 7 us per call with a chain's 13 arrays."""
+    return joint_velocity(
+        ChainArrays(*chain), q, xd_ee, SphereArrays(*spheres), LawParams(*params), slide_axis
     )

@@ -26,7 +26,7 @@ from sidestep.control.law import (
     POSITION_LIMIT,
     VELOCITY_LIMIT,
     LawParams,
-    joint_velocity,
+    joint_velocity_from_tuples,
 )
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import Chain, FloatArray, IntArray
@@ -231,6 +231,8 @@ class Controller:
         self.method = get_method(method)
         self._arrays = chain.arrays()
         self._law = self.method.configure(chain, params, period)
+        self._arrays_tuple = tuple(self._arrays)
+        self._law_tuple = tuple(self._law)
         self._slide_axis = np.full(3, np.nan)
 
     def reset(self) -> None:
@@ -291,7 +293,9 @@ class Controller:
             or any(a.shape != (s,) for a in spheres[2:])
         ):
             raise ValueError("spheres: centers and velocities need shape (s, 3), radii (s,)")
-        out = joint_velocity(self._arrays, q, xd_ee, spheres, self._law, self._slide_axis)
+        out = joint_velocity_from_tuples(
+            self._arrays_tuple, q, xd_ee, tuple(spheres), self._law_tuple, self._slide_axis
+        )
         qd, clearance, closest, total_priority, n_active, tip_in_zone, scale, joint, kind = out
         return VelocityCommand(
             qd,
