@@ -127,7 +127,7 @@ def test_a_pose_problem_plans_the_full_pose() -> None:
     assert tuple(problem.chain.task_rows) == POSE_ROWS
     trajectory = plan(problem)
     assert trajectory.reached, trajectory.reason
-    final = Rotation.from_quat(trajectory.tip_orientation[-1]).as_matrix()
+    final = trajectory.tip_rotation[-1]
     assert Rotation.from_matrix(final @ target.T).magnitude() <= 0.005
 
 

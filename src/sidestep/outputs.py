@@ -41,20 +41,27 @@ def trajectory_columns(problem: Problem) -> list[str]:
     ]
 
 
+def _quaternions(trajectory: Trajectory) -> np.ndarray:
+    """The tip orientations as unit quaternions (x, y, z, w), shape (N, 4)."""
+    from scipy.spatial.transform import Rotation  # only pose paths need it: a slow import
+
+    return Rotation.from_matrix(trajectory.tip_rotation).as_quat()
+
+
 def write_trajectory_csv(problem: Problem, trajectory: Trajectory, path: Path) -> None:
     """One row per recorded step (step 0 is the start), columns of `trajectory_columns`."""
     with path.open("w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
         writer.writerow(trajectory_columns(problem))
         clearance = trajectory.min_clearance
-        pose = problem.path.has_orientation
+        quaternions = _quaternions(trajectory) if problem.path.has_orientation else None
         for k in range(len(trajectory.t)):
             values = [
                 trajectory.t[k],
                 *trajectory.q[k],
                 *trajectory.qd[k],
                 *trajectory.tip[k],
-                *(trajectory.tip_orientation[k] if pose else ()),
+                *(quaternions[k] if quaternions is not None else ()),
                 clearance[k],
             ]
             writer.writerow([k, *(repr(float(v)) for v in values)])
@@ -137,7 +144,7 @@ def write_results(
             q=trajectory.q,
             qd=trajectory.qd,
             tip=trajectory.tip,
-            tip_orientation=trajectory.tip_orientation,
+            tip_rotation=trajectory.tip_rotation,
             link_clearance=trajectory.link_clearance,
             closest_sphere=trajectory.closest_sphere,
             priority=trajectory.priority,

@@ -27,7 +27,6 @@ from pydantic import (
     ValidationError,
     model_validator,
 )
-from scipy.spatial.transform import Rotation
 
 from sidestep.control.methods import METHODS, AvoidanceParams, NullspaceForm
 from sidestep.errors import RobotModelError, ScenarioError
@@ -148,6 +147,8 @@ class PoseWaypoint(_Strict):
 
     def rotation(self) -> np.ndarray:
         """World-from-tip rotation matrix, shape (3, 3)."""
+        from scipy.spatial.transform import Rotation  # slow to import: pose paths only
+
         if self.quaternion is not None:
             return Rotation.from_quat(self.quaternion).as_matrix()
         assert self.rpy is not None

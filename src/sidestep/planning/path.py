@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation, Slerp
 
 from sidestep.robots.chain import FloatArray
 
@@ -101,6 +100,8 @@ class TipPath:
     def orientation_at(self, tip: FloatArray, target: int) -> FloatArray:
         """Commanded orientation, shape (3, 3): the slerp between the segment's end orientations
         at the fraction of the aim point (`command`'s), toward waypoint ``target``."""
+        from scipy.spatial.transform import Rotation, Slerp  # slow to import: pose paths only
+
         assert self.rotations is not None
         ends = Rotation.from_matrix(self.rotations[target - 1 : target + 1])
         _, fraction = self._aim(tip, target)
@@ -109,6 +110,8 @@ class TipPath:
     def angular_command(self, tip: FloatArray, R_world_tip: FloatArray, target: int) -> FloatArray:
         """Tip angular velocity toward the commanded orientation, shape (3,), rad/s (world frame):
         the rotation still to make in one time step, at most ``angular_speed``."""
+        from scipy.spatial.transform import Rotation
+
         error = Rotation.from_matrix(
             self.orientation_at(tip, target) @ np.asarray(R_world_tip).T
         ).as_rotvec()
@@ -124,6 +127,8 @@ class TipPath:
             return False
         if self.rotations is None or R_world_tip is None:
             return True
+        from scipy.spatial.transform import Rotation
+
         error = Rotation.from_matrix(self.rotations[target] @ np.asarray(R_world_tip).T)
         return bool(error.magnitude() <= self.angular_tolerance)
 

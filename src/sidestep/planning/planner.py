@@ -6,7 +6,6 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from sidestep.control.methods import DEFAULT_METHOD, Controller, VelocityCommand
 from sidestep.planning.problem import Problem, tip_pose
@@ -129,7 +128,7 @@ def plan(
         q=np.array([row[1] for row in rows]),
         qd=qd,
         tip=np.array([row[2] for row in rows]),
-        tip_orientation=Rotation.from_matrix(np.array(orientations)).as_quat(),
+        tip_rotation=np.array(orientations),
         link_clearance=np.array([row[3].link_clearance for row in rows]),
         closest_sphere=np.array([row[3].closest_sphere for row in rows]),
         priority=np.array([row[3].priority for row in rows]),

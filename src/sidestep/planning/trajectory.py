@@ -28,8 +28,7 @@ class Trajectory:
         q: joint positions, shape (N, n).
         qd: joint velocities, shape (N, n).
         tip: task-space tip positions, shape (N, m_p) (x-y planar, x-y-z in space).
-        tip_orientation: tip orientations (world from tip) as unit quaternions (x, y, z, w),
-            shape (N, 4).
+        tip_rotation: tip orientations (world from tip) as rotation matrices, shape (N, 3, 3).
         link_clearance: per link, min over spheres of d - r - r_link, shape (N, n); inf where
             there are no obstacles.
         closest_sphere: per link, index of that sphere, shape (N, n); -1 where there are none.
@@ -53,7 +52,7 @@ class Trajectory:
     q: FloatArray
     qd: FloatArray
     tip: FloatArray
-    tip_orientation: FloatArray
+    tip_rotation: FloatArray
     link_clearance: FloatArray
     closest_sphere: IntArray
     priority: FloatArray

@@ -370,14 +370,12 @@ def _draw_frames(
 ) -> None:
     """For a full-pose path: the tip's frame (x, y, z axes in red, green, blue, ``length`` long)
     at each of ``steps``, and the commanded frames at the waypoints, thin and dashed."""
-    from scipy.spatial.transform import Rotation
-
     rotations = problem.path.rotations
     if rotations is None:
         return
     tips = to_world(problem, trajectory.tip)
     waypoints = to_world(problem, problem.path.points)
-    drawn = Rotation.from_quat(trajectory.tip_orientation[steps]).as_matrix()
+    drawn = trajectory.tip_rotation[steps]
     frames = [(tips[k], R, 1.6, "-") for k, R in zip(steps, drawn, strict=True)]
     frames += [(point, R, 1.0, "--") for point, R in zip(waypoints[1:], rotations[1:], strict=True)]
     for origin, R, width, dashes in frames:
