@@ -8,7 +8,8 @@ Usage: python benchmarks/plan_time.py [--repeats 7] [--out benchmarks/results/pl
 2. A fresh process running ``sidestep run paper/case1 --no-figures`` three ways: with an empty
    numba cache (import plus first compilation), then again with the cache that run left (what
    every later run pays), and ``python -c "import sidestep"`` alone.
-3. Batch throughput: the paper scenarios repeated to 24 plans, through
+3. Batch throughput: the paper and robot scenarios (all but the slow full-pose one) repeated to
+   48 plans, through
    `sidestep.planning.batch.plan_many` with 1 and with 2 worker processes (the pool's start-up
    included), in scenarios per second.
 """
@@ -31,7 +32,7 @@ from step_time import machine_info
 
 PAPER = [name for name in builtin_scenarios() if name.startswith(("paper/", "robustness/"))]
 ROBOTS = [name for name in builtin_scenarios() if name.startswith("robots/")]
-BATCH = 24
+BATCH = 48
 
 
 def whole_plans(repeats: int) -> list[str]:
@@ -80,7 +81,8 @@ def fresh_process() -> list[str]:
 
 
 def throughput() -> list[str]:
-    problems = [load_scenario(name).problem for name in PAPER]
+    names = [name for name in PAPER + ROBOTS if not name.endswith("-pose")]
+    problems = [load_scenario(name).problem for name in names]
     batch = [problems[k % len(problems)] for k in range(BATCH)]
     lines = ["| workers | plans | seconds | scenarios per second |", "|---|---|---|---|"]
     for jobs in (1, 2):
@@ -113,7 +115,7 @@ def main() -> None:
             "",
             *fresh_process(),
             "",
-            "## Batch throughput (`plan_many`, spawned workers, start-up included)",
+            "## Batch throughput (`plan_many`, forked workers, start-up included)",
             "",
             *throughput(),
         ]

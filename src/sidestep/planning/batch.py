@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import multiprocessing
+import sys
 from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 
@@ -22,8 +23,8 @@ def plan_many(
 ) -> Iterator[tuple[int, Trajectory]]:
     """Plan every problem, yielding ``(index, trajectory)`` in the problems' order.
 
-    With ``jobs`` > 1 the plans run in that many worker processes (spawned, so each loads the
-    compiled kernels from numba's cache once); with 1 they run here. A failed plan is a
+    With ``jobs`` > 1 the plans run in that many worker processes (forked on Linux, so they
+    share the compiled kernels; spawned elsewhere); with 1 they run here. A failed plan is a
     trajectory status like any other; an exception in a worker (a bug) is raised here.
 
     Args:
@@ -45,7 +46,10 @@ def plan_many(
         for task in tasks:
             yield _plan_one(task)
         return
-    context = multiprocessing.get_context("spawn")
+    # fork shares the loaded kernels (a spawned worker pays the import and cache load again,
+    # about 2 s, more than most plans); the kernels start no threads, so forking is safe. Spawn
+    # where fork is unavailable or unsafe (macOS, Windows).
+    context = multiprocessing.get_context("fork" if sys.platform == "linux" else "spawn")
     with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=context) as pool:
         chunk = max(1, len(tasks) // (8 * jobs))
         yield from pool.map(_plan_one, tasks, chunksize=chunk)
