@@ -10,6 +10,7 @@ from sidestep import AvoidanceParams, Controller, Obstacles, Problem, Scenario, 
 from sidestep.control.law import POSITION_LIMIT, VELOCITY_LIMIT, limit_step
 from sidestep.errors import ScenarioError
 from sidestep.planning.path import TipPath
+from sidestep.planning.problem import tip_pose
 from sidestep.robots import POSE_ROWS, Chain, panda, planar
 from sidestep.robots.kinematics import joint_frames, tip_jacobian
 
@@ -186,3 +187,20 @@ def test_q0_outside_the_limits_is_bad_input() -> None:
     with pytest.raises(ScenarioError) as error:
         Scenario.from_dict(data)
     assert error.value.field == "q0[3]" and "panda_joint4" in error.value.reason
+
+
+def test_turning_in_place_is_progress_not_a_stall() -> None:
+    """A waypoint 1 cm away but 1.5 rad round: the tip turns for longer than stall_steps steps
+    after its position has arrived; the plan must not call that a stall."""
+    chain = panda()
+    q0 = np.array([0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398])
+    tip, R_start = tip_pose(chain, q0)
+    target = Rotation.from_euler("z", 1.5).as_matrix() @ R_start
+    problem = Problem.create(
+        "turn", chain, q0, (tip + np.array([0.01, 0.0, 0.0]))[None], 0.002, Obstacles(()),
+        AvoidanceParams(0.2, 0.1, 0.1), speed=0.1, tolerance=0.002,
+        orientations=target[None], angular_speed=0.3, stall_steps=200,
+    )  # fmt: skip
+    trajectory = plan(problem)
+    assert trajectory.reached, trajectory.reason
+    assert trajectory.steps > 200  # longer than the stall window: turning counted as progress

@@ -194,3 +194,19 @@ def test_sphere_validation() -> None:
         Sphere(still, 1.0, 1.5, 1.5)
     with pytest.raises(ValueError):
         Sphere(still, 1.0, 1.5, -0.1)
+
+
+def test_obstacles_at_returns_fresh_arrays() -> None:
+    """Changing what `Obstacles.at` returned does not change later calls (static or moving)."""
+    static = Obstacles((Sphere(Motion.static([1.0, 0.0, 0.0]), 0.1, 0.5, 0.2),))
+    first = static.at(0.0)
+    first.centers[0, 0] += 5.0
+    first.radii[0] = 9.0
+    again = static.at(1.0)
+    np.testing.assert_array_equal(again.centers[0], [1.0, 0.0, 0.0])
+    assert again.radii[0] == 0.1
+    moving = Obstacles(
+        (Sphere(Motion.linear([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], 1.0), 0.1, 0.5, 0.2),)
+    )
+    moving.at(0.5).radii[0] = 7.0
+    assert moving.at(0.7).radii[0] == 0.1

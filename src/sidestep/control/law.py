@@ -583,7 +583,8 @@ def joint_velocity(
     )
     limit_damping = LIMIT_DAMPING * LIMIT_DAMPING
     for k in range(limit_rows.shape[0]):
-        qd += (limit_targets[k] / (np.sum(limit_rows[k] ** 2) + limit_damping)) * limit_rows[k]
+        coefficient = limit_targets[k] / (_dot(limit_rows[k], limit_rows[k]) + limit_damping)
+        _add_scaled(qd, coefficient, limit_rows[k])
 
     # The path slowed for a joint near its limit counts as scaled by that limit.
     limit_scale, limiting_joint, limit_kind = 1.0, -1, NO_LIMIT

@@ -163,16 +163,19 @@ class Obstacles:
         return bool(self._moving)
 
     def at(self, t: float) -> SphereArrays:
-        """All spheres at time t (s), in the form the velocity law takes.
-
-        With no moving sphere these are the same arrays every time: treat them as read-only
-        (they stay writable so the compiled kernels see one array type).
-        """
+        """All spheres at time t (s), in the form the velocity law takes (fresh arrays: a
+        caller may change them without touching later calls)."""
         if not self._moving:
-            return self._static
+            return SphereArrays(*(array.copy() for array in self._static))
         centers = self._static.centers.copy()
         velocities = np.zeros_like(centers)
         for k in self._moving:
             centers[k] = self.spheres[k].motion.position(t)
             velocities[k] = self.spheres[k].motion.velocity(t)
-        return self._static._replace(centers=centers, velocities=velocities)
+        return SphereArrays(
+            centers,
+            velocities,
+            self._static.radii.copy(),
+            self._static.safety_radii.copy(),
+            self._static.full_priority_radii.copy(),
+        )

@@ -132,10 +132,23 @@ class TipPath:
         error = Rotation.from_matrix(self.rotations[target] @ np.asarray(R_world_tip).T)
         return bool(error.magnitude() <= self.angular_tolerance)
 
-    def remaining(self, tip: FloatArray, target: int) -> float:
-        """Distance still to go: tip to waypoint ``target``, then along the rest of the polyline."""
+    def remaining(
+        self, tip: FloatArray, target: int, R_world_tip: FloatArray | None = None
+    ) -> float:
+        """Distance still to go: tip to waypoint ``target``, then along the rest of the polyline.
+
+        For a full-pose path the angle still to turn toward the waypoint's orientation counts too,
+        as the length the tip travels in the time it takes (angle x speed / angular_speed), so a
+        tip turning in place is making progress.
+        """
         rest = float(self.segment_lengths()[target:].sum())
-        return float(np.linalg.norm(self.points[target] - tip)) + rest
+        distance = float(np.linalg.norm(self.points[target] - tip)) + rest
+        if self.rotations is None or R_world_tip is None:
+            return distance
+        from scipy.spatial.transform import Rotation
+
+        angle = Rotation.from_matrix(self.rotations[target] @ np.asarray(R_world_tip).T).magnitude()
+        return distance + float(angle) * self.speed / self.angular_speed
 
     def deviation(self, tips: FloatArray) -> FloatArray:
         """Distance of each tip position (shape (N, m)) from the nominal polyline, shape (N,)."""

@@ -84,7 +84,7 @@ def plan(
         if done:
             status, reason = "reached", f"reached all waypoints ({path.n_waypoints})"
             break
-        remaining = path.remaining(tip, aim)
+        remaining = path.remaining(tip, aim, rotation)
         if remaining < best_remaining - min_progress:
             best_remaining, last_progress_step = remaining, step
         elif step - last_progress_step >= problem.stall_steps:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import functools
+import weakref
 
 import numpy as np
 
@@ -86,25 +86,25 @@ def displacement_bound(chain: Chain, q0: FloatArray, q1: FloatArray) -> float:
     prismatic = chain.joint_types == PRISMATIC
     extension = np.where(prismatic, np.maximum(np.abs(q0), np.abs(q1)), 0.0)
     # reach beyond joint j: the fixed offsets and slides of the joints after it, then the tip
-    beyond = np.cumsum((_offsets(chain) + extension)[::-1])[::-1]
-    levers = np.append(beyond[1:], 0.0) + _tip_reach(chain)
+    offsets, reach = _levers(chain)
+    beyond = np.cumsum((offsets + extension)[::-1])[::-1]
+    levers = np.append(beyond[1:], 0.0) + reach
     return float(np.sum(np.where(prismatic, dq, dq * levers)))
 
 
-@functools.cache
-def _offsets(chain: Chain) -> FloatArray:
-    """Length of each joint's fixed offset from the previous frame, shape (n,)."""
-    return np.linalg.norm(chain.T_parent_joint[:, :3, 3], axis=1)
+#: Per chain (dropped with it): the fixed offsets' lengths, shape (n,), and the tip's reach.
+_LEVERS: weakref.WeakKeyDictionary[Chain, tuple[FloatArray, float]] = weakref.WeakKeyDictionary()
 
 
-@functools.cache
-def _tip_reach(chain: Chain) -> float:
-    """The farthest a capsule end or the tip lies from the origin of the link carrying it."""
-    bodies = chain.collision
-    return float(
-        max(
+def _levers(chain: Chain) -> tuple[FloatArray, float]:
+    """Length of each joint's fixed offset from the previous frame, shape (n,), and the farthest
+    a capsule end or the tip lies from the origin of the link carrying it."""
+    if chain not in _LEVERS:
+        bodies = chain.collision
+        reach = max(
             np.linalg.norm(chain.T_last_tip[:3, 3]),
             np.linalg.norm(bodies.starts, axis=1).max(initial=0.0),
             np.linalg.norm(bodies.ends, axis=1).max(initial=0.0),
         )
-    )
+        _LEVERS[chain] = (np.linalg.norm(chain.T_parent_joint[:, :3, 3], axis=1), float(reach))
+    return _LEVERS[chain]
