@@ -271,18 +271,28 @@ def sidestep_methods() -> list[Method]:
     return methods
 
 
-def floor_method() -> Method:
-    """Pinocchio FK + flange Jacobian + 6x7 least squares: no obstacles."""
+def _flange_jacobian() -> Callable[[np.ndarray], np.ndarray]:
+    """q -> the Panda flange's 6x7 world-aligned Jacobian by Pinocchio, on our URDF."""
     import pinocchio as pin
 
     model = pin.buildModelFromUrdf(str(URDF))
     data = model.createData()
     frame = model.getFrameId(FLANGE)
-    twist = np.r_[XD, 0.0, 0.0, 0.0]
     world = pin.LOCAL_WORLD_ALIGNED
 
+    def jacobian(q: np.ndarray) -> np.ndarray:
+        return pin.computeFrameJacobian(model, data, q, frame, world)
+
+    return jacobian
+
+
+def floor_method() -> Method:
+    """Pinocchio FK + flange Jacobian + 6x7 least squares: no obstacles."""
+    flange_jacobian = _flange_jacobian()
+    twist = np.r_[XD, 0.0, 0.0, 0.0]
+
     def step(q: np.ndarray) -> np.ndarray:
-        J = pin.computeFrameJacobian(model, data, q, frame, world)
+        J = flange_jacobian(q)
         return np.linalg.lstsq(J, twist, rcond=None)[0]
 
     return Method(
@@ -296,18 +306,14 @@ def floor_method() -> Method:
 
 def floor_cholesky_method() -> Method:
     """The floor with the cheapest exact solve: J^T (J J^T)^-1 twist by LAPACK dposv."""
-    import pinocchio as pin
     from scipy.linalg import lapack
 
-    model = pin.buildModelFromUrdf(str(URDF))
-    data = model.createData()
-    frame = model.getFrameId(FLANGE)
+    flange_jacobian = _flange_jacobian()
     twist = np.r_[XD, 0.0, 0.0, 0.0]
-    world = pin.LOCAL_WORLD_ALIGNED
     posv = lapack.dposv
 
     def step(q: np.ndarray) -> np.ndarray:
-        J = pin.computeFrameJacobian(model, data, q, frame, world)
+        J = flange_jacobian(q)
         y, info = posv(J @ J.T, twist)[1:]
         if info:
             raise np.linalg.LinAlgError(f"dposv info {info}")

@@ -190,9 +190,12 @@ def kinematics_errors(pin: Any, name: str, count: int = N_CONFIGS) -> dict[str, 
 
 @pytest.mark.parametrize("name", ARM_IDS)
 def test_kinematics_match_pinocchio(pin: Any, name: str) -> None:
-    errors = kinematics_errors(pin, name)
+    _assert_within_tolerance(kinematics_errors(pin, name), f"{name}: kinematics")
+
+
+def _assert_within_tolerance(errors: dict[str, float], what: str) -> None:
     bad = {key: value for key, value in errors.items() if not value <= TOL}
-    assert not bad, f"{name}: max differences to Pinocchio above {TOL}: {bad}"
+    assert not bad, f"{what}: max differences to Pinocchio above {TOL}: {bad}"
 
 
 def test_builtin_models_are_the_urdf_files() -> None:
@@ -318,9 +321,7 @@ def capsule_errors(pin: Any, name: str, count: int = 5) -> dict[str, float]:
 
 @pytest.mark.parametrize("name", ARM_IDS)
 def test_capsules_match_pinocchio_collision_model(pin: Any, name: str) -> None:
-    errors = capsule_errors(pin, name)
-    bad = {key: value for key, value in errors.items() if not value <= TOL}
-    assert not bad, f"{name}: capsules differ from Pinocchio's collision model: {bad}"
+    _assert_within_tolerance(capsule_errors(pin, name), f"{name}: capsules (collision model)")
 
 
 @pytest.mark.parametrize(
