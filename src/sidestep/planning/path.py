@@ -127,10 +127,7 @@ class TipPath:
             return False
         if self.rotations is None or R_world_tip is None:
             return True
-        from scipy.spatial.transform import Rotation
-
-        error = Rotation.from_matrix(self.rotations[target] @ np.asarray(R_world_tip).T)
-        return bool(error.magnitude() <= self.angular_tolerance)
+        return self._angle_to(target, R_world_tip) <= self.angular_tolerance
 
     def remaining(
         self, tip: FloatArray, target: int, R_world_tip: FloatArray | None = None
@@ -145,10 +142,15 @@ class TipPath:
         distance = float(np.linalg.norm(self.points[target] - tip)) + rest
         if self.rotations is None or R_world_tip is None:
             return distance
+        return distance + self._angle_to(target, R_world_tip) * self.speed / self.angular_speed
+
+    def _angle_to(self, target: int, R_world_tip: FloatArray) -> float:
+        """Angle, rad, still to turn from the tip's orientation to waypoint ``target``'s."""
         from scipy.spatial.transform import Rotation
 
-        angle = Rotation.from_matrix(self.rotations[target] @ np.asarray(R_world_tip).T).magnitude()
-        return distance + float(angle) * self.speed / self.angular_speed
+        assert self.rotations is not None
+        error = Rotation.from_matrix(self.rotations[target] @ np.asarray(R_world_tip).T)
+        return float(error.magnitude())
 
     def deviation(self, tips: FloatArray) -> FloatArray:
         """Distance of each tip position (shape (N, m)) from the nominal polyline, shape (N,)."""

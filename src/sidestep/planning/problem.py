@@ -10,13 +10,12 @@ from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import Obstacles
 from sidestep.planning.path import TipPath
 from sidestep.robots.chain import POSE_ROWS, Chain, FloatArray
-from sidestep.robots.kinematics import joint_frames, joint_poses
+from sidestep.robots.kinematics import joint_poses
 
 
 def tip_position(chain: Chain, q: FloatArray) -> FloatArray:
     """The tip's position coordinates of the task at q, shape (m_p,) (x-y planar, else x-y-z)."""
-    origins, _ = joint_frames(chain.arrays(), np.asarray(q, dtype=float))
-    return origins[-1, chain.position_rows]
+    return tip_pose(chain, q)[0]
 
 
 def tip_pose(chain: Chain, q: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -82,12 +81,12 @@ class Problem:
             angular_speed, angular_tolerance: see `TipPath`.
         """
         q0 = np.asarray(q0, dtype=float)
-        start = tip_position(chain, q0)
+        start, R_start = tip_pose(chain, q0)
         points = np.vstack([start, np.asarray(waypoints, dtype=float)])
         rotations = None
         if orientations is not None:
             chain = chain.with_task(POSE_ROWS)
-            rotations = np.concatenate([tip_pose(chain, q0)[1][None], orientations])
+            rotations = np.concatenate([R_start[None], orientations])
         path = TipPath(
             points,
             step,

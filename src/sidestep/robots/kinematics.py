@@ -105,6 +105,21 @@ def body_segments(
 
 
 @njit(cache=True)
+def _column(
+    joint_types: IntArray, origins: FloatArray, axes: FloatArray, j: int, point: FloatArray
+) -> tuple[float, float, float]:
+    """Joint j's column of a point's Jacobian: ``axes[j] x (point - origins[j])`` for a revolute
+    joint, ``axes[j]`` for a prismatic one (METHOD.md section 3)."""
+    a0, a1, a2 = axes[j, 0], axes[j, 1], axes[j, 2]
+    if joint_types[j] == PRISMATIC:
+        return a0, a1, a2
+    r0 = point[0] - origins[j, 0]
+    r1 = point[1] - origins[j, 1]
+    r2 = point[2] - origins[j, 2]
+    return a1 * r2 - a2 * r1, a2 * r0 - a0 * r2, a0 * r1 - a1 * r0
+
+
+@njit(cache=True)
 def point_jacobian(
     joint_types: IntArray, origins: FloatArray, axes: FloatArray, link: int, point: FloatArray
 ) -> FloatArray:
@@ -122,18 +137,7 @@ def point_jacobian(
     n = axes.shape[0]
     J = np.zeros((3, n))
     for j in range(link + 1):
-        a = axes[j]
-        if joint_types[j] == PRISMATIC:
-            J[0, j] = a[0]
-            J[1, j] = a[1]
-            J[2, j] = a[2]
-        else:
-            r0 = point[0] - origins[j, 0]
-            r1 = point[1] - origins[j, 1]
-            r2 = point[2] - origins[j, 2]
-            J[0, j] = a[1] * r2 - a[2] * r1
-            J[1, j] = a[2] * r0 - a[0] * r2
-            J[2, j] = a[0] * r1 - a[1] * r0
+        J[0, j], J[1, j], J[2, j] = _column(joint_types, origins, axes, j, point)
     return J
 
 
@@ -148,27 +152,14 @@ def distance_gradient(
     out: FloatArray,
 ) -> None:
     """Write n^T J(point) into ``out``, shape (n,): the rate of a distance along the unit
-    ``normal`` (3,) measured at a point fixed to ``link`` (eq 12's J_d, without forming J).
-
-    Column j <= link is ``n . (axes[j] x (point - origins[j]))`` for a revolute joint and
-    ``n . axes[j]`` for a prismatic one; the rest are zero (as `point_jacobian`).
-    """
+    ``normal`` (3,) measured at a point fixed to ``link`` (eq 12's J_d, without forming J; the
+    columns are `point_jacobian`'s)."""
     for j in range(axes.shape[0]):
         if j > link:
             out[j] = 0.0
             continue
-        a0, a1, a2 = axes[j, 0], axes[j, 1], axes[j, 2]
-        if joint_types[j] == PRISMATIC:
-            out[j] = normal[0] * a0 + normal[1] * a1 + normal[2] * a2
-        else:
-            r0 = point[0] - origins[j, 0]
-            r1 = point[1] - origins[j, 1]
-            r2 = point[2] - origins[j, 2]
-            out[j] = (
-                normal[0] * (a1 * r2 - a2 * r1)
-                + normal[1] * (a2 * r0 - a0 * r2)
-                + normal[2] * (a0 * r1 - a1 * r0)
-            )
+        c0, c1, c2 = _column(joint_types, origins, axes, j, point)
+        out[j] = normal[0] * c0 + normal[1] * c1 + normal[2] * c2
 
 
 @njit(cache=True)
