@@ -165,7 +165,7 @@ def test_escape_gain_is_eq_14(d_m: float, u: float) -> None:
 
 
 @pytest.mark.parametrize("setup", list(SETUPS))
-@pytest.mark.parametrize("method", list(METHODS))
+@pytest.mark.parametrize("method", [name for name, m in METHODS.items() if not m.is_peer])
 @FAST
 @given(seed=st.integers(0, 2**32 - 1))
 def test_without_active_spheres_qd_is_the_pseudo_inverse(
@@ -473,8 +473,9 @@ def test_pinv_method_ignores_obstacles(setup: str, seed: int, k: int) -> None:
     out = controller.evaluate(q, xd, spheres)
     empty = controller.evaluate(q, xd, controller.spheres([]))
     np.testing.assert_array_equal(out.qd, empty.qd)
-    assert out.n_active == 0 and out.priority == 0.0 and not out.tip_in_zone
-    # the collision is still reported
+    assert out.priority == 0.0 and not out.tip_in_zone
+    # the pairs in a zone and the collision are still reported
+    assert out.n_active > 0
     assert out.link_clearance.min() < 0.0
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
 from sidestep.control.methods import DEFAULT_METHOD, METHODS
-from sidestep.errors import OutputError, ScenarioError
+from sidestep.errors import BenchError, MethodUnavailableError, OutputError, ScenarioError
 
 if TYPE_CHECKING:
     from sidestep.planning.trajectory import Trajectory
@@ -69,7 +69,63 @@ def _parser() -> argparse.ArgumentParser:
         help="plan this many scenarios at once in worker processes (default 1)",
     )
     commands.add_parser("scenarios", help="list the built-in scenarios")
+    _add_bench(commands)
+    _add_suite(commands)
     return parser
+
+
+#: Methods `sidestep bench` compares unless told otherwise: every method of sidestep's kernel.
+BENCH_METHODS = ",".join(name for name, m in METHODS.items() if not m.is_peer)
+
+
+def _method_list(text: str) -> list[str]:
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    unknown = [name for name in names if name not in METHODS]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(
+            f"unknown method {', '.join(map(repr, unknown))} (known: {', '.join(METHODS)})"
+            if unknown
+            else "no method given"
+        )
+    return list(dict.fromkeys(names))
+
+
+def _add_bench(commands: Any) -> None:
+    bench = commands.add_parser(
+        "bench",
+        help="compare methods on scenario suites (tables, figures; resumable)",
+        description="Plan every scenario with every method and compare them. Finished runs are "
+        "kept in OUT/runs.jsonl: the same command run again after an interruption resumes.",
+    )
+    bench.add_argument(
+        "items", nargs="+", metavar="SUITE_OR_FILE", help="suite folder, scenario file or name"
+    )
+    bench.add_argument(
+        "--methods",
+        type=_method_list,
+        default=_method_list(BENCH_METHODS),
+        help=f"comma-separated methods (default: {BENCH_METHODS}; peers: "
+        + ", ".join(name for name, m in METHODS.items() if m.is_peer)
+        + ")",
+    )
+    bench.add_argument("-o", "--out", type=Path, default=Path("sidestep-bench"))
+    bench.add_argument("-j", "--jobs", type=_positive_int, default=1, help="local processes")
+    bench.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="tcp://HOST:PORT",
+        help="run on this Dask scheduler's workers instead (they need sidestep installed)",
+    )
+    bench.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    bench.add_argument("-q", "--quiet", action="store_true", help="no progress bar or table")
+
+
+def _add_suite(commands: Any) -> None:
+    suite = commands.add_parser("suite", help="generate a seeded suite of random scenario files")
+    suite.add_argument("kind", choices=("planar", "panda"), help="which robot and scene")
+    suite.add_argument("--count", type=_positive_int, required=True, help="scenarios")
+    suite.add_argument("--seed", type=int, default=0, help="scenario i depends on (seed, i) only")
+    suite.add_argument("-o", "--out", type=Path, required=True, help="folder for the files")
 
 
 class _Progress:
@@ -155,6 +211,59 @@ def _run(args: argparse.Namespace) -> int:
     return EXIT_PLAN_FAILED if failed else EXIT_OK
 
 
+def _bench(args: argparse.Namespace) -> int:
+    from sidestep.bench.report import markdown, write_report
+    from sidestep.bench.run import run_bench
+    from sidestep.bench.tasks import collect_tasks
+
+    for name in args.methods:
+        if METHODS[name].is_peer:
+            METHODS[name].adapter_class()  # a missing peer library: exit 2 with its install hint
+    tasks = collect_tasks(args.items, args.methods)
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks), desc="bench", unit="run", file=sys.stderr, disable=None)
+    try:
+        records = run_bench(
+            tasks,
+            args.out,
+            args.jobs,
+            args.scheduler,
+            None if bar is None else lambda _: bar.update(),
+        )
+    except KeyboardInterrupt:
+        print(
+            f"sidestep: interrupted; finished runs are kept in {args.out / 'runs.jsonl'}: run the "
+            "same command again to resume",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        if bar is not None:
+            bar.close()
+    write_report(records, args.out, figures=not args.no_figures)
+    if not args.quiet:
+        print(markdown(records))
+        print(f"results in {args.out}/: results.csv, summary.csv, summary.md, figures")
+    errors = [r for r in records if r["status"] == "error"]
+    for r in errors:
+        print(f"sidestep: {r['key']} raised {r['reason']}", file=sys.stderr)
+    return EXIT_PLAN_FAILED if errors else EXIT_OK
+
+
+def _suite(args: argparse.Namespace) -> int:
+    from sidestep.suites import write_suite
+
+    try:
+        paths = write_suite(args.kind, args.count, args.seed, args.out)
+    except OSError as error:
+        raise OutputError(f"{args.out}: cannot write the suite ({error.strerror})") from None
+    print(f"wrote {len(paths)} scenarios to {args.out}/")
+    return EXIT_OK
+
+
 def _list() -> int:
     from sidestep.scenario import builtin_scenarios
 
@@ -168,9 +277,10 @@ def _list() -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sidestep`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
+    commands = {"run": _run, "bench": _bench, "suite": _suite}
     try:
-        return _run(args) if args.command == "run" else _list()
-    except (ScenarioError, OutputError) as error:
+        return commands[args.command](args) if args.command in commands else _list()
+    except (ScenarioError, OutputError, MethodUnavailableError, BenchError) as error:
         print(f"sidestep: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

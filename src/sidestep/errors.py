@@ -47,3 +47,26 @@ class RobotModelError(SidestepError, ValueError):
 
 class OutputError(SidestepError):
     """An output folder that cannot be written, or that holds something sidestep did not write."""
+
+
+class MethodUnavailableError(SidestepError):
+    """A registered method whose library is not installed.
+
+    Attributes:
+        method: the method's name.
+        reason: the import error.
+        install: the pip requirement that provides it.
+    """
+
+    def __init__(self, method: str, reason: str, install: str) -> None:
+        self.method = method
+        self.reason = reason
+        self.install = install
+        super().__init__(
+            f"method {method!r} needs a library that is missing ({reason}): pip install '{install}'"
+        )
+
+
+class BenchError(SidestepError):
+    """A benchmark that cannot run: its output folder cannot be written, or its cluster cannot
+    be reached."""

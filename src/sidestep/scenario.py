@@ -658,8 +658,13 @@ _Loader.add_implicit_resolver(
 )
 
 
-def load_scenario(source: str) -> Scenario:
-    """Load and validate a scenario from a file path or a built-in name such as ``paper/case1``."""
+def read_document(source: str) -> tuple[Any, str, FilePath]:
+    """The parsed YAML of a scenario file or built-in name (not yet validated), the name to
+    report it by and the folder its relative paths start from.
+
+    Raises:
+        ScenarioError: no such file or scenario, unreadable, or invalid YAML.
+    """
     text, name, folder = _read(source)
     try:
         data = yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
@@ -670,4 +675,9 @@ def load_scenario(source: str) -> Scenario:
         context = getattr(error, "context", None)
         what = ": " + " ".join(str(p) for p in (context, problem) if p) if problem else ""
         raise ScenarioError(name, "", f"invalid YAML{where}{what}") from None
-    return Scenario.from_dict(data, name, folder)
+    return data, name, folder
+
+
+def load_scenario(source: str) -> Scenario:
+    """Load and validate a scenario from a file path or a built-in name such as ``paper/case1``."""
+    return Scenario.from_dict(*read_document(source))

@@ -1,7 +1,8 @@
 """The GP-WADV velocity law (paper eq 12-20, METHOD.md sections 4-5), one compiled kernel.
 
-Every method sidestep ships (``gp-wadv``, ``paper-literal``, ``pinv``) is this kernel under a
-different `LawParams`; there is no second copy of the maths.
+Every method sidestep computes itself (``gp-wadv``, ``paper-literal``, ``pinv``, ``mk85``,
+``gp-gradient``) is this kernel under a different `LawParams`; there is no second copy of the
+maths.
 
 For every (capsule i, sphere j) pair inside the safety zone (d < d_m) the kernel takes the closest
 point x0 on the capsule's segment, n0 = (x0 - c) / d, J_d = n0^T J0(x0) (eq 12), the escape speed
@@ -23,6 +24,13 @@ with P = I - J^+ J, and
   same speed, and an escape velocity alpha v0 n is added (METHOD.md section 5.2);
 * ``feedforward``: an obstacle's approach speed along n0 is added to the escape speed (section 5.3);
 * ``priority_by_contact``: d_i is at least the sphere's radius, so lambda = 1 before contact;
+* ``pair_weighting``: `WEIGHTED_PAIRS` weighs every active pair by eq 19; `CLOSEST_PAIR` keeps
+  only the pair of least clearance, with weight 1 (Maciejewski & Klein 1985); `GRADIENT` adds
+  ``gradient_gain`` alpha v0 P J_d^T per pair instead of its a^+ term: gradient projection of the
+  potential H(q) = -v0 sum phi(d), phi'(d) = -alpha(d), whose gradient is v0 sum alpha J_d^T
+  (Liegeois 1977);
+* ``blend_primary``: the primary command is slowed by (1 - Lambda) (eq 20); without it the path
+  keeps its full speed and avoidance only acts in the null space;
 * ``lookahead``: zones of moving spheres are centred one look-ahead time ahead (section 5.3);
 * ``damper_sweeps``: a velocity damper bounds every pair's closing speed by its clearance, even
   where the other pairs' terms of eq 20 push against it;
@@ -56,6 +64,9 @@ DAMPER_MARGIN = 0.05
 #: rows of the projector P, at most 1 long).
 LIMIT_DAMPING = 0.05
 
+#: How the active pairs share the avoidance (`LawParams.pair_weighting`).
+WEIGHTED_PAIRS, CLOSEST_PAIR, GRADIENT = 0, 1, 2
+
 #: Kinds of the limit that scaled a step (`joint_velocity`'s ``limit_kind``).
 NO_LIMIT, POSITION_LIMIT, VELOCITY_LIMIT = 0, 1, 2
 
@@ -87,6 +98,9 @@ class LawParams(NamedTuple):
             limit if lower), and may approach the limit no faster than that, slowing to 0 at it.
         period: s, the control period: a step that would carry a joint past a position limit
             within one period is scaled down (0 leaves only the speed limits).
+        pair_weighting: `WEIGHTED_PAIRS` (eq 19), `CLOSEST_PAIR` or `GRADIENT`.
+        blend_primary: slow the primary command by (1 - Lambda).
+        gradient_gain: rad^2 / length^2, the gain of the clearance gradient (`GRADIENT` only).
     """
 
     avoid: bool
@@ -105,6 +119,9 @@ class LawParams(NamedTuple):
     limit_band: float
     limit_time: float
     period: float
+    pair_weighting: int = WEIGHTED_PAIRS
+    blend_primary: bool = True
+    gradient_gain: float = 0.0
 
 
 @njit(cache=True)
@@ -477,7 +494,8 @@ def joint_velocity(
             shape (n,) (inf if none).
         closest_sphere: per link, index of that sphere, shape (n,) (-1 if none).
         total_priority: Lambda = sum w lambda over active pairs, in [0, 1].
-        n_active: number of (capsule, sphere) pairs inside their safety zone.
+        n_in_zone: number of (capsule, sphere) pairs inside their safety zone (whether or not
+            the method avoids them).
         tip_in_zone: the tip is inside a safety zone (and deviation is on).
         limit_scale: the factor the motion was slowed by for the joint limits (1: not slowed):
             the primary motion's share kept where a joint's limit band slowed the path, times the
@@ -514,12 +532,24 @@ def joint_velocity(
                 closest_sphere[link] = j
             if params.lookahead > 0.0:
                 t, d = segment_distance(starts[b], ends[b], zone_centers[j])
-            if params.avoid and 0.0 < d < spheres.safety_radii[j] + radius:
+            if 0.0 < d < spheres.safety_radii[j] + radius:
                 pair_body[n_active] = b
                 pair_sphere[n_active] = j
                 pair_t[n_active] = t
                 pair_d[n_active] = d
                 n_active += 1
+    n_in_zone = n_active
+    if not params.avoid:
+        n_active = 0
+    elif params.pair_weighting == CLOSEST_PAIR and n_active > 1:
+        best, least = 0, np.inf
+        for k in range(n_active):
+            clearance = pair_d[k] - spheres.radii[pair_sphere[k]] - chain.body_radii[pair_body[k]]
+            if clearance < least:
+                best, least = k, clearance
+        pair_body[0], pair_sphere[0] = pair_body[best], pair_sphere[best]
+        pair_t[0], pair_d[0] = pair_t[best], pair_d[best]
+        n_active = 1
 
     # Weights (eq 19) and priorities (eq 17) of the active pairs.
     depth_sum = 0.0
@@ -538,7 +568,7 @@ def joint_velocity(
         total_priority += weighted_priority[k]
 
     # Primary task, slowed by (1 - Lambda), plus the tip's deviation.
-    xd_cmd = (1.0 - total_priority) * xd_ee
+    xd_cmd = (1.0 - total_priority) * xd_ee if params.blend_primary else xd_ee.copy()
     tip_in_zone = False
     if params.avoid and params.ee_deviation:
         tip_in_zone = _deviate_tip(
@@ -573,7 +603,9 @@ def joint_velocity(
         if params.feedforward:
             target += max(0.0, approach)
         norm_sq = _dot(rows[k], rows[k]) + params.eps_a * params.eps_a
-        if weighted_priority[k] > 0.0 and norm_sq > 0.0:
+        if params.pair_weighting == GRADIENT:
+            _add_scaled(qd, params.gradient_gain * target, rows[k])
+        elif weighted_priority[k] > 0.0 and norm_sq > 0.0:
             residual = target - _dot(gradients[k], qd_ref)
             _add_scaled(qd, weighted_priority[k] * residual / norm_sq, rows[k])
 
@@ -617,7 +649,7 @@ def joint_velocity(
         link_clearance,
         closest_sphere,
         total_priority,
-        n_active,
+        n_in_zone,
         tip_in_zone,
         limit_scale,
         limiting_joint,

@@ -1,33 +1,47 @@
 """The methods sidestep plans with, in one registry, and the online controller over them.
 
-Every method is a configuration of the single velocity-law kernel (`sidestep.control.law`):
+Every method turns (q, commanded tip velocity, spheres) into a joint velocity through one
+protocol, `StepController`, so the planner, the metrics and the figures treat them alike. Most
+are configurations of the single velocity-law kernel (`sidestep.control.law`):
 
 * ``gp-wadv`` (default): the paper's law with METHOD.md section 5's safeguards: damped inverses,
   the k-free derived form, compensation of the applied primary motion, tip deviation inside a
   safety zone and obstacle-velocity feed-forward.
 * ``paper-literal``: eq 20 as printed, undamped, (J_d N)^+ with N = k P, no safeguards.
 * ``pinv``: pseudo-inverse path following (damped like gp-wadv), no avoidance.
+* ``mk85``: Maciejewski & Klein 1985: the single closest (capsule, sphere) pair escapes at
+  alpha v0 through the null space, activated by lambda(d), the path kept at full speed.
+* ``gp-gradient``: Liegeois 1977: the null-space projection of the gradient of a clearance
+  potential, at a fixed gain (`sidestep.control.law`'s ``GRADIENT``).
 
-Only ``gp-wadv`` steers joints off their position limits through the null space; every method's
-velocity is scaled down where it would pass a joint's speed or position limit
+The peers are adapters over other libraries, imported only when used (``pip install
+"sidestep[peers]"``): ``neo`` (roboticstoolbox-python's NEO QP) and ``mink`` (mink's
+differential IK with collision limits), see `sidestep.peers`.
+
+Only ``gp-wadv`` steers joints off their position limits through the null space; every kernel
+method's velocity is scaled down where it would pass a joint's speed or position limit
 (`sidestep.control.law.limit_step`).
 """
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 
 from sidestep.control.law import (
+    CLOSEST_PAIR,
+    GRADIENT,
     NO_LIMIT,
     POSITION_LIMIT,
     VELOCITY_LIMIT,
     LawParams,
     joint_velocity_from_tuples,
 )
+from sidestep.errors import MethodUnavailableError
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import Chain, FloatArray, IntArray
 
@@ -100,13 +114,72 @@ class AvoidanceParams:
             raise ValueError("AvoidanceParams.nullspace_form must be 'derived' or 'literal'")
 
 
+class StepController(Protocol):
+    """What every method gives the planner: one joint velocity per control cycle."""
+
+    def evaluate(self, q: FloatArray, xd_ee: FloatArray, spheres: SphereArrays) -> VelocityCommand:
+        """The joint velocity for q (n,) and the commanded tip velocity (m,), with diagnostics."""
+        ...
+
+    def reset(self) -> None:
+        """Forget any state kept between cycles (before a new plan)."""
+        ...
+
+
+LawConfiguration = Callable[[Chain, "AvoidanceParams", float], LawParams]
+ControllerFactory = Callable[[Chain, "AvoidanceParams", float], StepController]
+
+
 @dataclass(frozen=True)
 class Method:
-    """A registered method: its name, one line on what it is, and how it configures the law."""
+    """A registered method.
+
+    Attributes:
+        name: the registry key (``--method``).
+        description: one line on what it is.
+        configure: for a method of the law kernel, its `LawParams` from (chain, params, period).
+        adapter: for a peer, ``"module:Class"``, a `StepController` taking (chain, params,
+            period), imported only when the method is used.
+        install: the pip requirement that provides a peer's libraries.
+    """
 
     name: str
     description: str
-    configure: Callable[[Chain, AvoidanceParams, float], LawParams]
+    configure: LawConfiguration | None = None
+    adapter: str | None = None
+    install: str = ""
+
+    @property
+    def is_peer(self) -> bool:
+        """An adapter over another library (not a configuration of sidestep's kernel)."""
+        return self.configure is None
+
+    def controller(
+        self, chain: Chain, params: AvoidanceParams, period: float = 0.0
+    ) -> StepController:
+        """A fresh controller of this method for the chain.
+
+        Raises:
+            MethodUnavailableError: a peer whose library is not installed.
+        """
+        if self.configure is not None:
+            return Controller(chain, params, self.name, period)
+        return self.adapter_class()(chain, params, period)
+
+    def adapter_class(self) -> ControllerFactory:
+        """A peer's controller class, imported now.
+
+        Raises:
+            MethodUnavailableError: its library is not installed.
+        """
+        if self.adapter is None:
+            raise ValueError(f"{self.name!r} is not a peer adapter")
+        module_name, class_name = self.adapter.split(":")
+        try:
+            factory: ControllerFactory = getattr(importlib.import_module(module_name), class_name)
+        except ImportError as error:
+            raise MethodUnavailableError(self.name, str(error), self.install) from None
+        return factory
 
 
 def _gp_wadv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
@@ -156,12 +229,52 @@ def _pinv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
     return _gp_wadv(chain, p, period)._replace(avoid=False, limit_band=0.0)
 
 
+def _baseline(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
+    """The damped null-space avoidance the baselines share: no blend, tip deviation,
+    feed-forward, look-ahead, damper or limit push (the baselines as their papers state them)."""
+    return _gp_wadv(chain, p, period)._replace(
+        blend_primary=False,
+        ee_deviation=False,
+        feedforward=False,
+        lookahead=0.0,
+        damper_sweeps=0,
+        limit_band=0.0,
+    )
+
+
+def _mk85(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
+    return _baseline(chain, p, period)._replace(pair_weighting=CLOSEST_PAIR)
+
+
+def _gp_gradient(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
+    # k / reach^2 (rad^2 / length^2): a closest point whose J_d is half the reach long, free to
+    # move in the null space, then escapes at about k / 4 alpha v0
+    gain = p.nullspace_gain / chain.reach**2
+    return _baseline(chain, p, period)._replace(pair_weighting=GRADIENT, gradient_gain=gain)
+
+
+_PEERS = "sidestep[peers]"
+
 METHODS: dict[str, Method] = {
     m.name: m
     for m in (
         Method("gp-wadv", "GP-WADV with the safeguards of docs/method-notes.md", _gp_wadv),
         Method("paper-literal", "eq 20 exactly as printed, no safeguards", _paper_literal),
         Method("pinv", "pseudo-inverse path following, no avoidance", _pinv),
+        Method("mk85", "Maciejewski & Klein 1985: the closest point escapes", _mk85),
+        Method("gp-gradient", "Liegeois 1977: projected clearance gradient", _gp_gradient),
+        Method(
+            "neo",
+            "roboticstoolbox-python's NEO QP with collision dampers (peer)",
+            adapter="sidestep.peers.neo:NeoController",
+            install=_PEERS,
+        ),
+        Method(
+            "mink",
+            "mink differential IK with collision limits (peer)",
+            adapter="sidestep.peers.mink:MinkController",
+            install=_PEERS,
+        ),
     )
 }
 DEFAULT_METHOD = "gp-wadv"
@@ -229,6 +342,8 @@ class Controller:
         self.chain = chain
         self.params = params
         self.method = get_method(method)
+        if self.method.configure is None:
+            raise ValueError(f"{method!r} is a peer adapter: use get_method({method!r}).controller")
         self._arrays = chain.arrays()
         self._law = self.method.configure(chain, params, period)
         self._arrays_tuple = tuple(self._arrays)

@@ -13,6 +13,17 @@ from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
 
 
+def process_pool(workers: int) -> ProcessPoolExecutor:
+    """A pool of ``workers`` planning processes.
+
+    Forked on Linux: the workers share the loaded kernels (a spawned worker pays the import and
+    the cache load again, about 2 s, more than most plans), and the kernels start no threads, so
+    forking is safe. Spawned where fork is unavailable or unsafe (macOS, Windows).
+    """
+    context = multiprocessing.get_context("fork" if sys.platform == "linux" else "spawn")
+    return ProcessPoolExecutor(max_workers=workers, mp_context=context)
+
+
 def _plan_one(task: tuple[int, Problem, str]) -> tuple[int, Trajectory]:
     index, problem, method = task
     return index, plan(problem, method)
@@ -46,10 +57,6 @@ def plan_many(
         for task in tasks:
             yield _plan_one(task)
         return
-    # fork shares the loaded kernels (a spawned worker pays the import and cache load again,
-    # about 2 s, more than most plans); the kernels start no threads, so forking is safe. Spawn
-    # where fork is unavailable or unsafe (macOS, Windows).
-    context = multiprocessing.get_context("fork" if sys.platform == "linux" else "spawn")
-    with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=context) as pool:
+    with process_pool(min(jobs, len(tasks))) as pool:
         chunk = max(1, len(tasks) // (8 * jobs))
         yield from pool.map(_plan_one, tasks, chunksize=chunk)

@@ -22,6 +22,15 @@ def joint_accelerations(trajectory: Trajectory, dt: float) -> np.ndarray:
     return np.diff(commanded, axis=0) / dt
 
 
+def joint_jerks(trajectory: Trajectory, dt: float) -> np.ndarray:
+    """Finite-difference joint jerks of the commanded velocities, shape (N - 3, n) (as
+    `joint_accelerations`, the start from rest and the stop at the end left out)."""
+    commanded = trajectory.qd[:-1]
+    if len(commanded) < 3:
+        return np.zeros((0, trajectory.qd.shape[1]))
+    return np.diff(commanded, n=2, axis=0) / dt**2
+
+
 def start_stop_accelerations(trajectory: Trajectory, dt: float) -> np.ndarray:
     """Accelerations of starting from rest and of stopping at the end, shape (2, n).
 
@@ -78,10 +87,12 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
 
     Keys: scenario, description, method, status, reason, reached, steps, dt, duration,
     min_clearance, min_clearance_link (1-based), min_clearance_step, max_joint_speed,
-    max_joint_speed_per_joint, max_joint_accel, max_path_deviation, rms_path_deviation,
-    waypoints_reached, waypoints_total, steps_in_zone, steps_tip_in_zone, joint_limits (see
-    `joint_limit_report`), wall_time_s, and the robot and method parameters. Speeds are in each
-    joint's unit per second (rad/s or length/s).
+    max_joint_speed_per_joint, max_joint_accel, start_stop_joint_accel, max_joint_jerk,
+    max_path_deviation, rms_path_deviation, waypoints_reached, waypoints_total, steps_in_zone
+    (steps begun with some capsule inside some sphere's safety zone), time_in_zone (the same in
+    s), steps_tip_in_zone, joint_limits (see `joint_limit_report`), wall_time_s,
+    wall_time_per_step_s, and the robot and method parameters. Speeds are in each joint's unit per
+    second (rad/s or length/s).
     Values that are not finite (a diverged plan) are written as None.
     """
     dt = problem.path.dt
@@ -90,6 +101,8 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
     min_clearance = float(clearance[step, link])
     speed = np.abs(trajectory.qd).max(axis=0)
     accel = joint_accelerations(trajectory, dt)
+    jerk = joint_jerks(trajectory, dt)
+    steps_in_zone = int(np.count_nonzero(trajectory.n_active))
     deviation = problem.path.deviation(trajectory.tip)
     params = problem.params
     return _json_safe(
@@ -110,14 +123,17 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
             "max_joint_speed_per_joint": [float(v) for v in speed],
             "max_joint_accel": float(np.abs(accel).max()) if accel.size else 0.0,
             "start_stop_joint_accel": float(np.abs(start_stop_accelerations(trajectory, dt)).max()),
+            "max_joint_jerk": float(np.abs(jerk).max()) if jerk.size else 0.0,
             "max_path_deviation": float(deviation.max()),
             "rms_path_deviation": float(np.sqrt(np.mean(deviation**2))),
             "waypoints_reached": trajectory.waypoints_reached,
             "waypoints_total": problem.path.n_waypoints,
-            "steps_in_zone": int(np.count_nonzero(trajectory.n_active)),
+            "steps_in_zone": steps_in_zone,
+            "time_in_zone": steps_in_zone * dt,
             "steps_tip_in_zone": int(np.count_nonzero(trajectory.tip_in_zone)),
             "joint_limits": joint_limit_report(problem, trajectory),
             "wall_time_s": trajectory.wall_time_s,
+            "wall_time_per_step_s": trajectory.wall_time_s / max(1, trajectory.steps),
             "robot": {
                 "name": problem.chain.name,
                 "joints": list(problem.chain.joint_names),

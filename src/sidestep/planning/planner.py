@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from sidestep.control.methods import DEFAULT_METHOD, Controller, VelocityCommand
+from sidestep.control.methods import DEFAULT_METHOD, VelocityCommand, get_method
 from sidestep.planning.problem import Problem, tip_pose
 from sidestep.planning.sweep import first_collision_between
 from sidestep.planning.trajectory import Status, Trajectory
@@ -40,10 +40,13 @@ def plan(
     Args:
         problem: what to plan.
         method: a name registered in `sidestep.control.methods.METHODS`.
+
+    Raises:
+        MethodUnavailableError: a peer method whose library is not installed.
         progress: called as ``progress(step, max_steps)`` after every step.
     """
     path = problem.path
-    controller = Controller(problem.chain, problem.params, method, period=path.dt)
+    controller = get_method(method).controller(problem.chain, problem.params, path.dt)
     dt = path.dt
     # compile (or load) the kernel before timing, so wall_time_s is planning time
     task_dim = problem.chain.task_dim

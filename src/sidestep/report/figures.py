@@ -26,12 +26,11 @@ and renamed into place, so a half-written PNG is never left behind.
 
 from __future__ import annotations
 
-import os
-import uuid
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from sidestep.atomic import atomic_file
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
 from sidestep.report.series import clearance_figure, joint_angles_figure, joint_velocities_figure
@@ -59,25 +58,15 @@ def write_figures(problem: Problem, trajectory: Trajectory, out_dir: Path) -> li
     written: list[Path] = []
     for name, build in _BUILDERS:
         path = out_dir / name
-        _save_atomic(build(problem, trajectory), path)
+        save_figure(build(problem, trajectory), path)
         written.append(path)
     return written
 
 
-def _save_atomic(figure: Figure, path: Path) -> None:
-    """Save ``figure`` as a PNG at ``path``: into a temporary file beside it, then `os.replace`.
-
-    The temporary file is removed if saving fails; the figure is cleared either way.
-    """
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex}.tmp")
+def save_figure(figure: Figure, path: Path) -> None:
+    """Save ``figure`` as a PNG at ``path``, whole or not at all; the figure is cleared."""
     try:
-        with temporary.open("xb") as handle:  # a new file: mode 0o666 minus the umask
+        with atomic_file(path) as handle:
             figure.savefig(handle, format="png")
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
     finally:
         figure.clear()

@@ -176,7 +176,7 @@ def _floors_full_priority(problem: Problem, trajectory: Trajectory) -> bool:
     from sidestep.control.methods import METHODS
 
     method = METHODS.get(trajectory.method)
-    if method is None:
+    if method is None or method.configure is None:
         return False
     return bool(
         method.configure(problem.chain, problem.params, problem.path.dt).priority_by_contact

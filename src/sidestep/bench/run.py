@@ -1,0 +1,187 @@
+"""Running a benchmark: every task planned once, on a local process pool or a Dask cluster, each
+finished run appended to ``runs.jsonl`` at once, so an interrupted benchmark resumes where it
+stopped."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+import traceback
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import as_completed
+from pathlib import Path
+from typing import Any
+
+from sidestep.bench.tasks import BenchTask
+from sidestep.errors import BenchError
+
+#: One JSON record per finished run, appended as runs finish.
+RUNS_FILE = "runs.jsonl"
+
+#: The summary keys a run record carries (see `sidestep.planning.metrics.summarize`).
+METRIC_KEYS = (
+    "status",
+    "reason",
+    "reached",
+    "steps",
+    "duration",
+    "waypoints_reached",
+    "waypoints_total",
+    "min_clearance",
+    "time_in_zone",
+    "steps_in_zone",
+    "steps_tip_in_zone",
+    "rms_path_deviation",
+    "max_path_deviation",
+    "max_joint_speed",
+    "max_joint_accel",
+    "max_joint_jerk",
+    "wall_time_s",
+    "wall_time_per_step_s",
+)
+
+Record = dict[str, Any]
+ProgressCallback = Callable[[Record], None]
+
+
+def run_task(task: BenchTask) -> Record:
+    """Plan one task and return its run record (a failed plan is a record like any other; an
+    exception inside the planner, a bug, is a record with status ``error`` and its traceback)."""
+    from sidestep.planning.metrics import summarize
+    from sidestep.planning.planner import plan
+
+    record: Record = {
+        "key": task.key,
+        "digest": task.digest,
+        "suite": task.suite,
+        "scenario": task.scenario,
+        "method": task.method,
+    }
+    try:
+        problem = task.load().problem
+        record |= {
+            "robot": problem.chain.name,
+            "joints": problem.chain.n_joints,
+            "obstacles": len(problem.obstacles),
+            "moving": problem.obstacles.moving,
+        }
+        summary = summarize(problem, plan(problem, task.method))
+    except Exception as error:  # a bug in a method: kept as a result, the benchmark goes on
+        return record | {
+            "status": "error",
+            "reason": f"{error.__class__.__name__}: {error}",
+            "reached": False,
+            "traceback": traceback.format_exc(),
+        }
+    return record | {key: summary[key] for key in METRIC_KEYS}
+
+
+def load_records(out: Path, tasks: Sequence[BenchTask]) -> dict[str, Record]:
+    """The finished runs in ``out/runs.jsonl`` that belong to these tasks, by key.
+
+    A run counts only if its scenario is unchanged (same digest); a line cut short by an
+    interruption is ignored (the run is redone).
+    """
+    path = out / RUNS_FILE
+    if not path.is_file():
+        return {}
+    wanted = {task.key: task.digest for task in tasks}
+    records: dict[str, Record] = {}
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if isinstance(record, dict) and wanted.get(str(record.get("key"))) == record.get("digest"):
+            records[record["key"]] = record
+    return records
+
+
+def _local(tasks: Sequence[BenchTask], jobs: int) -> Iterator[Record]:
+    if jobs == 1:
+        yield from map(run_task, tasks)
+        return
+    from sidestep.planning.batch import process_pool
+
+    pool = process_pool(jobs)
+    try:
+        futures = [pool.submit(run_task, task) for task in tasks]
+        for future in as_completed(futures):
+            yield future.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _dask(tasks: Sequence[BenchTask], scheduler: str, timeout: float) -> Iterator[Record]:
+    try:
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+    except ImportError:
+        raise BenchError(
+            "--scheduler needs dask.distributed: pip install 'sidestep[dask]'"
+        ) from None
+    try:
+        client = Client(scheduler, timeout=timeout)
+    except (OSError, TimeoutError) as error:
+        raise BenchError(f"cannot reach the Dask scheduler at {scheduler}: {error}") from None
+    try:
+        futures = client.map(run_task, list(tasks), pure=False)
+        for future in dask_completed(futures):
+            yield future.result()
+    finally:
+        client.close()
+
+
+def run_bench(
+    tasks: Sequence[BenchTask],
+    out: Path,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    progress: ProgressCallback | None = None,
+    connect_timeout: float = 10.0,
+) -> list[Record]:
+    """Plan every task not already finished in ``out`` and return all their records, in the
+    tasks' order.
+
+    Args:
+        tasks: what to run (`sidestep.bench.tasks.collect_tasks`).
+        out: the benchmark's folder; created if missing. Runs finished there before (same
+            task, same scenario) are kept and not redone.
+        jobs: local worker processes (ignored with ``scheduler``).
+        scheduler: the address of a running Dask scheduler (``tcp://HOST:PORT``): the tasks go
+            to its workers, which need sidestep installed.
+        progress: called with every record as it finishes (and once per run kept from before).
+        connect_timeout: s to wait for the Dask scheduler.
+
+    Raises:
+        BenchError: the folder cannot be written, or the cluster cannot be reached.
+    """
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise BenchError(f"{out}: cannot create the benchmark folder ({error.strerror})") from None
+    done = load_records(out, tasks)
+    for record in done.values():
+        if progress is not None:
+            progress(record)
+    pending = [task for task in tasks if task.key not in done]
+    results: Iterable[Record] = (
+        _dask(pending, scheduler, connect_timeout)
+        if scheduler
+        else _local(pending, jobs)
+        if pending
+        else ()
+    )
+    with (out / RUNS_FILE).open("a", encoding="utf-8") as stream:
+        if stream.tell() and not (out / RUNS_FILE).read_bytes().endswith(b"\n"):
+            stream.write("\n")  # end the line an interruption cut short
+        for record in results:
+            record["finished"] = time.time()
+            stream.write(json.dumps(record, allow_nan=False) + "\n")
+            stream.flush()
+            os.fsync(stream.fileno())
+            done[record["key"]] = record
+            if progress is not None:
+                progress(record)
+    return [done[task.key] for task in tasks]

@@ -1,0 +1,112 @@
+"""What a benchmark runs: every (scenario, method) pair of the suites and files it is given."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sidestep.control.methods import get_method
+from sidestep.errors import ScenarioError
+from sidestep.scenario import Scenario, read_document
+
+#: Scenario files a suite folder holds.
+SCENARIO_SUFFIXES = (".yaml", ".yml")
+
+
+@dataclass(frozen=True)
+class BenchTask:
+    """One plan of a benchmark: a scenario (as its validated document) and a method.
+
+    Attributes:
+        suite: the folder the scenario came from (its name), or ``builtin``.
+        scenario: the scenario's ``name`` field.
+        source: the file or built-in name it was read from, for messages.
+        document: the scenario's fields (what its YAML holds), so a worker on another machine
+            needs no access to the file.
+        folder: where the scenario's relative paths (a URDF) start.
+        method: a registered method name.
+        digest: a hash of the document; a finished run counts for a resumed benchmark only if
+            the scenario is unchanged.
+    """
+
+    suite: str
+    scenario: str
+    source: str
+    document: dict[str, Any]
+    folder: str
+    method: str
+    digest: str
+
+    @property
+    def key(self) -> str:
+        """Identifies the run within a benchmark: ``suite/scenario::method``."""
+        return f"{self.suite}/{self.scenario}::{self.method}"
+
+    def load(self) -> Scenario:
+        """The validated scenario."""
+        return Scenario.from_dict(self.document, self.source, Path(self.folder))
+
+
+def scenario_sources(items: Sequence[str]) -> list[tuple[str, str]]:
+    """``(suite, source)`` of every scenario the items name, in order.
+
+    An item is a folder (every ``*.yaml``/``*.yml`` in it, sorted; the suite is the folder's
+    name), a scenario file (the suite is its folder's name) or a built-in name (suite
+    ``paper`` for ``paper/case1``).
+
+    Raises:
+        ScenarioError: a folder without scenario files.
+    """
+    sources: list[tuple[str, str]] = []
+    for item in items:
+        path = Path(item)
+        if path.is_dir():
+            files = sorted(p for p in path.iterdir() if p.suffix in SCENARIO_SUFFIXES)
+            if not files:
+                raise ScenarioError(item, "", "is a folder without scenario files (*.yaml)")
+            sources += [(path.resolve().name, str(f)) for f in files]
+        elif path.is_file():
+            sources.append((path.resolve().parent.name, item))
+        else:  # a built-in name: its group (``paper`` of ``paper/case1``) is the suite
+            sources.append((item.split("/")[0] if "/" in item else "builtin", item))
+    return sources
+
+
+def _digest(document: dict[str, Any]) -> str:
+    text = json.dumps(document, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def collect_tasks(items: Sequence[str], methods: Sequence[str]) -> list[BenchTask]:
+    """Every (scenario, method) task, scenario-major; each scenario validated here, up front.
+
+    Raises:
+        ScenarioError: a scenario that does not load, or two scenarios of one suite with the
+            same name.
+        KeyError: an unknown method.
+    """
+    for method in methods:
+        get_method(method)
+    tasks: list[BenchTask] = []
+    seen: dict[tuple[str, str], str] = {}
+    for suite, source in scenario_sources(items):
+        data, name, folder = read_document(source)
+        scenario = Scenario.from_dict(data, name, folder)
+        if (suite, scenario.name) in seen:
+            raise ScenarioError(
+                source,
+                "name",
+                f"{scenario.name!r} is also the name of {seen[suite, scenario.name]} "
+                f"in suite {suite!r}",
+            )
+        seen[suite, scenario.name] = source
+        digest = _digest(data)
+        tasks += [
+            BenchTask(suite, scenario.name, name, data, str(folder), method, digest)
+            for method in methods
+        ]
+    return tasks

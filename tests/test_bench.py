@@ -1,0 +1,233 @@
+"""sidestep bench: tasks from suites, runs on a pool or a Dask cluster, resuming, reports."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+import sidestep.bench.run as bench_run
+from sidestep.bench.report import aggregate, class_success, write_report
+from sidestep.bench.run import RUNS_FILE, run_bench
+from sidestep.bench.tasks import collect_tasks
+from sidestep.cli import main
+from sidestep.errors import BenchError, ScenarioError
+
+#: A small planar scene: 3 unit links, a circle beside the path, 20-odd steps.
+SMALL: dict[str, Any] = {
+    "name": "small",
+    "robot": {"type": "planar", "link_lengths": [1.0, 1.0, 1.0]},
+    "q0": [0.3, 0.4, 0.4],
+    "path": {"waypoints": [[1.6, 1.6]], "step": 0.05},
+    "obstacles": [{"center": [2.3, 0.6], "radius": 0.3}],
+    "avoidance": {"safety_radius": 0.8, "full_priority_radius": 0.5, "escape_speed": 0.5},
+    "max_steps": 200,
+}
+
+
+def _suite(folder: Path, count: int = 2) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    for k in range(count):
+        doc = dict(SMALL, name=f"small-{k}", q0=[0.3 + 0.05 * k, 0.4, 0.4])
+        (folder / f"small-{k}.yaml").write_text(yaml.safe_dump(doc))
+    return folder
+
+
+def test_tasks_come_from_folders_files_and_builtin_names(tmp_path: Path) -> None:
+    suite = _suite(tmp_path / "mine", 2)
+    other = tmp_path / "other.yaml"
+    other.write_text(yaml.safe_dump(dict(SMALL, name="other")))
+    tasks = collect_tasks([str(suite), str(other), "paper/case1"], ["gp-wadv", "pinv"])
+    assert [t.key for t in tasks] == [
+        "mine/small-0::gp-wadv",
+        "mine/small-0::pinv",
+        "mine/small-1::gp-wadv",
+        "mine/small-1::pinv",
+        f"{tmp_path.name}/other::gp-wadv",
+        f"{tmp_path.name}/other::pinv",
+        "paper/paper-case1::gp-wadv",
+        "paper/paper-case1::pinv",
+    ]
+    assert tasks[0].load().problem.chain.n_joints == 3
+
+
+def test_bad_suites_are_refused_before_anything_runs(tmp_path: Path) -> None:
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ScenarioError, match="without scenario files"):
+        collect_tasks([str(tmp_path / "empty")], ["pinv"])
+    suite = _suite(tmp_path / "dup", 1)
+    (suite / "copy.yaml").write_text(yaml.safe_dump(dict(SMALL, name="small-0")))
+    with pytest.raises(ScenarioError, match="also the name"):
+        collect_tasks([str(suite)], ["pinv"])
+    bad = tmp_path / "bad" / "x.yaml"
+    bad.parent.mkdir()
+    bad.write_text(yaml.safe_dump(dict(SMALL, max_steps=-1)))
+    with pytest.raises(ScenarioError, match="max_steps"):
+        collect_tasks([str(bad)], ["pinv"])
+
+
+def _counting(monkeypatch: pytest.MonkeyPatch) -> list[str]:
+    planned: list[str] = []
+    real = bench_run.run_task
+
+    def counted(task: Any) -> dict[str, Any]:
+        planned.append(task.key)
+        return real(task)
+
+    monkeypatch.setattr(bench_run, "run_task", counted)
+    return planned
+
+
+def test_an_interrupted_benchmark_resumes_without_redoing_runs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    tasks = collect_tasks([str(_suite(tmp_path / "s", 2))], ["gp-wadv", "pinv"])
+    out = tmp_path / "out"
+    first = run_bench(tasks, out)
+    lines = (out / RUNS_FILE).read_text().splitlines()
+    assert len(lines) == 4
+    # as if interrupted while writing the third record
+    (out / RUNS_FILE).write_text("\n".join(lines[:2]) + "\n" + lines[2][: len(lines[2]) // 2])
+    planned = _counting(monkeypatch)
+    again = run_bench(tasks, out)
+    assert planned == [tasks[2].key, tasks[3].key]
+    assert [r["key"] for r in again] == [t.key for t in tasks]
+    assert [r["status"] for r in again] == [r["status"] for r in first]
+    # nothing left to do
+    planned.clear()
+    run_bench(tasks, out)
+    assert planned == []
+    # a changed scenario is planned again; the other is kept
+    doc = yaml.safe_load((tmp_path / "s" / "small-1.yaml").read_text())
+    doc["max_steps"] = 150
+    (tmp_path / "s" / "small-1.yaml").write_text(yaml.safe_dump(doc))
+    changed = collect_tasks([str(tmp_path / "s")], ["gp-wadv", "pinv"])
+    run_bench(changed, out)
+    assert planned == [changed[2].key, changed[3].key]
+
+
+def test_local_pool_gives_the_same_records(tmp_path: Path) -> None:
+    tasks = collect_tasks([str(_suite(tmp_path / "s", 2))], ["gp-wadv", "mk85"])
+    here = run_bench(tasks, tmp_path / "one")
+    pooled = run_bench(tasks, tmp_path / "two", jobs=2)
+    for a, b in zip(here, pooled, strict=True):
+        assert a["key"] == b["key"] and a["status"] == b["status"] and a["steps"] == b["steps"]
+        assert a["min_clearance"] == pytest.approx(b["min_clearance"], abs=1e-12)
+
+
+def test_dask_cluster_runs_the_benchmark(tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed")
+    tasks = collect_tasks([str(_suite(tmp_path / "s", 2))], ["gp-wadv", "pinv"])
+    here = run_bench(tasks, tmp_path / "here")
+    with distributed.LocalCluster(
+        n_workers=1, processes=False, protocol="tcp", host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        remote = run_bench(tasks, tmp_path / "dask", scheduler=cluster.scheduler_address)
+    assert [(r["key"], r["status"], r["steps"]) for r in remote] == [
+        (r["key"], r["status"], r["steps"]) for r in here
+    ]
+    assert len((tmp_path / "dask" / RUNS_FILE).read_text().splitlines()) == 4
+
+
+def test_a_method_that_raises_is_a_recorded_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sidestep.planning.planner as planner
+
+    def broken(problem: Any, method: str, progress: Any = None) -> Any:
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(planner, "plan", broken)
+    tasks = collect_tasks([str(_suite(tmp_path / "s", 1))], ["pinv"])
+    (record,) = run_bench(tasks, tmp_path / "out")
+    assert record["status"] == "error" and "boom" in record["reason"]
+    assert "Traceback" in record["traceback"]
+
+
+def _records() -> list[dict[str, Any]]:
+    def run(scenario: str, method: str, status: str, clearance: float, obstacles: int) -> Any:
+        return {
+            "suite": "s",
+            "scenario": scenario,
+            "method": method,
+            "status": status,
+            "min_clearance": clearance,
+            "obstacles": obstacles,
+            "moving": False,
+            "steps": 10,
+            "max_joint_speed": 1.0,
+            "wall_time_per_step_s": 1e-4,
+        }
+
+    return [
+        run("a", "gp-wadv", "reached", 0.3, 1),
+        run("b", "gp-wadv", "stalled", 0.1, 2),
+        run("a", "pinv", "collision", -0.01, 1),
+        run("b", "pinv", "reached", 0.2, 2),
+    ]
+
+
+def test_aggregate_counts_every_outcome() -> None:
+    rows = {row["method"]: row for row in aggregate(_records())}
+    assert rows["gp-wadv"]["success_rate"] == 0.5 and rows["gp-wadv"]["stalled_rate"] == 0.5
+    assert rows["pinv"]["collision_rate"] == 0.5 and rows["pinv"]["success_rate"] == 0.5
+    assert rows["pinv"]["min_clearance_median"] == pytest.approx(0.095)
+    assert rows["gp-wadv"]["time_per_step_us_median"] == pytest.approx(100.0)
+    classes = class_success(_records())
+    assert classes["s", "2 obstacles, static"] == {"gp-wadv": (0, 1), "pinv": (1, 1)}
+
+
+def test_report_files_are_complete(tmp_path: Path) -> None:
+    paths = write_report(_records(), tmp_path)
+    assert {p.name for p in paths} == {
+        "results.csv",
+        "summary.csv",
+        "summary.md",
+        "success_rate.png",
+        "clearance.png",
+    }
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert [r["status"] for r in rows] == ["reached", "stalled", "collision", "reached"]
+    text = (tmp_path / "summary.md").read_text()
+    assert "s, 2 obstacles, static: pinv 100.0 % against 0.0 %" in text
+    assert not list(tmp_path.glob(".*tmp"))
+
+
+def test_command_line_bench(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    suite = _suite(tmp_path / "s", 1)
+    out = tmp_path / "out"
+    assert main(["bench", str(suite), "--methods", "gp-wadv,pinv", "-o", str(out)]) == 0
+    assert "| gp-wadv | 1 |" in capsys.readouterr().out
+    summary = list(csv.DictReader((out / "summary.csv").open()))
+    assert [r["method"] for r in summary] == ["gp-wadv", "pinv"]
+    records = [json.loads(line) for line in (out / RUNS_FILE).read_text().splitlines()]
+    assert {r["method"] for r in records} == {"gp-wadv", "pinv"}
+
+
+def test_command_line_bench_refuses_an_unknown_method(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main(["bench", str(_suite(tmp_path / "s", 1)), "--methods", "gp-wadv,nope"])
+    assert exit_info.value.code == 2
+    assert "unknown method 'nope'" in capsys.readouterr().err
+
+
+def test_an_unreachable_scheduler_is_a_bench_error(tmp_path: Path) -> None:
+    pytest.importorskip("distributed")
+    tasks = collect_tasks([str(_suite(tmp_path / "s", 1))], ["pinv"])
+    with pytest.raises(BenchError, match=r"cannot reach the Dask scheduler at tcp://127.0.0.1:9"):
+        run_bench(tasks, tmp_path / "out", scheduler="tcp://127.0.0.1:9", connect_timeout=0.5)
+
+
+def test_command_line_bench_into_a_file_is_bad_output(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "taken").write_text("not a folder")
+    code = main(["bench", str(_suite(tmp_path / "s", 1)), "-o", str(tmp_path / "taken"), "-q"])
+    assert code == 2
+    assert "cannot create the benchmark folder" in capsys.readouterr().err
