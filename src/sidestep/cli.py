@@ -33,14 +33,22 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"sidestep: error: {message}\n")
 
 
-def _positive_int(text: str) -> int:
+def _whole_number(text: str, least: int) -> int:
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} is not >= 1")
+    if value < least:
+        raise argparse.ArgumentTypeError(f"{value} is not >= {least}")
     return value
+
+
+def _positive_int(text: str) -> int:
+    return _whole_number(text, 1)
+
+
+def _natural(text: str) -> int:
+    return _whole_number(text, 0)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -73,6 +81,9 @@ def _parser() -> argparse.ArgumentParser:
     _add_suite(commands)
     return parser
 
+
+#: Kinds of `sidestep suite` (`sidestep.suites.SUITE_KINDS`, kept here so --help imports nothing).
+SUITE_KINDS = ("planar", "panda")
 
 #: Methods `sidestep bench` compares unless told otherwise: every method of sidestep's kernel.
 BENCH_METHODS = ",".join(name for name, m in METHODS.items() if not m.is_peer)
@@ -122,9 +133,11 @@ def _add_bench(commands: Any) -> None:
 
 def _add_suite(commands: Any) -> None:
     suite = commands.add_parser("suite", help="generate a seeded suite of random scenario files")
-    suite.add_argument("kind", choices=("planar", "panda"), help="which robot and scene")
+    suite.add_argument("kind", choices=SUITE_KINDS, help="which robot and scene")
     suite.add_argument("--count", type=_positive_int, required=True, help="scenarios")
-    suite.add_argument("--seed", type=int, default=0, help="scenario i depends on (seed, i) only")
+    suite.add_argument(
+        "--seed", type=_natural, default=0, help="scenario i depends on (seed, i) only"
+    )
     suite.add_argument("-o", "--out", type=Path, required=True, help="folder for the files")
 
 
