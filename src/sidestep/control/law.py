@@ -33,7 +33,8 @@ with P = I - J^+ J, and
   keeps its full speed and avoidance only acts in the null space;
 * ``lookahead``: zones of moving spheres are centred one look-ahead time ahead (section 5.3);
 * ``damper_sweeps``: a velocity damper bounds every pair's closing speed by its clearance, even
-  where the other pairs' terms of eq 20 push against it;
+  where the other pairs' terms of eq 20 push against it; ``discrete_damper`` makes the bound hold
+  over the whole period, not only at its start;
 * ``limit_band``: joints near a position limit get an additional deviation velocity away from it
   through the null space (the paper's Remarks 2 and 5) and a damper row of their own;
 * always: what is left is scaled down as a whole where a joint would pass its speed limit or,
@@ -101,6 +102,8 @@ class LawParams(NamedTuple):
         pair_weighting: `WEIGHTED_PAIRS` (eq 19), `CLOSEST_PAIR` or `GRADIENT`.
         blend_primary: slow the primary command by (1 - Lambda).
         gradient_gain: rad^2 / length^2, the gain of the clearance gradient (`GRADIENT` only).
+        discrete_damper: check the velocity damper's bound one ``period`` ahead on the true
+            kinematics and slow the step until it holds (`_step_scale`).
     """
 
     avoid: bool
@@ -121,6 +124,7 @@ class LawParams(NamedTuple):
     period: float
     pair_weighting: int = WEIGHTED_PAIRS
     blend_primary: bool = True
+    discrete_damper: bool = False
     gradient_gain: float = 0.0
 
 
@@ -349,7 +353,9 @@ def _velocity_damper(
     every pair closing faster, the null-space correction that makes up the difference is added
     (the same damped row as eq 20, so the tip is untouched); ``sweeps`` Gauss-Seidel sweeps over
     the pairs. What the null space cannot make up (the path itself presses a link on), the
-    primary motion gives up: it is slowed just enough, so the plan stalls rather than collides.
+    primary motion gives up: it is slowed just enough, so the plan stalls rather than collides;
+    what is still left (the other pairs' corrections press it on) is met by slowing the whole
+    velocity.
     Pairs within their bound are left as eq 20 made them. A joint near a position limit is one
     more such pair, its distance the joint's distance to the limit.
 
@@ -362,7 +368,8 @@ def _velocity_damper(
         damping_sq: squared damping of each row's inverse, shape (p,).
 
     Returns:
-        keep: the fraction of the primary motion kept (1: not slowed).
+        keep: the fraction of the primary motion kept (1: not slowed), the whole velocity's
+            scale included.
         row: the pair that slowed it (-1 if none).
     """
     p = rows.shape[0]
@@ -385,6 +392,18 @@ def _velocity_damper(
             slowest = k
     if keep < 1.0:
         qd -= (1.0 - keep) * qd_primary
+    # What is still closing too fast is the other pairs' corrections: slow the whole velocity
+    # (a pair whose floor allows some closing, floor <= 0, then meets it; one that must move away,
+    # floor > 0, keeps what the null space gave it).
+    scale = 1.0
+    for k in range(p):
+        rate = _dot(gradients[k], qd)
+        if floors[k] <= 0.0 and rate < floors[k] and floors[k] / rate < scale:
+            scale = floors[k] / rate
+            slowest = k
+    if scale < 1.0:
+        qd *= scale
+        keep *= scale
     return keep, slowest
 
 
@@ -465,6 +484,63 @@ def limit_step(
                 scale = allowed
                 joint, kind = j, POSITION_LIMIT
     return scale, joint, kind
+
+
+@njit(cache=True)
+def _step_scale(
+    chain: ChainArrays,
+    q: FloatArray,
+    qd: FloatArray,
+    spheres: SphereArrays,
+    pair_body: IntArray,
+    pair_sphere: IntArray,
+    n_active: int,
+    params: LawParams,
+) -> float:
+    """The largest of 1, 1/2, ..., 1/16, 0 by which qd may be scaled so that, one period on, every
+    active pair keeps the velocity damper's bound in discrete time (the best one if none does).
+
+    The damper bounds each pair's closing speed at the start of the step (first order). Over a
+    long period the links' rotation closes a distance at second order as well (a link turning
+    by 0.17 rad in one 0.2 s step was seen closing 0.02 on a sphere its first-order rate left
+    alone), so the state one period ahead is evaluated: with h = d - d_s (d_s as in
+    `_velocity_damper`) and gamma = v0 period / (d_m - d_s), the pair must end the period with
+    h >= (1 - gamma) h (the discrete form of the same damper; inside d_s: no closer), each
+    sphere where it will be then.
+    """
+    if params.period <= 0.0 or n_active == 0:
+        return 1.0
+    rotations, origins, _ = joint_poses(chain, q)
+    starts, ends = body_segments(chain, rotations, origins)
+    d_stop = np.empty(n_active)
+    h_allowed = np.empty(n_active)
+    for k in range(n_active):
+        b, j = pair_body[k], pair_sphere[k]
+        d_safe = spheres.safety_radii[j] + chain.body_radii[b]
+        contact = spheres.radii[j] + chain.body_radii[b]
+        d_stop[k] = contact + DAMPER_MARGIN * (d_safe - contact)
+        h = segment_distance(starts[b], ends[b], spheres.centers[j])[1] - d_stop[k]
+        gamma = min(1.0, params.escape_speed * params.period / (d_safe - d_stop[k]))
+        h_allowed[k] = (1.0 - gamma) * h if h > 0.0 else h
+    centers = spheres.centers + params.period * spheres.velocities
+    best, best_slack = 0.0, -np.inf
+    scale = 1.0
+    for trial in range(6):
+        if trial == 5:
+            scale = 0.0
+        rotations, origins, _ = joint_poses(chain, q + (scale * params.period) * qd)
+        starts, ends = body_segments(chain, rotations, origins)
+        slack = np.inf
+        for k in range(n_active):
+            b, j = pair_body[k], pair_sphere[k]
+            d = segment_distance(starts[b], ends[b], centers[j])[1]
+            slack = min(slack, d - d_stop[k] - h_allowed[k])
+        if slack >= 0.0:
+            return scale
+        if slack > best_slack:
+            best, best_slack = scale, slack
+        scale *= 0.5
+    return best
 
 
 @njit(cache=True)
@@ -567,6 +643,19 @@ def joint_velocity(
         weighted_priority[k] = weight * priority(pair_d[k], d_full, d_safe)
         total_priority += weighted_priority[k]
 
+    # The closest points, n0 and J_d (eq 12) of the active pairs.
+    x0 = np.empty((n_active, 3))
+    n0 = np.empty((n_active, 3))
+    gradients = np.zeros((n_active, n))
+    for k in range(n_active):
+        b = pair_body[k]
+        j = pair_sphere[k]
+        for r in range(3):
+            x0[k, r] = starts[b, r] + pair_t[k] * (ends[b, r] - starts[b, r])
+            n0[k, r] = (x0[k, r] - zone_centers[j, r]) / pair_d[k]
+        link = chain.body_links[b]
+        distance_gradient(chain.joint_types, origins, axes, link, x0[k], n0[k], gradients[k])
+
     # Primary task, slowed by (1 - Lambda), plus the tip's deviation.
     xd_cmd = (1.0 - total_priority) * xd_ee if params.blend_primary else xd_ee.copy()
     tip_in_zone = False
@@ -581,23 +670,15 @@ def joint_velocity(
     qd = qd_primary.copy()
     gain = params.nullspace_gain if params.literal_gain else 1.0
     rows = np.zeros((n_active, n))
-    gradients = np.zeros((n_active, n))
     floors = np.zeros(n_active)
-    x0 = np.empty(3)
-    n0 = np.empty(3)
     for k in range(n_active):
         b = pair_body[k]
         j = pair_sphere[k]
-        for r in range(3):
-            x0[r] = starts[b, r] + pair_t[k] * (ends[b, r] - starts[b, r])
-            n0[r] = (x0[r] - zone_centers[j, r]) / pair_d[k]
-        link = chain.body_links[b]
-        distance_gradient(chain.joint_types, origins, axes, link, x0, n0, gradients[k])
         _project_row(gradients[k], P, gain, rows[k])
         d_safe = spheres.safety_radii[j] + chain.body_radii[b]
         d_stop = spheres.radii[j] + chain.body_radii[b]
         d_stop += DAMPER_MARGIN * (d_safe - d_stop)
-        approach = _dot(n0, spheres.velocities[j])  # > 0: the sphere closes in
+        approach = _dot(n0[k], spheres.velocities[j])  # > 0: the sphere closes in
         floors[k] = approach - params.escape_speed * (pair_d[k] - d_stop) / (d_safe - d_stop)
         target = escape_gain(pair_d[k], d_safe) * params.escape_speed
         if params.feedforward:
@@ -639,6 +720,8 @@ def joint_velocity(
         if slowest >= n_active:
             limit_scale = keep
             limiting_joint, limit_kind = limited[slowest - n_active], POSITION_LIMIT
+    if params.discrete_damper:
+        qd *= _step_scale(chain, q, qd, spheres, pair_body, pair_sphere, n_active, params)
     scale, joint, kind = limit_step(chain, q, qd, params.period)
     if scale < 1.0:
         qd *= scale

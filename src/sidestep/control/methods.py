@@ -201,6 +201,7 @@ def _gp_wadv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
         limit_band=p.limit_band,
         limit_time=p.limit_time,
         period=period,
+        discrete_damper=p.damper,
     )
 
 
@@ -226,7 +227,7 @@ def _paper_literal(chain: Chain, p: AvoidanceParams, period: float) -> LawParams
 
 
 def _pinv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
-    return _gp_wadv(chain, p, period)._replace(avoid=False, limit_band=0.0)
+    return _gp_wadv(chain, p, period)._replace(avoid=False, limit_band=0.0, discrete_damper=False)
 
 
 def _baseline(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
@@ -238,6 +239,7 @@ def _baseline(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
         feedforward=False,
         lookahead=0.0,
         damper_sweeps=0,
+        discrete_damper=False,
         limit_band=0.0,
     )
 

@@ -1,0 +1,57 @@
+"""The velocity damper holds over the whole control period, not only at its start."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from conftest import reference_segments
+from sidestep.control.law import DAMPER_MARGIN, SphereArrays
+from sidestep.control.methods import AvoidanceParams, Controller
+from sidestep.robots import planar
+
+CHAIN = planar([1.0] * 7)
+PARAMS = AvoidanceParams(0.8, 0.5, 0.5)
+PERIOD = 0.5  # s: long, so the links turn a lot within one step
+
+
+def _distances(q: np.ndarray, centers: np.ndarray) -> np.ndarray:
+    """Centre-to-link distances, shape (n, s), by plain NumPy."""
+    starts, ends = reference_segments(CHAIN, q)
+    out = np.empty((len(starts), len(centers)))
+    for i, (a, b) in enumerate(zip(starts, ends, strict=True)):
+        for j, c in enumerate(centers):
+            t = np.clip(np.dot(c - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+            out[i, j] = np.linalg.norm(a + t * (b - a) - c)
+    return out
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), k=st.integers(1, 3))
+def test_every_pair_keeps_the_discrete_bound_one_period_on(seed: int, k: int) -> None:
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-0.9, 0.9, 7)
+    starts, ends = reference_segments(CHAIN, q)
+    centers = np.zeros((k, 3))
+    for j in range(k):
+        i = rng.integers(1, 6)
+        x = starts[i] + rng.uniform() * (ends[i] - starts[i])
+        angle = rng.uniform(0, 2 * np.pi)
+        centers[j, :2] = x[:2] + rng.uniform(0.3, 0.7) * np.array([np.cos(angle), np.sin(angle)])
+    radius = 0.25
+    d0 = _distances(q, centers)
+    assume(d0.min() > radius)
+    spheres = SphereArrays(
+        centers, np.zeros((k, 3)), np.full(k, radius), np.full(k, 0.8), np.full(k, 0.5)
+    )
+    xd = rng.normal(size=2) * 2.0  # a fast path command: the steps are long
+    qd = Controller(CHAIN, PARAMS, "gp-wadv", period=PERIOD).evaluate(q, xd, spheres).qd
+    d1 = _distances(q + PERIOD * qd, centers)
+    d_stop = radius + DAMPER_MARGIN * (0.8 - radius)
+    gamma = min(1.0, PARAMS.escape_speed * PERIOD / (0.8 - d_stop))
+    h0, h1 = d0 - d_stop, d1 - d_stop
+    active = d0 < 0.8
+    allowed = np.where(h0 > 0, (1 - gamma) * h0, h0)
+    assert np.all(h1[active] >= allowed[active] - 1e-9)
+    assert d1.min() > radius  # and so no contact at the end of the step
