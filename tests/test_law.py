@@ -525,11 +525,37 @@ def test_velocity_damper_resolves_conflicting_pairs() -> None:
     rows = np.array([[1.0, 0.0, 0.0], [-1.0, 0.2, 0.0]])  # null space = everything (P = I)
     floors = np.array([-0.1, -0.1])
     qd = np.array([-1.0, 0.0, 0.0])  # pair 0 driven in at speed 1
-    _velocity_damper(qd, np.zeros(3), rows, rows, floors, np.zeros(2), 20)
+    assert (rows @ qd)[0] < floors[0]
+    _velocity_damper(qd, np.zeros(3), rows, rows, floors, np.zeros(2), 20, False)
     np.testing.assert_array_less(floors - 1e-6, rows @ qd)
-    undamped = np.array([-1.0, 0.0, 0.0])
-    _velocity_damper(undamped, np.zeros(3), rows, rows, floors, np.zeros(2), 0)
-    assert (rows @ undamped)[0] < floors[0]
+    # by the null space alone: the velocity is not merely scaled down
+    assert np.linalg.norm(qd) > 0.05
+
+
+def test_velocity_damper_slows_everything_when_other_pairs_press_a_link_on() -> None:
+    """A pair neither the null space (zero row) nor slowing the path (no primary motion) can
+    help: the whole velocity is scaled until its floor, which allows some closing, is met."""
+    gradient = np.array([[1.0, 0.0]])
+    floor = np.array([-0.1])
+    qd = np.array([-1.0, 0.5])  # another pair's correction drives this one in
+    keep, slowest = _velocity_damper(
+        qd, np.zeros(2), np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, False
+    )
+    np.testing.assert_allclose(qd, [-0.1, 0.05])
+    assert slowest == 0 and keep == pytest.approx(0.1)
+
+
+def test_velocity_damper_lets_the_tip_give_way_for_a_pair_that_must_escape() -> None:
+    """A pair that must move away (floor > 0) which the null space cannot move: with off_path
+    the correction goes along J_d itself."""
+    gradient = np.array([[1.0, 0.0]])
+    floor = np.array([0.2])
+    qd = np.zeros(2)
+    _velocity_damper(qd, np.zeros(2), np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, True)
+    np.testing.assert_allclose(gradient @ qd, floor)
+    stuck = np.zeros(2)
+    _velocity_damper(stuck, np.zeros(2), np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, False)
+    np.testing.assert_array_equal(stuck, 0.0)
 
 
 def test_velocity_damper_slows_the_path_when_the_null_space_cannot_help() -> None:
@@ -538,7 +564,7 @@ def test_velocity_damper_slows_the_path_when_the_null_space_cannot_help() -> Non
     qd_primary = np.array([-0.5, -0.5])  # closing at 1.0
     qd = qd_primary.copy()
     floor = np.array([-0.25])
-    _velocity_damper(qd, qd_primary, np.zeros((1, 2)), gradient, floor, np.zeros(1), 3)
+    _velocity_damper(qd, qd_primary, np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, False)
     np.testing.assert_allclose(gradient @ qd, floor)
     np.testing.assert_allclose(qd, 0.25 * qd_primary)
 

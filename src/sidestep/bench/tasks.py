@@ -29,8 +29,8 @@ class BenchTask:
             needs no access to the file.
         folder: where the scenario's relative paths (a URDF) start.
         method: a registered method name.
-        digest: a hash of the document; a finished run counts for a resumed benchmark only if
-            the scenario is unchanged.
+        digest: a hash of the document and sidestep's version; a finished run counts for a
+            resumed benchmark only if both are unchanged.
     """
 
     suite: str
@@ -77,7 +77,9 @@ def scenario_sources(items: Sequence[str]) -> list[tuple[str, str]]:
 
 
 def _digest(document: dict[str, Any]) -> str:
-    text = json.dumps(document, sort_keys=True, default=str)
+    from sidestep import __version__
+
+    text = json.dumps([__version__, document], sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

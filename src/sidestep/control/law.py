@@ -104,6 +104,8 @@ class LawParams(NamedTuple):
         gradient_gain: rad^2 / length^2, the gain of the clearance gradient (`GRADIENT` only).
         discrete_damper: check the velocity damper's bound one ``period`` ahead on the true
             kinematics and slow the step until it holds (`_step_scale`).
+        escape_off_path: where a pair must move away (a sphere closing in) and the null space
+            cannot move it, the tip leaves the path (`_velocity_damper`).
     """
 
     avoid: bool
@@ -125,6 +127,7 @@ class LawParams(NamedTuple):
     pair_weighting: int = WEIGHTED_PAIRS
     blend_primary: bool = True
     discrete_damper: bool = False
+    escape_off_path: bool = False
     gradient_gain: float = 0.0
 
 
@@ -340,6 +343,7 @@ def _velocity_damper(
     floors: FloatArray,
     damping_sq: FloatArray,
     sweeps: int,
+    off_path: bool,
 ) -> tuple[float, int]:
     """Limit every active pair's closing speed in proportion to its clearance, in place.
 
@@ -366,6 +370,9 @@ def _velocity_damper(
         gradients: J_d of the active pairs, shape (p, n).
         floors: the least rate J_d qd each pair's point must move away at, shape (p,).
         damping_sq: squared damping of each row's inverse, shape (p,).
+        sweeps: at most this many Gauss-Seidel sweeps over the pairs (fewer once a sweep
+            corrects nothing).
+        off_path: let a pair that must move away and cannot in the null space move the tip.
 
     Returns:
         keep: the fraction of the primary motion kept (1: not slowed), the whole velocity's
@@ -377,10 +384,14 @@ def _velocity_damper(
     for k in range(p):
         norm_sq[k] = _dot(rows[k], rows[k]) + damping_sq[k]
     for _ in range(sweeps):
+        corrected = False
         for k in range(p):
             shortfall = floors[k] - _dot(gradients[k], qd)
             if shortfall > 0.0 and norm_sq[k] > 0.0:
                 _add_scaled(qd, shortfall / norm_sq[k], rows[k])
+                corrected = True
+        if not corrected:
+            break
     # What the null space cannot make up, the primary motion gives up: slow it just enough.
     keep = 1.0
     slowest = -1
@@ -392,6 +403,19 @@ def _velocity_damper(
             slowest = k
     if keep < 1.0:
         qd -= (1.0 - keep) * qd_primary
+    # A pair that must move away (its floor > 0: inside d_s, or a sphere closing in) and still
+    # does not: the tip gives way, corrections along J_d itself (off the null space).
+    if off_path:
+        for _ in range(sweeps):
+            corrected = False
+            for k in range(p):
+                shortfall = floors[k] - _dot(gradients[k], qd)
+                if floors[k] > 0.0 and shortfall > 0.0:
+                    norm = _dot(gradients[k], gradients[k]) + damping_sq[k]
+                    _add_scaled(qd, shortfall / norm, gradients[k])
+                    corrected = True
+            if not corrected:
+                break
     # What is still closing too fast is the other pairs' corrections: slow the whole velocity
     # (a pair whose floor allows some closing, floor <= 0, then meets it; one that must move away,
     # floor > 0, keeps what the null space gave it).
@@ -716,6 +740,7 @@ def joint_velocity(
             np.concatenate((floors, limit_floors)),
             damping_sq,
             params.damper_sweeps,
+            params.escape_off_path,
         )
         if slowest >= n_active:
             limit_scale = keep

@@ -197,11 +197,12 @@ def _gp_wadv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
         feedforward=p.feedforward,
         priority_by_contact=True,
         lookahead=p.lookahead_steps * period,
-        damper_sweeps=3 if p.damper else 0,
+        damper_sweeps=20 if p.damper else 0,
         limit_band=p.limit_band,
         limit_time=p.limit_time,
         period=period,
         discrete_damper=p.damper,
+        escape_off_path=p.damper,
     )
 
 

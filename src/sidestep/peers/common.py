@@ -1,0 +1,141 @@
+"""What both peer adapters share: input checks, the peers' influence and stop distances, the
+collision capsules as centred frames, and sidestep's own geometry diagnostics for a peer's step.
+
+Nothing here imports a peer library.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import NamedTuple
+
+import numpy as np
+
+from sidestep.control.methods import AvoidanceParams, Controller, VelocityCommand
+from sidestep.geometry.obstacles import SphereArrays
+from sidestep.robots.chain import Chain, FloatArray, IntArray
+
+#: A peer's collision constraint stops a pair at this fraction of its influence distance (the
+#: benchmark's 0.01 m of a 0.15 m band is 6.7%; relative, so that it scales with the scenario).
+STOP_FRACTION = 0.05
+
+
+def influence_distances(spheres: SphereArrays) -> tuple[FloatArray, FloatArray]:
+    """Surface distances at which the peers' collision constraints act on each sphere.
+
+    Returns:
+        influence: shape (s,), sidestep's safety zone as a surface distance, ``safety_radii -
+            radii`` (a capsule of radius r_c is in the zone when d - r - r_c is below it).
+        stop: shape (s,), ``STOP_FRACTION * influence``, where the constraints stop a pair.
+    """
+    influence = spheres.safety_radii - spheres.radii
+    return influence, STOP_FRACTION * influence
+
+
+def no_spheres() -> SphereArrays:
+    """An empty `SphereArrays` (s = 0)."""
+    return SphereArrays(np.empty((0, 3)), np.empty((0, 3)), np.empty(0), np.empty(0), np.empty(0))
+
+
+def z_to(direction: FloatArray) -> FloatArray:
+    """The rotation, shape (3, 3), that turns +z onto the unit vector ``direction`` (3,).
+
+    The shortest rotation (Rodrigues); a half turn about x for -z.
+    """
+    u = np.asarray(direction, dtype=float)
+    u = u / np.linalg.norm(u)
+    v = np.cross([0.0, 0.0, 1.0], u)
+    c = float(u[2])
+    if np.linalg.norm(v) < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    K = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    return np.eye(3) + K + K @ K / (1.0 + c)
+
+
+class CapsuleFrames(NamedTuple):
+    """The chain's collision capsules as shapes centred on their own frames, axis along z.
+
+    Fields:
+        links: shape (k,), the link (0..n-1) carrying each capsule.
+        poses: shape (k, 4, 4), each capsule's frame in its link's frame: origin at the segment's
+            midpoint, z along the segment (start to end).
+        lengths: shape (k,), length of each axis segment (0 for a sphere).
+        radii: shape (k,).
+    """
+
+    links: IntArray
+    poses: FloatArray
+    lengths: FloatArray
+    radii: FloatArray
+
+
+def capsule_frames(chain: Chain) -> CapsuleFrames:
+    """`CapsuleFrames` of ``chain.collision``: the same surfaces, as peer shapes describe them."""
+    bodies = chain.collision
+    k = len(bodies.links)
+    poses = np.tile(np.eye(4), (k, 1, 1))
+    axes = bodies.ends - bodies.starts
+    lengths = np.linalg.norm(axes, axis=1)
+    for b in range(k):
+        poses[b, :3, 3] = 0.5 * (bodies.starts[b] + bodies.ends[b])
+        if lengths[b] > 0:
+            poses[b, :3, :3] = z_to(axes[b])
+    return CapsuleFrames(bodies.links.copy(), poses, lengths, bodies.radii.copy())
+
+
+def check_inputs(chain: Chain, q: FloatArray, xd_ee: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """q (n,) and xd_ee (m,) as contiguous float arrays; `ValueError` on a wrong shape."""
+    q = np.ascontiguousarray(q, dtype=float)
+    xd_ee = np.ascontiguousarray(xd_ee, dtype=float)
+    if q.shape != (chain.n_joints,):
+        raise ValueError(f"q must have shape ({chain.n_joints},), got {q.shape}")
+    if xd_ee.shape != (chain.task_dim,):
+        raise ValueError(f"xd_ee must have shape ({chain.task_dim},), got {xd_ee.shape}")
+    return q, xd_ee
+
+
+class Diagnostics:
+    """sidestep's geometry diagnostics for a peer's joint velocity, so every metric is computed by
+    the same kernel whatever the method.
+
+    Everything comes from one call of the plain pseudo-inverse `Controller` (the same velocity-law
+    kernel, avoidance off, a zero command: a cheap call) without look-ahead, so that its count of
+    (capsule, sphere) pairs inside their safety zone, ``n_active``, is the number of pairs within
+    the peers' influence distance now (`influence_distances`); the per-link clearance and closest
+    sphere are the planner's own.
+
+    Args:
+        chain: the robot.
+        params: the scenario's parameters.
+        period: the control period, s.
+    """
+
+    def __init__(self, chain: Chain, params: AvoidanceParams, period: float) -> None:
+        self.chain = chain
+        now = dataclasses.replace(params, lookahead_steps=0.0)
+        self._controller = Controller(chain, now, "pinv", period)
+        self._zero = np.zeros(chain.task_dim)
+
+    def reset(self) -> None:
+        """Forget the reference controller's state (it keeps none that matters here)."""
+        self._controller.reset()
+
+    def command(self, qd: FloatArray, q: FloatArray, spheres: SphereArrays) -> VelocityCommand:
+        """The `VelocityCommand` carrying a peer's joint velocity qd (n,) at q (n,).
+
+        priority is 0, tip_in_zone False and the limit fields their defaults: the peers have no
+        such notions.
+        """
+        reference = self._controller.evaluate(q, self._zero, spheres)
+        return VelocityCommand(
+            qd=qd,
+            link_clearance=reference.link_clearance,
+            closest_sphere=reference.closest_sphere,
+            priority=0.0,
+            n_active=reference.n_active,
+            tip_in_zone=False,
+        )
+
+    def failed(self, q: FloatArray, spheres: SphereArrays) -> VelocityCommand:
+        """The command for a failed solve: qd all NaN (the planner reports "diverged")."""
+        return self.command(np.full(self.chain.n_joints, np.nan), q, spheres)
