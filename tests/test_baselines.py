@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
@@ -134,19 +136,42 @@ def test_every_method_is_registered_with_a_description() -> None:
         assert (method.configure is None) == method.is_peer == (method.adapter is not None)
 
 
-def test_a_missing_peer_library_names_the_install(monkeypatch: pytest.MonkeyPatch) -> None:
-    import builtins
+def _without_peers(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Make every `sidestep.peers` module fail to import, as without the [peers] extra."""
+    import importlib
 
-    real_import = builtins.__import__
+    real = importlib.import_module
 
-    def no_peers(name: str, *args: object, **kwargs: object) -> object:
+    def no_peers(name: str, package: str | None = None) -> object:
         if name.startswith("sidestep.peers"):
             raise ImportError(f"No module named {name!r}")
-        return real_import(name, *args, **kwargs)  # type: ignore[arg-type]
+        return real(name, package)
 
-    monkeypatch.setattr(builtins, "__import__", no_peers)
-    monkeypatch.delitem(__import__("sys").modules, "sidestep.peers.neo", raising=False)
+    monkeypatch.setattr(importlib, "import_module", no_peers)
+
+
+def test_a_missing_peer_library_names_the_install(monkeypatch: pytest.MonkeyPatch) -> None:
+    _without_peers(monkeypatch)
     with pytest.raises(MethodUnavailableError, match=r"sidestep\[peers\]"):
         get_method("neo").controller(CHAIN, PARAMS, 0.2)
     with pytest.raises(ValueError, match="peer adapter"):
         Controller(CHAIN, PARAMS, "neo")
+
+
+@pytest.mark.parametrize("command", ["run", "bench"])
+def test_command_line_names_the_missing_peer_install(
+    command: str,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from sidestep.cli import main
+
+    _without_peers(monkeypatch)
+    option = "--method" if command == "run" else "--methods"
+    code = main([command, "paper/case1", option, "mink", "-o", str(tmp_path), "-q"])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "method 'mink' needs a library that is missing" in err
+    assert "pip install 'sidestep[peers]'" in err
+    assert list(tmp_path.iterdir()) == []

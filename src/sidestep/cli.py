@@ -214,6 +214,7 @@ def _run(args: argparse.Namespace) -> int:
         seen[scenario.name] = source
         check_output_folder(args.out, scenario.name)
     methods = [args.method or scenario.method or DEFAULT_METHOD for scenario in scenarios]
+    _check_available(methods)
     failed = 0
     for k, trajectory in _plans(args, scenarios, methods):
         source, scenario = args.scenarios[k], scenarios[k]
@@ -224,14 +225,20 @@ def _run(args: argparse.Namespace) -> int:
     return EXIT_PLAN_FAILED if failed else EXIT_OK
 
 
+def _check_available(methods: Sequence[str]) -> None:
+    """Import every peer method's library now: a missing one is bad input (exit 2, with its
+    install hint) before anything is planned."""
+    for name in dict.fromkeys(methods):
+        if METHODS[name].is_peer:
+            METHODS[name].adapter_class()
+
+
 def _bench(args: argparse.Namespace) -> int:
     from sidestep.bench.report import markdown, write_report
     from sidestep.bench.run import run_bench
     from sidestep.bench.tasks import collect_tasks
 
-    for name in args.methods:
-        if METHODS[name].is_peer:
-            METHODS[name].adapter_class()  # a missing peer library: exit 2 with its install hint
+    _check_available(args.methods)
     tasks = collect_tasks(args.items, args.methods)
     bar = None
     if not args.quiet:
