@@ -56,6 +56,8 @@ VARIANTS = [
     Variant("gp-wadv, no look-ahead", "gp-wadv", (("lookahead_steps", 0.0),)),
     Variant("gp-wadv, no velocity damper", "gp-wadv", (("damper", False),)),
     Variant("paper-literal", "paper-literal"),
+    Variant("mk85", "mk85"),
+    Variant("gp-gradient", "gp-gradient"),
     Variant("pinv", "pinv"),
 ]
 NO_LIMIT_BAND = Variant("gp-wadv, no limit band", "gp-wadv", (("limit_band", 0.0),))
@@ -64,7 +66,7 @@ GROUPS = {
     "robots": (
         "Robot scenarios: methods and ablations",
         sorted(name for name in builtin_scenarios() if name.startswith("robots/")),
-        [*VARIANTS[:-2], NO_LIMIT_BAND, *VARIANTS[-2:]],
+        [*VARIANTS[:-4], NO_LIMIT_BAND, *VARIANTS[-4:]],
     ),
 }
 
