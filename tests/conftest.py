@@ -93,3 +93,16 @@ def random_q(chain: Chain, rng: np.random.Generator) -> np.ndarray:
         rng.uniform(-0.5 * scale, 0.5 * scale, chain.n_joints),
         rng.uniform(-np.pi, np.pi, chain.n_joints),
     )
+
+
+def reference_pair_distances(chain: Chain, q: np.ndarray, centers: np.ndarray) -> np.ndarray:
+    """Centre-to-segment distance of every (link, sphere centre), shape (n, s), by plain NumPy
+    on `reference_segments` (centres shape (s, 3))."""
+    starts, ends = reference_segments(chain, q)
+    out = np.empty((len(starts), len(centers)))
+    for i, (a, b) in enumerate(zip(starts, ends, strict=True)):
+        for j, c in enumerate(centers):
+            ab = b - a
+            t = np.clip(np.dot(c - a, ab) / np.dot(ab, ab), 0.0, 1.0) if np.dot(ab, ab) else 0.0
+            out[i, j] = np.linalg.norm(a + t * ab - c)
+    return out

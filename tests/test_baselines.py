@@ -10,7 +10,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from conftest import reference_segments
+from conftest import reference_pair_distances, reference_segments
 from sidestep.control.law import SphereArrays
 from sidestep.control.methods import METHODS, AvoidanceParams, Controller, get_method
 from sidestep.control.pinv import pinv_and_projector
@@ -23,26 +23,20 @@ PARAMS = AvoidanceParams(0.9, 0.5, 0.5)
 FAST = settings(max_examples=25, deadline=None)
 
 
-def _spheres(centers: np.ndarray, radius: float = 0.3) -> SphereArrays:
+def _spheres(centers: np.ndarray, radii: np.ndarray) -> SphereArrays:
+    """Circles of these radii, zones 0.9 and 0.5 beyond them less 0.2 (so they differ too)."""
     k = len(centers)
     return SphereArrays(
         np.c_[centers, np.zeros(k)],
         np.zeros((k, 3)),
-        np.full(k, radius),
-        np.full(k, PARAMS.safety_radius),
-        np.full(k, PARAMS.full_priority_radius),
+        radii,
+        radii + 0.7,
+        radii + 0.3,
     )
 
 
 def _pair_distances(chain: Chain, q: np.ndarray, spheres: SphereArrays) -> np.ndarray:
-    """Centre-to-segment distance of every (link, sphere), shape (n, s), by plain NumPy."""
-    starts, ends = reference_segments(chain, q)
-    out = np.empty((chain.n_joints, len(spheres.radii)))
-    for i, (a, b) in enumerate(zip(starts, ends, strict=True)):
-        for j, c in enumerate(spheres.centers):
-            t = np.clip(np.dot(c - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
-            out[i, j] = np.linalg.norm(a + t * (b - a) - c)
-    return out
+    return reference_pair_distances(chain, q, spheres.centers)
 
 
 def _near_arm(q: np.ndarray, rng: np.random.Generator, k: int) -> np.ndarray:
@@ -60,10 +54,10 @@ def _near_arm(q: np.ndarray, rng: np.random.Generator, k: int) -> np.ndarray:
 def _setup(seed: int, k: int) -> tuple[np.ndarray, np.ndarray, SphereArrays]:
     rng = np.random.default_rng(seed)
     q = rng.uniform(-0.5, 0.5, 7)
-    spheres = _spheres(_near_arm(q, rng, k), radius=0.2)
+    spheres = _spheres(_near_arm(q, rng, k), rng.uniform(0.1, 0.3, k))
     d = _pair_distances(CHAIN, q, spheres)
     # clear of contact, the tip outside every zone (neither baseline deviates the tip)
-    assume(d.min() > 0.25 and d[-1].min() > PARAMS.safety_radius + 0.1)
+    assume((d - spheres.radii).min() > 0.05 and np.all(d[-1] > spheres.safety_radii + 0.1))
     return q, rng.normal(size=2), spheres
 
 

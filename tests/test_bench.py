@@ -231,3 +231,48 @@ def test_command_line_bench_into_a_file_is_bad_output(
     code = main(["bench", str(_suite(tmp_path / "s", 1)), "-o", str(tmp_path / "taken"), "-q"])
     assert code == 2
     assert "cannot create the benchmark folder" in capsys.readouterr().err
+
+
+def test_resume_ignores_foreign_and_malformed_records_and_redoes_errors(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    tasks = collect_tasks([str(_suite(tmp_path / "s", 1))], ["pinv", "gp-wadv"])
+    out = tmp_path / "out"
+    out.mkdir()
+    first, second = tasks
+    lines = [
+        "{}",
+        "[1, 2]",
+        json.dumps({"key": first.key}),  # no digest
+        json.dumps({"key": first.key, "digest": "stale", "status": "reached"}),
+        json.dumps({"key": second.key, "digest": second.digest, "status": "error"}),
+        json.dumps({"key": "other/x::pinv", "digest": "d", "status": "reached"}),
+    ]
+    (out / RUNS_FILE).write_text("\n".join(lines) + "\n")
+    planned = _counting(monkeypatch)
+    records = run_bench(tasks, out)
+    assert planned == [first.key, second.key]
+    assert [r["key"] for r in records] == [first.key, second.key]
+    assert all(r["status"] != "error" and r["digest"] == first.digest for r in records)
+
+
+def test_an_unreadable_runs_file_is_a_bench_error(tmp_path: Path) -> None:
+    tasks = collect_tasks([str(_suite(tmp_path / "s", 1))], ["pinv"])
+    (tmp_path / "out" / RUNS_FILE).mkdir(parents=True)
+    with pytest.raises(BenchError, match=r"runs\.jsonl"):
+        run_bench(tasks, tmp_path / "out")
+
+
+@pytest.mark.parametrize("address", ["garbage", "tcp://127.0.0.1", "foo://1.2.3.4:5"])
+def test_a_malformed_scheduler_address_is_a_bench_error(tmp_path: Path, address: str) -> None:
+    pytest.importorskip("distributed")
+    tasks = collect_tasks([str(_suite(tmp_path / "s", 1))], ["pinv"])
+    with pytest.raises(BenchError, match="cannot reach the Dask scheduler"):
+        run_bench(tasks, tmp_path / "out", scheduler=address, connect_timeout=0.5)
+
+
+def test_time_in_zones_never_exceeds_the_plan(tmp_path: Path) -> None:
+    tasks = collect_tasks([str(_suite(tmp_path / "s", 2)), "paper/dynamic"], ["gp-wadv", "pinv"])
+    for record in run_bench(tasks, tmp_path / "out"):
+        assert 0.0 <= record["time_in_zone"] <= record["duration"] + 1e-12
+        assert record["steps_in_zone"] <= record["steps"]

@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from conftest import reference_segments
+from conftest import reference_pair_distances, reference_segments
 from sidestep.control.law import DAMPER_MARGIN, SphereArrays
 from sidestep.control.methods import AvoidanceParams, Controller
 from sidestep.robots import planar
@@ -17,14 +17,7 @@ PERIOD = 0.5  # s: long, so the links turn a lot within one step
 
 
 def _distances(q: np.ndarray, centers: np.ndarray) -> np.ndarray:
-    """Centre-to-link distances, shape (n, s), by plain NumPy."""
-    starts, ends = reference_segments(CHAIN, q)
-    out = np.empty((len(starts), len(centers)))
-    for i, (a, b) in enumerate(zip(starts, ends, strict=True)):
-        for j, c in enumerate(centers):
-            t = np.clip(np.dot(c - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
-            out[i, j] = np.linalg.norm(a + t * (b - a) - c)
-    return out
+    return reference_pair_distances(CHAIN, q, centers)
 
 
 @settings(max_examples=60, deadline=None)
@@ -55,3 +48,40 @@ def test_every_pair_keeps_the_discrete_bound_one_period_on(seed: int, k: int) ->
     allowed = np.where(h0 > 0, (1 - gamma) * h0, h0)
     assert np.all(h1[active] >= allowed[active] - 1e-9)
     assert d1.min() > radius  # and so no contact at the end of the step
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_the_step_is_scaled_by_the_largest_admissible_factor(seed: int) -> None:
+    """`_step_scale` returns the first of 1, 1/2, ..., 1/16, 0 whose end state keeps the
+    discrete bound of every pair in its zone at either end (checked here on independent
+    distances), not merely an admissible one."""
+    from sidestep.control.law import _step_scale
+
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-0.9, 0.9, 7)
+    starts, ends = reference_segments(CHAIN, q)
+    i = rng.integers(1, 6)
+    x = starts[i] + rng.uniform() * (ends[i] - starts[i])
+    angle = rng.uniform(0, 2 * np.pi)
+    center = np.zeros((1, 3))
+    center[0, :2] = x[:2] + rng.uniform(0.3, 0.7) * np.array([np.cos(angle), np.sin(angle)])
+    radius = 0.25
+    d0 = _distances(q, center)[:, 0]
+    assume(d0.min() > radius)
+    spheres = SphereArrays(
+        center, np.zeros((1, 3)), np.array([radius]), np.full(1, 0.8), np.full(1, 0.5)
+    )
+    qd = rng.normal(size=7)  # any velocity, as the damper's input may be
+    law = Controller(CHAIN, PARAMS, "gp-wadv", period=PERIOD)._law
+    got = _step_scale(CHAIN.arrays(), q, qd, spheres, law)
+    d_stop = radius + DAMPER_MARGIN * (0.8 - radius)
+    gamma = min(1.0, PARAMS.escape_speed * PERIOD / (0.8 - d_stop))
+    h0 = d0 - d_stop
+    allowed = np.where(h0 > 0, (1 - gamma) * h0, h0)
+    for expected in (1.0, 0.5, 0.25, 0.125, 0.0625, 0.0):
+        d1 = _distances(q + expected * PERIOD * qd, center)[:, 0]
+        counted = (d0 < 0.8) | (d1 < 0.8)  # in the zone at the start or the end
+        if np.all(d1[counted] - d_stop >= allowed[counted] - 1e-12):
+            break
+    assert got == expected

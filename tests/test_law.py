@@ -526,7 +526,7 @@ def test_velocity_damper_resolves_conflicting_pairs() -> None:
     floors = np.array([-0.1, -0.1])
     qd = np.array([-1.0, 0.0, 0.0])  # pair 0 driven in at speed 1
     assert (rows @ qd)[0] < floors[0]
-    _velocity_damper(qd, np.zeros(3), rows, rows, floors, np.zeros(2), 20, False)
+    _velocity_damper(qd, np.zeros(3), rows, rows, floors, np.zeros(2), 20, False, 2)
     np.testing.assert_array_less(floors - 1e-6, rows @ qd)
     # by the null space alone: the velocity is not merely scaled down
     assert np.linalg.norm(qd) > 0.05
@@ -539,10 +539,21 @@ def test_velocity_damper_slows_everything_when_other_pairs_press_a_link_on() -> 
     floor = np.array([-0.1])
     qd = np.array([-1.0, 0.5])  # another pair's correction drives this one in
     keep, slowest = _velocity_damper(
-        qd, np.zeros(2), np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, False
+        qd, np.zeros(2), np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, False, 1
     )
     np.testing.assert_allclose(qd, [-0.1, 0.05])
     assert slowest == 0 and keep == pytest.approx(0.1)
+
+
+def test_velocity_damper_escape_is_not_undone_by_the_whole_velocity_scale() -> None:
+    """An escaping pair (floor > 0) and a pair its escape drives in (floor < 0), neither movable
+    in the null space: the off-path sweeps meet both floors, and the scale that follows must not
+    take the escape back (found in review: qd = [0.1, 0] left the escape at 0.1 of 0.5)."""
+    gradients = np.array([[1.0, 0.0], [-1.0, 1.0]])
+    floors = np.array([0.5, -0.1])
+    qd = np.zeros(2)
+    _velocity_damper(qd, np.zeros(2), np.zeros((2, 2)), gradients, floors, np.zeros(2), 50, True, 2)
+    np.testing.assert_array_less(floors - 1e-6, gradients @ qd)
 
 
 def test_velocity_damper_lets_the_tip_give_way_for_a_pair_that_must_escape() -> None:
@@ -551,10 +562,12 @@ def test_velocity_damper_lets_the_tip_give_way_for_a_pair_that_must_escape() -> 
     gradient = np.array([[1.0, 0.0]])
     floor = np.array([0.2])
     qd = np.zeros(2)
-    _velocity_damper(qd, np.zeros(2), np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, True)
+    _velocity_damper(qd, np.zeros(2), np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, True, 1)
     np.testing.assert_allclose(gradient @ qd, floor)
     stuck = np.zeros(2)
-    _velocity_damper(stuck, np.zeros(2), np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, False)
+    _velocity_damper(
+        stuck, np.zeros(2), np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, False, 1
+    )
     np.testing.assert_array_equal(stuck, 0.0)
 
 
@@ -564,7 +577,7 @@ def test_velocity_damper_slows_the_path_when_the_null_space_cannot_help() -> Non
     qd_primary = np.array([-0.5, -0.5])  # closing at 1.0
     qd = qd_primary.copy()
     floor = np.array([-0.25])
-    _velocity_damper(qd, qd_primary, np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, False)
+    _velocity_damper(qd, qd_primary, np.zeros((1, 2)), gradient, floor, np.zeros(1), 3, False, 1)
     np.testing.assert_allclose(gradient @ qd, floor)
     np.testing.assert_allclose(qd, 0.25 * qd_primary)
 

@@ -143,7 +143,10 @@ def test_pinv_collides_where_the_path_alone_is_unsafe() -> None:
     ("name", "change", "failure"),
     [
         ("robustness/fast-obstacle", {"lookahead_steps": 0.0}, "collision"),
-        ("paper/dynamic", {"tip_deviation": False}, "collision"),
+        # without tip deviation the sphere reaches the tip, which the velocity damper (checked
+        # over whole periods) holds off until the plan stalls; without the damper it collides
+        ("paper/dynamic", {"tip_deviation": False}, "stalled"),
+        ("paper/dynamic", {"tip_deviation": False, "damper": False}, "collision"),
         # without tip deviation the path presses the tip into a ring sphere; the velocity damper
         # then slows the path to a stall instead of letting it collide
         ("paper/sliding-two-holes", {"tip_deviation": False}, "stalled"),

@@ -13,7 +13,6 @@ import pytest
 import yaml
 
 import sidestep
-from sidestep.control.methods import Controller
 from sidestep.planning.planner import plan
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments, clearances
@@ -159,18 +158,11 @@ def test_the_plain_pseudo_inverse_reaches_the_target_when_there_are_no_obstacles
 def test_the_plain_pseudo_inverse_meets_a_safety_zone(
     suites: dict[str, list[Document]], kind: str
 ) -> None:
-    """The pinv method counts no zones (it does not avoid), so the states of its plan are given
-    to the avoiding law, which counts the (capsule, sphere) pairs in a zone."""
+    """Every method counts the (capsule, sphere) pairs in a zone at each step, the plain
+    pseudo-inverse too (it just does not avoid them)."""
     for document in suites[kind]:
-        problem = _problem(document)
-        trajectory = plan(problem, "pinv")
-        law = Controller(problem.chain, problem.params, "gp-wadv", period=problem.path.dt)
-        still = np.zeros(problem.chain.task_dim)
-        active = [
-            law.evaluate(q, still, problem.obstacles.at(float(t))).n_active
-            for t, q in zip(trajectory.t, trajectory.q, strict=True)
-        ]
-        assert max(active) > 0, document["name"]
+        trajectory = plan(_problem(document), "pinv")
+        assert trajectory.n_active.max() > 0, document["name"]
 
 
 def test_planar_starts_are_not_folded(suites: dict[str, list[Document]]) -> None:

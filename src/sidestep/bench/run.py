@@ -80,21 +80,33 @@ def run_task(task: BenchTask) -> Record:
 def load_records(out: Path, tasks: Sequence[BenchTask]) -> dict[str, Record]:
     """The finished runs in ``out/runs.jsonl`` that belong to these tasks, by key.
 
-    A run counts only if its scenario is unchanged (same digest); a line cut short by an
-    interruption is ignored (the run is redone).
+    A run counts only if its scenario and sidestep are unchanged (same digest); a line cut short
+    by an interruption, or a run that ended in ``error`` (an exception in a method), is redone.
+
+    Raises:
+        BenchError: the file cannot be read.
     """
     path = out / RUNS_FILE
-    if not path.is_file():
+    if not path.exists():
         return {}
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError as error:
+        raise BenchError(f"{path}: cannot be read ({error.strerror})") from None
     wanted = {task.key: task.digest for task in tasks}
     records: dict[str, Record] = {}
-    for line in path.read_text(encoding="utf-8").splitlines():
+    for line in text.splitlines():
         try:
             record = json.loads(line)
         except json.JSONDecodeError:
             continue
-        if isinstance(record, dict) and wanted.get(str(record.get("key"))) == record.get("digest"):
-            records[record["key"]] = record
+        if not isinstance(record, dict):
+            continue
+        key = record.get("key")
+        current = isinstance(key, str) and key in wanted and record.get("digest") == wanted[key]
+        # a run that raised (a method's bug) is run again
+        if current and record.get("status") not in (None, "error"):
+            records[str(key)] = record
     return records
 
 
@@ -123,7 +135,7 @@ def _dask(tasks: Sequence[BenchTask], scheduler: str, timeout: float) -> Iterato
         ) from None
     try:
         client = Client(scheduler, timeout=timeout)
-    except (OSError, TimeoutError) as error:
+    except (OSError, TimeoutError, ValueError, TypeError) as error:
         raise BenchError(f"cannot reach the Dask scheduler at {scheduler}: {error}") from None
     try:
         futures = client.map(run_task, list(tasks), pure=False)
@@ -166,15 +178,28 @@ def run_bench(
         if progress is not None:
             progress(record)
     pending = [task for task in tasks if task.key not in done]
-    results: Iterable[Record] = (
-        _dask(pending, scheduler, connect_timeout)
-        if scheduler
-        else _local(pending, jobs)
-        if pending
-        else ()
-    )
-    with (out / RUNS_FILE).open("a", encoding="utf-8") as stream:
-        if stream.tell() and not (out / RUNS_FILE).read_bytes().endswith(b"\n"):
+    if not pending:
+        results: Iterable[Record] = ()
+    elif scheduler:
+        results = _dask(pending, scheduler, connect_timeout)
+    else:
+        results = _local(pending, jobs)
+    try:
+        _append(out / RUNS_FILE, results, done, progress)
+    except OSError as error:
+        raise BenchError(f"{out / RUNS_FILE}: cannot be written ({error.strerror})") from None
+    return [done[task.key] for task in tasks]
+
+
+def _append(
+    path: Path,
+    results: Iterable[Record],
+    done: dict[str, Record],
+    progress: ProgressCallback | None,
+) -> None:
+    """Append every record as it arrives (flushed to disk at once) and note it in ``done``."""
+    with path.open("a", encoding="utf-8") as stream:
+        if stream.tell() and not path.read_bytes().endswith(b"\n"):
             stream.write("\n")  # end the line an interruption cut short
         for record in results:
             record["finished"] = time.time()
@@ -184,4 +209,3 @@ def run_bench(
             done[record["key"]] = record
             if progress is not None:
                 progress(record)
-    return [done[task.key] for task in tasks]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from collections.abc import Sequence
@@ -29,8 +30,9 @@ class BenchTask:
             needs no access to the file.
         folder: where the scenario's relative paths (a URDF) start.
         method: a registered method name.
-        digest: a hash of the document and sidestep's version; a finished run counts for a
-            resumed benchmark only if both are unchanged.
+        digest: a hash of the document and of sidestep's source (`code_fingerprint`); a
+            finished run counts for a resumed benchmark only if neither changed. (A URDF file
+            the scenario names, and the peers' library versions, are not part of it.)
     """
 
     suite: str
@@ -62,7 +64,7 @@ def scenario_sources(items: Sequence[str]) -> list[tuple[str, str]]:
         ScenarioError: a folder without scenario files.
     """
     sources: list[tuple[str, str]] = []
-    for item in items:
+    for item in dict.fromkeys(items):  # an item given twice is read once
         path = Path(item)
         if path.is_dir():
             files = sorted(p for p in path.iterdir() if p.suffix in SCENARIO_SUFFIXES)
@@ -76,10 +78,19 @@ def scenario_sources(items: Sequence[str]) -> list[tuple[str, str]]:
     return sources
 
 
-def _digest(document: dict[str, Any]) -> str:
-    from sidestep import __version__
+@functools.cache
+def code_fingerprint() -> str:
+    """A hash of sidestep's own source files: any change to a method changes it."""
+    package = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        digest.update(path.relative_to(package).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
 
-    text = json.dumps([__version__, document], sort_keys=True, default=str)
+
+def _digest(document: dict[str, Any]) -> str:
+    text = json.dumps([code_fingerprint(), document], sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

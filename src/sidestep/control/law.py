@@ -101,11 +101,13 @@ class LawParams(NamedTuple):
             within one period is scaled down (0 leaves only the speed limits).
         pair_weighting: `WEIGHTED_PAIRS` (eq 19), `CLOSEST_PAIR` or `GRADIENT`.
         blend_primary: slow the primary command by (1 - Lambda).
-        gradient_gain: rad^2 / length^2, the gain of the clearance gradient (`GRADIENT` only).
+        gradient_gain: the gain of the clearance gradient (`GRADIENT` only), 1 / length^2 (rad^2
+            / length^2 where the joints are revolute).
         discrete_damper: check the velocity damper's bound one ``period`` ahead on the true
             kinematics and slow the step until it holds (`_step_scale`).
-        escape_off_path: where a pair must move away (a sphere closing in) and the null space
-            cannot move it, the tip leaves the path (`_velocity_damper`).
+        escape_off_path: where an obstacle pair must move away (a sphere closing in, or a pair
+            already inside the damper's stopping distance) and the null space cannot move it,
+            the tip leaves the path (`_velocity_damper`).
     """
 
     avoid: bool
@@ -335,6 +337,16 @@ def _deviate_tip(
 
 
 @njit(cache=True)
+def _any_short(gradients: FloatArray, floors: FloatArray, qd: FloatArray, positive: bool) -> bool:
+    """Whether some row k has J_d,k qd < floor_k (with ``positive``: among rows whose floor is
+    > 0 only). gradients shape (p, n), floors (p,), qd (n,)."""
+    for k in range(floors.shape[0]):
+        if (floors[k] > 0.0 or not positive) and _dot(gradients[k], qd) < floors[k]:
+            return True
+    return False
+
+
+@njit(cache=True)
 def _velocity_damper(
     qd: FloatArray,
     qd_primary: FloatArray,
@@ -344,6 +356,7 @@ def _velocity_damper(
     damping_sq: FloatArray,
     sweeps: int,
     off_path: bool,
+    escape_rows: int,
 ) -> tuple[float, int]:
     """Limit every active pair's closing speed in proportion to its clearance, in place.
 
@@ -357,9 +370,11 @@ def _velocity_damper(
     every pair closing faster, the null-space correction that makes up the difference is added
     (the same damped row as eq 20, so the tip is untouched); ``sweeps`` Gauss-Seidel sweeps over
     the pairs. What the null space cannot make up (the path itself presses a link on), the
-    primary motion gives up: it is slowed just enough, so the plan stalls rather than collides;
-    what is still left (the other pairs' corrections press it on) is met by slowing the whole
-    velocity.
+    primary motion gives up: it is slowed just enough, so the plan stalls rather than collides.
+    With ``off_path``, an obstacle pair that must move away (floor > 0) and still does not makes
+    the tip give way: corrections along J_d itself, over every row still short. What is still
+    left (other rows' corrections press a link on) is met by slowing the whole velocity, no
+    further than the rows that must move away allow.
     Pairs within their bound are left as eq 20 made them. A joint near a position limit is one
     more such pair, its distance the joint's distance to the limit.
 
@@ -373,6 +388,8 @@ def _velocity_damper(
         sweeps: at most this many Gauss-Seidel sweeps over the pairs (fewer once a sweep
             corrects nothing).
         off_path: let a pair that must move away and cannot in the null space move the tip.
+        escape_rows: the first rows that may trigger that (the obstacle pairs; the joint-limit
+            rows after them take part but do not trigger it).
 
     Returns:
         keep: the fraction of the primary motion kept (1: not slowed), the whole velocity's
@@ -403,28 +420,33 @@ def _velocity_damper(
             slowest = k
     if keep < 1.0:
         qd -= (1.0 - keep) * qd_primary
-    # A pair that must move away (its floor > 0: inside d_s, or a sphere closing in) and still
-    # does not: the tip gives way, corrections along J_d itself (off the null space).
-    if off_path:
+    # A pair of an obstacle that must move away (floor > 0: inside d_s, or a sphere closing in)
+    # and still does not: the tip gives way. Corrections along J_d itself (off the null space),
+    # swept over every row still short of its floor, so the escape drives no other link in and
+    # no joint past its limit row.
+    if off_path and _any_short(gradients[:escape_rows], floors[:escape_rows], qd, True):
         for _ in range(sweeps):
             corrected = False
             for k in range(p):
                 shortfall = floors[k] - _dot(gradients[k], qd)
-                if floors[k] > 0.0 and shortfall > 0.0:
+                if shortfall > 0.0:
                     norm = _dot(gradients[k], gradients[k]) + damping_sq[k]
                     _add_scaled(qd, shortfall / norm, gradients[k])
                     corrected = True
             if not corrected:
                 break
-    # What is still closing too fast is the other pairs' corrections: slow the whole velocity
-    # (a pair whose floor allows some closing, floor <= 0, then meets it; one that must move away,
-    # floor > 0, keeps what the null space gave it).
-    scale = 1.0
+    # What still closes too fast is the other rows' corrections: slow the whole velocity until
+    # every row whose floor allows some closing (floor <= 0) meets it, but no further than the
+    # rows that must move away (floor > 0) and do can stand.
+    scale, least = 1.0, 0.0
     for k in range(p):
         rate = _dot(gradients[k], qd)
-        if floors[k] <= 0.0 and rate < floors[k] and floors[k] / rate < scale:
+        if floors[k] > 0.0 and rate >= floors[k]:
+            least = max(least, floors[k] / rate)
+        elif floors[k] <= 0.0 and rate < floors[k] and floors[k] / rate < scale:
             scale = floors[k] / rate
             slowest = k
+    scale = max(scale, least)
     if scale < 1.0:
         qd *= scale
         keep *= scale
@@ -512,40 +534,43 @@ def limit_step(
 
 @njit(cache=True)
 def _step_scale(
-    chain: ChainArrays,
-    q: FloatArray,
-    qd: FloatArray,
-    spheres: SphereArrays,
-    pair_body: IntArray,
-    pair_sphere: IntArray,
-    n_active: int,
-    params: LawParams,
+    chain: ChainArrays, q: FloatArray, qd: FloatArray, spheres: SphereArrays, params: LawParams
 ) -> float:
     """The largest of 1, 1/2, ..., 1/16, 0 by which qd may be scaled so that, one period on, every
-    active pair keeps the velocity damper's bound in discrete time (the best one if none does).
+    (capsule, sphere) pair inside its zone at the start or the end of the step keeps the velocity
+    damper's bound in discrete time (the best one if none does).
 
     The damper bounds each pair's closing speed at the start of the step (first order). Over a
     long period the links' rotation closes a distance at second order as well (a link turning
     by 0.17 rad in one 0.2 s step was seen closing 0.02 on a sphere its first-order rate left
-    alone), so the state one period ahead is evaluated: with h = d - d_s (d_s as in
-    `_velocity_damper`) and gamma = v0 period / (d_m - d_s), the pair must end the period with
-    h >= (1 - gamma) h (the discrete form of the same damper; inside d_s: no closer), each
-    sphere where it will be then.
+    alone), and a fast step can carry a link from outside a zone to contact. So the state one
+    period ahead is evaluated: with h = d - d_s (d_s as in `_velocity_damper`) and
+    gamma = v0 period / (d_m - d_s), the pair must end the period with h >= (1 - gamma) h (the
+    discrete form of the same damper; inside d_s: no closer), each sphere where it will be then.
+    Pairs outside their zone at both ends are left alone (a far sphere coming fast is not a
+    reason to stop the arm). Only a moving sphere can leave no factor admissible (standing still
+    keeps every static pair's bound); the factor with the largest least slack is then taken.
     """
-    if params.period <= 0.0 or n_active == 0:
+    n_spheres = spheres.centers.shape[0]
+    n_bodies = chain.body_links.shape[0]
+    if params.period <= 0.0 or n_spheres == 0:
         return 1.0
     rotations, origins, _ = joint_poses(chain, q)
     starts, ends = body_segments(chain, rotations, origins)
-    d_stop = np.empty(n_active)
-    h_allowed = np.empty(n_active)
-    for k in range(n_active):
-        b, j = pair_body[k], pair_sphere[k]
-        d_safe = spheres.safety_radii[j] + chain.body_radii[b]
-        contact = spheres.radii[j] + chain.body_radii[b]
-        d_stop[k] = contact + DAMPER_MARGIN * (d_safe - contact)
-        h = segment_distance(starts[b], ends[b], spheres.centers[j])[1] - d_stop[k]
-        gamma = min(1.0, params.escape_speed * params.period / (d_safe - d_stop[k]))
-        h_allowed[k] = (1.0 - gamma) * h if h > 0.0 else h
+    d_safe = np.empty((n_bodies, n_spheres))
+    d_stop = np.empty((n_bodies, n_spheres))
+    h_allowed = np.empty((n_bodies, n_spheres))
+    inside = np.empty((n_bodies, n_spheres), dtype=np.bool_)
+    for b in range(n_bodies):
+        for j in range(n_spheres):
+            d_safe[b, j] = spheres.safety_radii[j] + chain.body_radii[b]
+            contact = spheres.radii[j] + chain.body_radii[b]
+            d_stop[b, j] = contact + DAMPER_MARGIN * (d_safe[b, j] - contact)
+            d = segment_distance(starts[b], ends[b], spheres.centers[j])[1]
+            inside[b, j] = d < d_safe[b, j]
+            h = d - d_stop[b, j]
+            gamma = min(1.0, params.escape_speed * params.period / (d_safe[b, j] - d_stop[b, j]))
+            h_allowed[b, j] = (1.0 - gamma) * h if h > 0.0 else h
     centers = spheres.centers + params.period * spheres.velocities
     best, best_slack = 0.0, -np.inf
     scale = 1.0
@@ -555,10 +580,11 @@ def _step_scale(
         rotations, origins, _ = joint_poses(chain, q + (scale * params.period) * qd)
         starts, ends = body_segments(chain, rotations, origins)
         slack = np.inf
-        for k in range(n_active):
-            b, j = pair_body[k], pair_sphere[k]
-            d = segment_distance(starts[b], ends[b], centers[j])[1]
-            slack = min(slack, d - d_stop[k] - h_allowed[k])
+        for b in range(n_bodies):
+            for j in range(n_spheres):
+                d = segment_distance(starts[b], ends[b], centers[j])[1]
+                if inside[b, j] or d < d_safe[b, j]:
+                    slack = min(slack, d - d_stop[b, j] - h_allowed[b, j])
         if slack >= 0.0:
             return scale
         if slack > best_slack:
@@ -620,12 +646,15 @@ def joint_velocity(
     pair_t = np.empty(pairs)
     pair_d = np.empty(pairs)
     n_active = 0
+    n_in_zone = 0  # pairs inside their zone, at the true centres (whatever the method does)
     zone_centers = spheres.centers + params.lookahead * spheres.velocities
     for b in range(n_bodies):
         link = chain.body_links[b]
         radius = chain.body_radii[b]
         for j in range(n_spheres):
             t, d = segment_distance(starts[b], ends[b], spheres.centers[j])
+            if d < spheres.safety_radii[j] + radius:
+                n_in_zone += 1
             clearance = d - spheres.radii[j] - radius
             if clearance < link_clearance[link]:
                 link_clearance[link] = clearance
@@ -638,7 +667,6 @@ def joint_velocity(
                 pair_t[n_active] = t
                 pair_d[n_active] = d
                 n_active += 1
-    n_in_zone = n_active
     if not params.avoid:
         n_active = 0
     elif params.pair_weighting == CLOSEST_PAIR and n_active > 1:
@@ -741,12 +769,13 @@ def joint_velocity(
             damping_sq,
             params.damper_sweeps,
             params.escape_off_path,
+            n_active,
         )
         if slowest >= n_active:
             limit_scale = keep
             limiting_joint, limit_kind = limited[slowest - n_active], POSITION_LIMIT
     if params.discrete_damper:
-        qd *= _step_scale(chain, q, qd, spheres, pair_body, pair_sphere, n_active, params)
+        qd *= _step_scale(chain, q, qd, spheres, params)
     scale, joint, kind = limit_step(chain, q, qd, params.period)
     if scale < 1.0:
         qd *= scale

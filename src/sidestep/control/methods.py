@@ -253,7 +253,9 @@ def _gp_gradient(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
     # k / reach^2 (rad^2 / length^2): a closest point whose J_d is half the reach long, free to
     # move in the null space, then escapes at about k / 4 alpha v0
     gain = p.nullspace_gain / chain.reach**2
-    return _baseline(chain, p, period)._replace(pair_weighting=GRADIENT, gradient_gain=gain)
+    return _baseline(chain, p, period)._replace(
+        pair_weighting=GRADIENT, gradient_gain=gain, literal_gain=False
+    )
 
 
 _PEERS = "sidestep[peers]"

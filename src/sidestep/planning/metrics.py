@@ -89,8 +89,8 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
     min_clearance, min_clearance_link (1-based), min_clearance_step, max_joint_speed,
     max_joint_speed_per_joint, max_joint_accel, start_stop_joint_accel, max_joint_jerk,
     max_path_deviation, rms_path_deviation, waypoints_reached, waypoints_total, steps_in_zone
-    (steps begun with some capsule inside some sphere's safety zone), time_in_zone (the same in
-    s), steps_tip_in_zone, joint_limits (see `joint_limit_report`), wall_time_s,
+    (steps begun with some capsule inside some sphere's safety zone), time_in_zone (their
+    duration, s), steps_tip_in_zone, joint_limits (see `joint_limit_report`), wall_time_s,
     wall_time_per_step_s, and the robot and method parameters. Speeds are in each joint's unit per
     second (rad/s or length/s).
     Values that are not finite (a diverged plan) are written as None.
@@ -102,7 +102,10 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
     speed = np.abs(trajectory.qd).max(axis=0)
     accel = joint_accelerations(trajectory, dt)
     jerk = joint_jerks(trajectory, dt)
-    steps_in_zone = int(np.count_nonzero(trajectory.n_active))
+    # a step begins at every row but the last; the last step may end early at a contact
+    in_zone = trajectory.n_active[:-1] > 0
+    steps_in_zone = int(np.count_nonzero(in_zone))
+    time_in_zone = float(np.diff(trajectory.t)[in_zone].sum())
     deviation = problem.path.deviation(trajectory.tip)
     params = problem.params
     return _json_safe(
@@ -129,7 +132,7 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
             "waypoints_reached": trajectory.waypoints_reached,
             "waypoints_total": problem.path.n_waypoints,
             "steps_in_zone": steps_in_zone,
-            "time_in_zone": steps_in_zone * dt,
+            "time_in_zone": time_in_zone,
             "steps_tip_in_zone": int(np.count_nonzero(trajectory.tip_in_zone)),
             "joint_limits": joint_limit_report(problem, trajectory),
             "wall_time_s": trajectory.wall_time_s,

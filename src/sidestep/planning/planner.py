@@ -40,10 +40,10 @@ def plan(
     Args:
         problem: what to plan.
         method: a name registered in `sidestep.control.methods.METHODS`.
+        progress: called as ``progress(step, max_steps)`` after every step.
 
     Raises:
         MethodUnavailableError: a peer method whose library is not installed.
-        progress: called as ``progress(step, max_steps)`` after every step.
     """
     path = problem.path
     controller = get_method(method).controller(problem.chain, problem.params, path.dt)
