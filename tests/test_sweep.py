@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from sidestep import Scenario, load_scenario, plan
 from sidestep.planning import sweep
@@ -34,22 +33,19 @@ def test_sphere_crossing_within_one_step_is_a_collision() -> None:
     assert clearances(problem.chain, q_end, problem.obstacles, problem.path.dt).min() > 0
 
 
-def test_small_steps_are_not_sampled(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_small_steps_are_not_sampled() -> None:
     problem = load_scenario("paper/case1").problem
     chain, obstacles, q0 = problem.chain, problem.obstacles, problem.q0
     c0 = float(clearances(chain, q0, obstacles, 0.0).min())
-    calls: list[int] = []
-
-    def counted(*args: object) -> np.ndarray:
-        calls.append(1)
-        return clearances(*args)  # type: ignore[arg-type]
-
-    monkeypatch.setattr(sweep, "clearances", counted)
+    offsets, reach = sweep.levers(chain)
+    arrays = (chain.arrays(), offsets, reach, obstacles.motion_arrays(), obstacles.at(0.0).radii)
+    samples, t, _ = sweep.sweep_step(*arrays, q0, q0 + 1e-6, 0.0, 1.0, c0)
+    assert samples == 0 and np.isnan(t)
     assert first_collision_between(chain, obstacles, q0, q0 + 1e-6, 0, 1, c0) is None
-    assert not calls
     # a larger step that stays clear is sampled, and found clear
+    samples, t, _ = sweep.sweep_step(*arrays, q0, q0 + 0.05, 0.0, 1.0, c0)
+    assert samples > 0 and np.isnan(t)
     assert first_collision_between(chain, obstacles, q0, q0 + 0.05, 0, 1, c0) is None
-    assert calls
 
 
 def test_displacement_bound_holds() -> None:

@@ -3,6 +3,10 @@
 Every motion is piecewise-linear through timed points: a static sphere has one point, the linear
 motion "from ``center`` to ``to`` over ``duration`` seconds, then at rest" has two. Before the first
 time and after the last the sphere rests.
+
+Positions and velocities come from small numba kernels (`motion_position`, `motion_velocity`,
+`spheres_at`) over the timed points packed as arrays (`MotionArrays`), the same code for
+`Motion`, `Obstacles.at` and the compiled planning loop.
 """
 
 from __future__ import annotations
@@ -12,8 +16,9 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
-from sidestep.robots.chain import FloatArray
+from sidestep.robots.chain import FloatArray, IntArray
 
 
 def _as_point(value: Sequence[float] | FloatArray) -> FloatArray:
@@ -42,6 +47,76 @@ class SphereArrays(NamedTuple):
     radii: FloatArray
     safety_radii: FloatArray
     full_priority_radii: FloatArray
+
+
+class MotionArrays(NamedTuple):
+    """The timed points of s motions, packed (the form the kernels take).
+
+    Fields:
+        times: shape (p,), every motion's times one after the other.
+        points: shape (p, 3), the points at those times.
+        first: shape (s + 1,), int64: motion j's rows are ``first[j]:first[j + 1]``.
+    """
+
+    times: FloatArray
+    points: FloatArray
+    first: IntArray
+
+
+@njit(cache=True)
+def motion_position(times: FloatArray, points: FloatArray, t: float, out: FloatArray) -> None:
+    """Write the centre at time t into ``out`` (3,): ``np.interp`` of each coordinate over
+    ``times`` (k,) and ``points`` (k, 3), with numpy's arithmetic (rest before the first time and
+    after the last)."""
+    k = times.shape[0]
+    j = -1  # the last time <= t
+    while j + 1 < k and times[j + 1] <= t:
+        j += 1
+    for r in range(3):
+        if j < 0:
+            out[r] = points[0, r]
+        elif j == k - 1 or times[j] == t:
+            out[r] = points[j, r]
+        else:
+            slope = (points[j + 1, r] - points[j, r]) / (times[j + 1] - times[j])
+            value = slope * (t - times[j]) + points[j, r]
+            if np.isnan(value):  # as np.interp: from the right end, then a flat segment
+                value = slope * (t - times[j + 1]) + points[j + 1, r]
+                if np.isnan(value) and points[j, r] == points[j + 1, r]:
+                    value = points[j, r]
+            out[r] = value
+
+
+@njit(cache=True)
+def motion_velocity(times: FloatArray, points: FloatArray, t: float, out: FloatArray) -> None:
+    """Write the velocity at time t into ``out`` (3,): the slope of the segment that starts at
+    or before t (zero before the first time and from the last on)."""
+    k = times.shape[0]
+    j = -1
+    while j + 1 < k and times[j + 1] <= t:
+        j += 1
+    for r in range(3):
+        if j < 0 or j >= k - 1:
+            out[r] = 0.0
+        else:
+            out[r] = (points[j + 1, r] - points[j, r]) / (times[j + 1] - times[j])
+
+
+@njit(cache=True)
+def spheres_at(
+    times: FloatArray,
+    points: FloatArray,
+    first: IntArray,
+    t: float,
+    centers: FloatArray,
+    velocities: FloatArray,
+) -> None:
+    """Write every sphere's centre and velocity at time t into ``centers`` and ``velocities``
+    (each (s, 3)), from the packed motions (`MotionArrays`' fields)."""
+    for j in range(first.shape[0] - 1):
+        a, b = first[j], first[j + 1]
+        motion_position(times[a:b], points[a:b], t, centers[j])
+        motion_velocity(times[a:b], points[a:b], t, velocities[j])
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,14 +160,15 @@ class Motion:
 
     def position(self, t: float) -> FloatArray:
         """Centre at time t (s), shape (3,)."""
-        return np.array([np.interp(t, self.times, self.points[:, k]) for k in range(3)])
+        out = np.empty(3)
+        motion_position(self.times, self.points, float(t), out)
+        return out
 
     def velocity(self, t: float) -> FloatArray:
         """Velocity at time t (s), shape (3,): slope of the segment that starts at or before t."""
-        k = int(np.searchsorted(self.times, t, side="right")) - 1
-        if k < 0 or k >= len(self.times) - 1:
-            return np.zeros(3)
-        return (self.points[k + 1] - self.points[k]) / (self.times[k + 1] - self.times[k])
+        out = np.empty(3)
+        motion_velocity(self.times, self.points, float(t), out)
+        return out
 
     def to_dict(self, dim: int = 3) -> dict[str, object]:
         """JSON-ready description, points with their first ``dim`` coordinates."""
@@ -137,6 +213,7 @@ class Obstacles:
     spheres: tuple[Sphere, ...]
     _moving: tuple[int, ...] = field(init=False, repr=False)
     _static: SphereArrays = field(init=False, repr=False)
+    _motions: MotionArrays = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         moving = tuple(k for k, s in enumerate(self.spheres) if not s.motion.is_static)
@@ -153,6 +230,15 @@ class Obstacles:
             np.array([sp.full_priority_radius for sp in self.spheres], dtype=float),
         )
         object.__setattr__(self, "_static", static)
+        motions = [sphere.motion for sphere in self.spheres]
+        packed = MotionArrays(
+            np.concatenate([m.times for m in motions]) if s else np.empty(0),
+            np.concatenate([m.points for m in motions]) if s else np.empty((0, 3)),
+            np.cumsum([0] + [len(m.times) for m in motions]).astype(np.int64),
+        )
+        for array in packed:
+            array.setflags(write=False)
+        object.__setattr__(self, "_motions", packed)
 
     def __len__(self) -> int:
         return len(self.spheres)
@@ -162,16 +248,18 @@ class Obstacles:
         """True if any sphere moves."""
         return bool(self._moving)
 
+    def motion_arrays(self) -> MotionArrays:
+        """Every sphere's motion, packed for the kernels (read-only; built once)."""
+        return self._motions
+
     def at(self, t: float) -> SphereArrays:
         """All spheres at time t (s), in the form the velocity law takes (fresh arrays: a
         caller may change them without touching later calls)."""
         if not self._moving:
             return SphereArrays(*(array.copy() for array in self._static))
-        centers = self._static.centers.copy()
-        velocities = np.zeros_like(centers)
-        for k in self._moving:
-            centers[k] = self.spheres[k].motion.position(t)
-            velocities[k] = self.spheres[k].motion.velocity(t)
+        centers = np.empty_like(self._static.centers)
+        velocities = np.empty_like(centers)
+        spheres_at(*self._motions, float(t), centers, velocities)
         return SphereArrays(
             centers,
             velocities,

@@ -2,15 +2,110 @@
 
 A path may also carry an orientation at every point (a full-pose task): along each segment the
 commanded orientation is interpolated (slerp) in proportion to the progress along the segment.
+
+The position part is a set of numba kernels over the path's arrays (`aim_point`,
+`position_command`, `next_target`, `position_remaining`): `TipPath` calls them, and so does the
+compiled planning loop (`sidestep.planning.loop`), so both follow the path with the same code.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, cast
 
 import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from sidestep.robots.chain import FloatArray
+
+
+def _fma_intrinsic(typingctx: Any, a: Any, b: Any, c: Any) -> tuple[Any, Any]:
+    """a b + c rounded once (LLVM's fma), for kernels."""
+    signature = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
+        double = ir.DoubleType()
+        fma = ir.FunctionType(double, [double, double, double])
+        return builder.call(builder.module.declare_intrinsic("llvm.fma", [double], fma), args)
+
+    return signature, codegen
+
+
+_fma = cast(Callable[[float, float, float], float], intrinsic(_fma_intrinsic))
+
+
+@njit(cache=True)
+def _dot(a: FloatArray, b: FloatArray) -> float:
+    """a . b of short vectors as a chain of fused multiply-adds, in order: what numpy's ``dot``
+    (OpenBLAS's kernel for fewer than 16 elements) computes, so the path follows, bit for bit,
+    what it did when it was numpy code."""
+    total = 0.0
+    for i in range(a.shape[0]):
+        total = _fma(a[i], b[i], total)
+    return total
+
+
+@njit(cache=True)
+def _norm(v: FloatArray) -> float:
+    """Euclidean length of a short vector (as ``np.linalg.norm``: the square root of `_dot`)."""
+    return float(np.sqrt(_dot(v, v)))
+
+
+@njit(cache=True)
+def aim_point(
+    points: FloatArray, step: float, tip: FloatArray, target: int
+) -> tuple[FloatArray, float]:
+    """The point one ``step`` ahead of the tip's projection on the segment of ``points``
+    (shape (k + 1, m)) ending at waypoint ``target`` (never past it), and its fraction of the
+    segment in [0, 1]."""
+    a = points[target - 1]
+    b = points[target]
+    ab = b - a
+    length = _norm(ab)
+    if length <= 0.0:
+        return b.copy(), 1.0
+    s = min(max(_dot(tip - a, ab) / length, 0.0), length)
+    fraction = min(s + step, length) / length
+    return a + ab * fraction, fraction
+
+
+@njit(cache=True)
+def position_command(
+    points: FloatArray, step: float, speed: float, dt: float, tip: FloatArray, target: int
+) -> FloatArray:
+    """`TipPath.command` over the path's arrays: tip velocity toward the `aim_point`, at most
+    ``speed``, at most the distance to it in one ``dt``."""
+    aim, _ = aim_point(points, step, tip, target)
+    offset = aim - tip
+    distance = _norm(offset)
+    if distance <= 0.0:
+        return np.zeros_like(tip)
+    return offset * (min(speed, distance / dt) / distance)
+
+
+@njit(cache=True)
+def near_waypoint(points: FloatArray, tolerance: float, tip: FloatArray, target: int) -> bool:
+    """The tip is within ``tolerance`` of waypoint ``target``'s position."""
+    return _norm(tip - points[target]) <= tolerance
+
+
+@njit(cache=True)
+def next_target(points: FloatArray, tolerance: float, tip: FloatArray, target: int) -> int:
+    """The waypoint pursued from ``target`` on: the first whose position the tip is not within
+    ``tolerance`` of (k + 1 once it is within every one left)."""
+    while target < points.shape[0] and near_waypoint(points, tolerance, tip, target):
+        target += 1
+    return target
+
+
+@njit(cache=True)
+def position_remaining(points: FloatArray, rest: FloatArray, tip: FloatArray, target: int) -> float:
+    """Distance still to go: tip to waypoint ``target``, then ``rest[target]``, the length of the
+    polyline beyond it."""
+    return _norm(points[target] - tip) + rest[target]
 
 
 @dataclass(frozen=True, eq=False)
@@ -35,9 +130,10 @@ class TipPath:
     rotations: FloatArray | None = None
     angular_speed: float = 0.5
     angular_tolerance: float = 0.01
+    _rest: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        points = np.asarray(self.points, dtype=float)
+        points = np.ascontiguousarray(self.points, dtype=float)
         if points.ndim != 2 or len(points) < 2:
             raise ValueError("a path needs a start and at least one waypoint")
         if not (self.step > 0 and self.speed > 0 and self.tolerance > 0):
@@ -45,6 +141,10 @@ class TipPath:
         if not (self.angular_speed > 0 and self.angular_tolerance > 0):
             raise ValueError("angular_speed and angular_tolerance must be > 0")
         object.__setattr__(self, "points", points)
+        lengths = self.segment_lengths()
+        rest = np.array([float(lengths[k:].sum()) for k in range(len(points))])
+        rest.setflags(write=False)
+        object.__setattr__(self, "_rest", rest)
         if self.rotations is not None:
             rotations = np.asarray(self.rotations, dtype=float)
             if rotations.shape != (len(points), 3, 3):
@@ -70,18 +170,14 @@ class TipPath:
         """Length of each segment, shape (k,)."""
         return np.linalg.norm(np.diff(self.points, axis=0), axis=1)
 
+    @property
+    def rest(self) -> FloatArray:
+        """Length of the polyline beyond each point, shape (k + 1,) (0 at the last waypoint)."""
+        return self._rest
+
     def _aim(self, tip: FloatArray, target: int) -> tuple[FloatArray, float]:
-        """The point one ``step`` ahead of the tip's projection on the segment ending at waypoint
-        ``target`` (never past it), and its fraction of the segment in [0, 1]."""
-        a = self.points[target - 1]
-        b = self.points[target]
-        ab = b - a
-        length = float(np.linalg.norm(ab))
-        if length <= 0:
-            return b, 1.0
-        s = float(np.clip(np.dot(tip - a, ab) / length, 0.0, length))
-        fraction = min(s + self.step, length) / length
-        return a + ab * fraction, fraction
+        """See `aim_point`."""
+        return aim_point(self.points, float(self.step), _vector(tip), int(target))
 
     def command(self, tip: FloatArray, target: int) -> FloatArray:
         """Tip velocity toward waypoint ``target`` (1-based index into ``points``), shape (m,).
@@ -90,12 +186,9 @@ class TipPath:
         the waypoint (never past it), at most at ``speed``: on the path this advances one step per
         time step along the segment; off it (after a deviation) it steers back to the segment.
         """
-        aim, _ = self._aim(tip, target)
-        offset = aim - tip
-        distance = float(np.linalg.norm(offset))
-        if distance <= 0:
-            return np.zeros_like(tip)
-        return offset * (min(self.speed, distance / self.dt) / distance)
+        return position_command(
+            self.points, float(self.step), float(self.speed), self.dt, _vector(tip), int(target)
+        )
 
     def orientation_at(self, tip: FloatArray, target: int) -> FloatArray:
         """Commanded orientation, shape (3, 3): the slerp between the segment's end orientations
@@ -123,7 +216,7 @@ class TipPath:
     def at_waypoint(self, tip: FloatArray, R_world_tip: FloatArray | None, target: int) -> bool:
         """True when the tip is within the tolerances of waypoint ``target``'s position (and,
         for a full-pose path, orientation)."""
-        if np.linalg.norm(tip - self.points[target]) > self.tolerance:
+        if not near_waypoint(self.points, float(self.tolerance), _vector(tip), int(target)):
             return False
         if self.rotations is None or R_world_tip is None:
             return True
@@ -138,8 +231,7 @@ class TipPath:
         as the length the tip travels in the time it takes (angle x speed / angular_speed), so a
         tip turning in place is making progress.
         """
-        rest = float(self.segment_lengths()[target:].sum())
-        distance = float(np.linalg.norm(self.points[target] - tip)) + rest
+        distance = position_remaining(self.points, self._rest, _vector(tip), int(target))
         if self.rotations is None or R_world_tip is None:
             return distance
         return distance + self._angle_to(target, R_world_tip) * self.speed / self.angular_speed
@@ -162,3 +254,8 @@ class TipPath:
             closest = a + np.clip(t, 0.0, 1.0)[:, None] * ab
             best = np.minimum(best, np.linalg.norm(tips - closest, axis=1))
         return best
+
+
+def _vector(value: FloatArray) -> FloatArray:
+    """A tip position as the kernels take it: contiguous float64."""
+    return np.ascontiguousarray(value, dtype=np.float64)

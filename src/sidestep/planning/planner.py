@@ -1,28 +1,64 @@
-"""The planning loop (METHOD.md section 6, the paper's Remark 1)."""
+"""The planning loop (METHOD.md section 6, the paper's Remark 1).
+
+`plan` runs a plan in one compiled call where it can (`sidestep.planning.loop.run_steps`: a
+position path with a method of the velocity-law kernel) and step by step in Python otherwise
+(`plan_stepwise`: full-pose paths and the peer methods, which are Python objects). Both loops use
+the same kernels for the path, the obstacles, the sweep between steps and the end of a step, and
+record into the same arrays; `_trajectory` turns those into the `Trajectory`, reason included.
+"""
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Any, get_type_hints
 
 import numpy as np
 
-from sidestep.control.methods import DEFAULT_METHOD, VelocityCommand, get_method
+from sidestep.control.law import NO_LIMIT, POSITION_LIMIT, VELOCITY_LIMIT, LawParams
+from sidestep.control.methods import DEFAULT_METHOD, StepController, VelocityCommand, get_method
+from sidestep.planning.loop import (
+    COLLISION,
+    COLLISION_BETWEEN,
+    DIVERGED,
+    OVERFLOW,
+    REACHED,
+    ROWS,
+    RUNNING,
+    STALL_REMAINING,
+    STALLED,
+    STATUS,
+    STEP,
+    STEP_LIMIT,
+    TARGET,
+    Records,
+    initial_state,
+    run_steps,
+    step_outcome,
+)
 from sidestep.planning.problem import Problem, tip_pose
-from sidestep.planning.sweep import first_collision_between
+from sidestep.planning.sweep import first_collision_between, levers
 from sidestep.planning.trajectory import Status, Trajectory
 
 ProgressCallback = Callable[[int, int], None]
 
+#: With a progress callback, the compiled loop runs this many steps per call and reports after
+#: each call.
+PROGRESS_STEPS = 250
 
-def _collision(command: VelocityCommand, t: float) -> str:
-    """Which link hit which sphere, for the summary."""
-    link = int(np.argmin(command.link_clearance))
-    sphere = int(command.closest_sphere[link])
-    return (
-        f"link {link + 1} hit sphere {sphere} (obstacles.json index) at t = {t:.6g} s "
-        f"(clearance {command.link_clearance[link]:.4g})"
-    )
+_STATUS: dict[int, Status] = {
+    REACHED: "reached",
+    COLLISION: "collision",
+    COLLISION_BETWEEN: "collision",
+    STALLED: "stalled",
+    STEP_LIMIT: "step_limit",
+    DIVERGED: "diverged",
+    OVERFLOW: "diverged",
+}
+_LIMIT_KINDS = {NO_LIMIT: "", POSITION_LIMIT: "position", VELOCITY_LIMIT: "velocity"}
+_LIMIT_CODES = {kind: code for code, kind in _LIMIT_KINDS.items()}
+#: The type of every `LawParams` field, so the compiled loop always sees the same types.
+_LAW_TYPES = tuple(get_type_hints(LawParams).values())
 
 
 def plan(
@@ -37,35 +73,71 @@ def plan(
     ``problem.stall_steps`` steps) or the step limit; a non-finite joint velocity ends it as
     ``diverged``. The failure is the trajectory's status, not an exception.
 
+    A position path with a method of the velocity-law kernel (every method but the peers) is
+    planned in one compiled call (`sidestep.planning.loop.run_steps`); a full-pose path or a
+    peer method step by step in Python (`plan_stepwise`), with the same result for the same
+    method.
+
     Args:
         problem: what to plan.
         method: a name registered in `sidestep.control.methods.METHODS`.
+        progress: called as ``progress(step, max_steps)`` as the plan goes on: after every step
+            in Python, every `PROGRESS_STEPS` steps in the compiled loop.
 
     Raises:
         MethodUnavailableError: a peer method whose library is not installed.
+    """
+    registered = get_method(method)
+    chain, path = problem.chain, problem.path
+    if (
+        registered.configure is None
+        or path.has_orientation
+        or chain.has_orientation
+        or path.points.shape[1] != chain.task_dim
+    ):
+        return plan_stepwise(problem, method, progress)
+    law = registered.configure(chain, problem.params, path.dt)
+    return _plan_compiled(problem, method, law, progress)
+
+
+def plan_stepwise(
+    problem: Problem, method: str = DEFAULT_METHOD, progress: ProgressCallback | None = None
+) -> Trajectory:
+    """`plan` step by step in Python, for any method (each step through its `StepController`)
+    and any path, a full pose included: what `plan` uses for peers and full-pose paths.
+
+    Args:
+        problem, method: as `plan`'s.
         progress: called as ``progress(step, max_steps)`` after every step.
     """
     path = problem.path
     controller = get_method(method).controller(problem.chain, problem.params, path.dt)
+    return _run_stepwise(problem, method, controller, progress)
+
+
+def _run_stepwise(
+    problem: Problem,
+    method: str,
+    controller: StepController,
+    progress: ProgressCallback | None,
+) -> Trajectory:
+    path, chain, obstacles = problem.path, problem.chain, problem.obstacles
     dt = path.dt
     # compile (or load) the kernel before timing, so wall_time_s is planning time
-    task_dim = problem.chain.task_dim
-    controller.evaluate(problem.q0, np.zeros(task_dim), problem.obstacles.at(0.0))
+    task_dim = chain.task_dim
+    controller.evaluate(problem.q0, np.zeros(task_dim), obstacles.at(0.0))
     controller.reset()
     started = time.perf_counter()
     min_progress = 0.25 * path.step
-
+    records = Records.allocate(problem.max_steps + 2, chain.n_joints, len(chain.position_rows))
+    state, fstate = initial_state()
     q = problem.q0.copy()
     target = 1
-    best_remaining = np.inf
-    last_progress_step = 0
-    rows: list[tuple[float, np.ndarray, np.ndarray, VelocityCommand, int]] = []
-    orientations: list[np.ndarray] = []
-    status: Status = "step_limit"
-    reason = f"step limit of {problem.max_steps} reached"
+    row = 0
+    status = RUNNING
     for step in range(problem.max_steps + 1):
         t = step * dt
-        tip, rotation = tip_pose(problem.chain, q)
+        tip, rotation = tip_pose(chain, q)
         while target <= path.n_waypoints and path.at_waypoint(tip, rotation, target):
             target += 1
         done = target > path.n_waypoints
@@ -73,73 +145,172 @@ def plan(
         xd = np.zeros(task_dim) if done else path.command(tip, aim)
         if path.has_orientation and not done:
             xd = np.concatenate([xd, path.angular_command(tip, rotation, aim)])
-        command = controller.evaluate(q, xd, problem.obstacles.at(t))
-        clearance = float(command.link_clearance.min()) if len(problem.obstacles) else np.inf
-        rows.append((t, q.copy(), tip, command, aim))
-        orientations.append(rotation)
-
-        if not np.all(np.isfinite(command.qd)):
-            status, reason = "diverged", f"the joint velocity is not finite at t = {t:.6g} s"
-            break
-        if clearance < 0:
-            status, reason = "collision", _collision(command, t)
-            break
-        if done:
-            status, reason = "reached", f"reached all waypoints ({path.n_waypoints})"
-            break
-        remaining = path.remaining(tip, aim, rotation)
-        if remaining < best_remaining - min_progress:
-            best_remaining, last_progress_step = remaining, step
-        elif step - last_progress_step >= problem.stall_steps:
-            status, reason = (
-                "stalled",
-                (
-                    f"no progress toward waypoint {aim} for {problem.stall_steps} steps "
-                    f"(t = {t:.6g} s, {remaining:.4g} still to go)"
-                ),
-            )
-            break
-        if step == problem.max_steps:
+        command = controller.evaluate(q, xd, obstacles.at(t))
+        clearance = float(command.link_clearance.min()) if len(obstacles) else np.inf
+        _store(records, row, t, q, tip, rotation, command, aim)
+        row += 1
+        remaining = 0.0 if done else path.remaining(tip, aim, rotation)
+        status = step_outcome(
+            command.qd,
+            clearance,
+            done,
+            remaining,
+            step,
+            problem.stall_steps,
+            min_progress,
+            problem.max_steps,
+            state,
+            fstate,
+        )
+        if status != RUNNING:
             break
         q_next = q + command.qd * dt
         if not np.all(np.isfinite(q_next)):
-            status, reason = "diverged", f"the joint positions overflow after t = {t:.6g} s"
+            status = OVERFLOW
             break
-        hit = first_collision_between(
-            problem.chain, problem.obstacles, q, q_next, t, t + dt, clearance
-        )
+        hit = first_collision_between(chain, obstacles, q, q_next, t, t + dt, clearance)
         if hit is not None:  # record where, within the step, the arm meets the sphere
             t_hit, q_hit = hit
-            tip_hit, rotation_hit = tip_pose(problem.chain, q_hit)
-            command = controller.evaluate(q_hit, np.zeros(task_dim), problem.obstacles.at(t_hit))
-            rows.append((t_hit, q_hit, tip_hit, command, aim))
-            orientations.append(rotation_hit)
-            status, reason = "collision", _collision(command, t_hit) + " (between steps)"
+            tip_hit, rotation_hit = tip_pose(chain, q_hit)
+            command = controller.evaluate(q_hit, np.zeros(task_dim), obstacles.at(t_hit))
+            _store(records, row, t_hit, q_hit, tip_hit, rotation_hit, command, aim)
+            row += 1
+            status = COLLISION_BETWEEN
             break
         q = q_next
         if progress is not None:
             progress(step + 1, problem.max_steps)
+    state[TARGET], state[ROWS], state[STATUS] = target, row, status
+    return _trajectory(problem, method, records, state, fstate, started)
 
-    qd = np.array([row[3].qd for row in rows])
-    qd[-1] = 0.0
+
+def _store(
+    records: Records,
+    row: int,
+    t: float,
+    q: np.ndarray,
+    tip: np.ndarray,
+    rotation: np.ndarray,
+    command: VelocityCommand,
+    aim: int,
+) -> None:
+    """Write one state and the controller's result there into row ``row``."""
+    records.t[row] = t
+    records.q[row] = q
+    records.qd[row] = command.qd
+    records.tip[row] = tip
+    records.tip_rotation[row] = rotation
+    records.link_clearance[row] = command.link_clearance
+    records.closest_sphere[row] = command.closest_sphere
+    records.priority[row] = command.priority
+    records.n_active[row] = command.n_active
+    records.tip_in_zone[row] = int(command.tip_in_zone)
+    records.target[row] = aim
+    records.limit_scale[row] = command.limit_scale
+    records.limiting_joint[row] = command.limiting_joint
+    records.limit_kind[row] = _LIMIT_CODES[command.limit_kind]
+
+
+def _plan_compiled(
+    problem: Problem, method: str, law: LawParams, progress: ProgressCallback | None
+) -> Trajectory:
+    """`plan` for a position path and a kernel method, in `run_steps`."""
+    chain, path, obstacles = problem.chain, problem.path, problem.obstacles
+    n = chain.n_joints
+    q = np.array(problem.q0, dtype=np.float64)
+    if q.shape != (n,):
+        raise ValueError(f"q must have shape ({n},) for {chain.name}, got {q.shape}")
+    spheres = obstacles.at(0.0)
+    offsets, reach = levers(chain)
+    arguments: tuple[Any, Any, Any, Any, Any, Any, Any] = (
+        tuple(chain.arrays()),
+        tuple(kind(value) for kind, value in zip(_LAW_TYPES, law, strict=True)),
+        (
+            path.points,
+            path.rest,
+            float(path.step),
+            float(path.speed),
+            float(path.dt),
+            float(path.tolerance),
+        ),
+        tuple(obstacles.motion_arrays()),
+        (spheres.radii, spheres.safety_radii, spheres.full_priority_radii),
+        (offsets, reach),
+        (int(problem.max_steps), int(problem.stall_steps)),
+    )
+    if not run_steps.signatures:  # compile (or load) it before timing: wall_time_s is planning
+        state, fstate = initial_state()
+        records = Records.allocate(1, n, chain.task_dim)
+        run_steps(*arguments, q.copy(), np.full(3, np.nan), state, fstate, tuple(records), 0)
+    started = time.perf_counter()
+    records = Records.allocate(problem.max_steps + 2, n, chain.task_dim)
+    state, fstate = initial_state()
+    slide_axis = np.full(3, np.nan)
+    last = problem.max_steps + 1
+    while state[STATUS] == RUNNING and state[STEP] < last:
+        stop = last if progress is None else min(int(state[STEP]) + PROGRESS_STEPS, last)
+        run_steps(*arguments, q, slide_axis, state, fstate, tuple(records), stop)
+        if progress is not None and state[STATUS] == RUNNING:
+            progress(int(state[STEP]), problem.max_steps)
+    return _trajectory(problem, method, records, state, fstate, started)
+
+
+def _trajectory(
+    problem: Problem,
+    method: str,
+    records: Records,
+    state: np.ndarray,
+    fstate: np.ndarray,
+    started: float,
+) -> Trajectory:
+    """The `Trajectory` of the recorded rows, with the reason for the status in words."""
+    rows = int(state[ROWS])
+    kept = Records._make(array[:rows].copy() for array in records)
+    kept.qd[-1] = 0.0
+    code = int(state[STATUS])
+    t = float(kept.t[-1])
+    n_waypoints = problem.path.n_waypoints
+    if code == DIVERGED:
+        reason = f"the joint velocity is not finite at t = {t:.6g} s"
+    elif code in (COLLISION, COLLISION_BETWEEN):
+        link = int(np.argmin(kept.link_clearance[-1]))
+        sphere = int(kept.closest_sphere[-1, link])
+        reason = (
+            f"link {link + 1} hit sphere {sphere} (obstacles.json index) at t = {t:.6g} s "
+            f"(clearance {kept.link_clearance[-1, link]:.4g})"
+        )
+        if code == COLLISION_BETWEEN:
+            reason += " (between steps)"
+    elif code == REACHED:
+        reason = f"reached all waypoints ({n_waypoints})"
+    elif code == STALLED:
+        reason = (
+            f"no progress toward waypoint {int(kept.target[-1])} for {problem.stall_steps} "
+            f"steps (t = {t:.6g} s, {fstate[STALL_REMAINING]:.4g} still to go)"
+        )
+    elif code == STEP_LIMIT:
+        reason = f"step limit of {problem.max_steps} reached"
+    else:
+        reason = f"the joint positions overflow after t = {t:.6g} s"
+    wall_time = time.perf_counter() - started
     return Trajectory(
         method=method,
-        status=status,
+        status=_STATUS[code],
         reason=reason,
-        waypoints_reached=min(target, path.n_waypoints + 1) - 1,
-        t=np.array([row[0] for row in rows]),
-        q=np.array([row[1] for row in rows]),
-        qd=qd,
-        tip=np.array([row[2] for row in rows]),
-        tip_rotation=np.array(orientations),
-        link_clearance=np.array([row[3].link_clearance for row in rows]),
-        closest_sphere=np.array([row[3].closest_sphere for row in rows]),
-        priority=np.array([row[3].priority for row in rows]),
-        n_active=np.array([row[3].n_active for row in rows]),
-        tip_in_zone=np.array([row[3].tip_in_zone for row in rows], dtype=np.int64),
-        target=np.array([row[4] for row in rows]),
-        limit_scale=np.array([row[3].limit_scale for row in rows]),
-        limiting_joint=np.array([row[3].limiting_joint for row in rows], dtype=np.int64),
-        limit_kind=tuple(row[3].limit_kind for row in rows),
-        wall_time_s=time.perf_counter() - started,
+        waypoints_reached=min(int(state[TARGET]), n_waypoints + 1) - 1,
+        t=kept.t,
+        q=kept.q,
+        qd=kept.qd,
+        tip=kept.tip,
+        tip_rotation=kept.tip_rotation,
+        link_clearance=kept.link_clearance,
+        closest_sphere=kept.closest_sphere,
+        priority=kept.priority,
+        n_active=kept.n_active,
+        tip_in_zone=kept.tip_in_zone,
+        target=kept.target,
+        limit_scale=kept.limit_scale,
+        limiting_joint=kept.limiting_joint,
+        limit_kind=tuple(_LIMIT_KINDS[int(kind)] for kind in kept.limit_kind),
+        wall_time_s=wall_time,
     )

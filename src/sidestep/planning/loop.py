@@ -1,0 +1,277 @@
+"""The planning loop compiled: every step of a position-path plan with a kernel method in numba.
+
+`run_steps` is `sidestep.planning.planner.plan_stepwise`'s loop for the common case (a position
+path, obstacles static or moving piecewise-linearly, a method of the velocity-law kernel), with the
+same kernels for each part: the path's (`sidestep.planning.path`), the obstacles' motion
+(`sidestep.geometry.obstacles.spheres_at`), the velocity law
+(`sidestep.control.law.joint_velocity`, called directly) and the sweep between steps
+(`sidestep.planning.sweep.sweep_step`). Both loops end a step with `step_outcome` and record into
+the same `Records`; `sidestep.planning.planner` turns them into the `Trajectory`.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from sidestep.control.law import LawParams, joint_velocity
+from sidestep.geometry.obstacles import MotionArrays, SphereArrays, spheres_at
+from sidestep.planning.path import next_target, position_command, position_remaining
+from sidestep.planning.sweep import sweep_step
+from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
+from sidestep.robots.kinematics import joint_poses
+
+#: How a plan ended (`step_outcome`, ``state[STATUS]``); `RUNNING` while it goes on.
+RUNNING, REACHED, COLLISION, COLLISION_BETWEEN, STALLED, STEP_LIMIT, DIVERGED, OVERFLOW = range(8)
+
+#: Fields of the integer loop state (shape (5,)): the next step, the waypoint pursued (its index,
+#: beyond the last once all are reached), the last step that made progress, the status and the
+#: rows recorded.
+STEP, TARGET, LAST_PROGRESS, STATUS, ROWS = range(5)
+
+#: Fields of the float loop state (shape (2,)): the least distance still to go seen so far, and
+#: that distance at a stall.
+BEST_REMAINING, STALL_REMAINING = range(2)
+
+
+class Records(NamedTuple):
+    """Everything recorded, one row per recorded state (preallocated: at most max_steps + 2 rows,
+    the last for a collision found between steps); fields as `Trajectory`'s, ``limit_kind`` as
+    the kernel's code (`sidestep.control.law.NO_LIMIT` ...)."""
+
+    t: FloatArray
+    q: FloatArray
+    qd: FloatArray
+    tip: FloatArray
+    tip_rotation: FloatArray
+    link_clearance: FloatArray
+    closest_sphere: IntArray
+    priority: FloatArray
+    n_active: IntArray
+    tip_in_zone: IntArray
+    target: IntArray
+    limit_scale: FloatArray
+    limiting_joint: IntArray
+    limit_kind: IntArray
+
+    @classmethod
+    def allocate(cls, rows: int, n_joints: int, tip_dim: int) -> Records:
+        """Room for ``rows`` rows of an arm of ``n_joints`` joints, tips of ``tip_dim``."""
+
+        def ints(*shape: int) -> IntArray:
+            return np.empty(shape, dtype=np.int64)
+
+        return cls(
+            np.empty(rows),
+            np.empty((rows, n_joints)),
+            np.empty((rows, n_joints)),
+            np.empty((rows, tip_dim)),
+            np.empty((rows, 3, 3)),
+            np.empty((rows, n_joints)),
+            ints(rows, n_joints),
+            np.empty(rows),
+            ints(rows),
+            ints(rows),
+            ints(rows),
+            np.empty(rows),
+            ints(rows),
+            ints(rows),
+        )
+
+
+def initial_state() -> tuple[IntArray, FloatArray]:
+    """The loop state (see `STEP` and `BEST_REMAINING`) before step 0."""
+    state = np.zeros(5, dtype=np.int64)
+    state[TARGET] = 1
+    state[STATUS] = RUNNING
+    return state, np.array([np.inf, np.nan])
+
+
+@njit(cache=True)
+def step_outcome(
+    qd: FloatArray,
+    clearance: float,
+    done: bool,
+    remaining: float,
+    step: int,
+    stall_steps: int,
+    min_progress: float,
+    max_steps: int,
+    state: IntArray,
+    fstate: FloatArray,
+) -> int:
+    """How a step ends, checked in this order: `DIVERGED` (qd not finite), `COLLISION`
+    (``clearance`` < 0), `REACHED` (``done``), `STALLED` (``remaining`` has not shrunk by
+    ``min_progress`` below the least seen for ``stall_steps`` steps), `STEP_LIMIT`, else `RUNNING`.
+
+    Updates the progress record in ``state`` and ``fstate`` (``remaining`` is not read when
+    ``done``).
+    """
+    for i in range(qd.shape[0]):
+        if not np.isfinite(qd[i]):
+            return DIVERGED
+    if clearance < 0:
+        return COLLISION
+    if done:
+        return REACHED
+    if remaining < fstate[BEST_REMAINING] - min_progress:
+        fstate[BEST_REMAINING] = remaining
+        state[LAST_PROGRESS] = step
+    elif step - state[LAST_PROGRESS] >= stall_steps:
+        fstate[STALL_REMAINING] = remaining
+        return STALLED
+    if step == max_steps:
+        return STEP_LIMIT
+    return RUNNING
+
+
+@njit(cache=True)
+def _record(
+    records: Records,
+    row: int,
+    t: float,
+    q: FloatArray,
+    tip: FloatArray,
+    rotation: FloatArray,
+    out: tuple[FloatArray, FloatArray, IntArray, float, int, bool, float, int, int],
+    aim: int,
+) -> None:
+    """Write one state and the kernel's result there into row ``row``."""
+    records.t[row] = t
+    records.q[row] = q
+    records.qd[row] = out[0]
+    records.tip[row] = tip
+    records.tip_rotation[row] = rotation
+    records.link_clearance[row] = out[1]
+    records.closest_sphere[row] = out[2]
+    records.priority[row] = out[3]
+    records.n_active[row] = out[4]
+    records.tip_in_zone[row] = 1 if out[5] else 0
+    records.target[row] = aim
+    records.limit_scale[row] = out[6]
+    records.limiting_joint[row] = out[7]
+    records.limit_kind[row] = out[8]
+
+
+@njit(cache=True)
+def _tip(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The tip's task position, shape (m,), and orientation (3, 3) at q (a position task)."""
+    rotations, origins, _ = joint_poses(chain, q)
+    n = q.shape[0]
+    m = chain.task_rows.shape[0]
+    tip = np.empty(m)
+    for r in range(m):
+        tip[r] = origins[n, chain.task_rows[r]]
+    return tip, rotations[n].copy()
+
+
+@njit(cache=True)
+def run_steps(
+    chain_fields: tuple,  # type: ignore[type-arg]
+    law_fields: tuple,  # type: ignore[type-arg]
+    path: tuple[FloatArray, FloatArray, float, float, float, float],
+    motion_fields: tuple[FloatArray, FloatArray, IntArray],
+    zones: tuple[FloatArray, FloatArray, FloatArray],
+    levers: tuple[FloatArray, float],
+    limits: tuple[int, int],
+    q: FloatArray,
+    slide_axis: FloatArray,
+    state: IntArray,
+    fstate: FloatArray,
+    record_fields: tuple,  # type: ignore[type-arg]
+    stop: int,
+) -> None:
+    """Plan from step ``state[STEP]`` up to (not including) step ``stop``, or until the plan ends.
+
+    The named tuples come as plain tuples of their fields (numba's dispatch types those fast).
+
+    Args:
+        chain_fields: `ChainArrays` of a position task.
+        law_fields: the method's `LawParams`.
+        path: the path's points (k + 1, m), the length beyond each (`TipPath.rest`), step,
+            speed, dt and tolerance.
+        motion_fields: the spheres' `MotionArrays`.
+        zones: the spheres' radii, safety radii and full-priority radii.
+        levers: the chain's fixed offsets and reach (`sidestep.planning.sweep.displacement_bound`).
+        limits: max_steps and stall_steps.
+        q: joint positions at step ``state[STEP]``; advanced in place.
+        slide_axis: the kernel's state (`joint_velocity`); updated in place.
+        state, fstate: the loop state (`STEP`, `BEST_REMAINING`); updated in place, with
+            ``state[STATUS]`` set once the plan ends.
+        record_fields: the `Records`, filled from row ``state[ROWS]`` on.
+        stop: at most max_steps + 1.
+    """
+    chain = ChainArrays(*chain_fields)
+    law = LawParams(*law_fields)
+    motions = MotionArrays(*motion_fields)
+    records = Records(*record_fields)
+    points, rest, step_length, speed, dt, tolerance = path
+    radii, safety_radii, full_priority_radii = zones
+    offsets, reach = levers
+    max_steps, stall_steps = limits
+    s = radii.shape[0]
+    m = chain.task_rows.shape[0]
+    n_waypoints = points.shape[0] - 1
+    min_progress = 0.25 * step_length
+    centers = np.empty((s, 3))
+    velocities = np.empty((s, 3))
+    target = state[TARGET]
+    row = state[ROWS]
+    status = RUNNING
+    step = state[STEP]
+    while step < stop:
+        t = step * dt
+        tip, rotation = _tip(chain, q)
+        target = next_target(points, tolerance, tip, target)
+        done = target > n_waypoints
+        aim = min(target, n_waypoints)
+        xd = np.zeros(m) if done else position_command(points, step_length, speed, dt, tip, aim)
+        spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
+        spheres = SphereArrays(centers, velocities, radii, safety_radii, full_priority_radii)
+        out = joint_velocity(chain, q, xd, spheres, law, slide_axis)
+        qd = out[0]
+        clearance = out[1].min() if s > 0 else np.inf
+        _record(records, row, t, q, tip, rotation, out, aim)
+        row += 1
+        remaining = 0.0 if done else position_remaining(points, rest, tip, aim)
+        status = step_outcome(
+            qd,
+            clearance,
+            done,
+            remaining,
+            step,
+            stall_steps,
+            min_progress,
+            max_steps,
+            state,
+            fstate,
+        )
+        if status != RUNNING:
+            break
+        q_next = q + qd * dt
+        if not np.all(np.isfinite(q_next)):
+            status = OVERFLOW
+            break
+        if s > 0:
+            _, t_hit, q_hit = sweep_step(
+                chain, offsets, reach, motions, radii, q, q_next, t, t + dt, clearance
+            )
+            if not np.isnan(t_hit):  # record where, within the step, the arm meets the sphere
+                tip_hit, rotation_hit = _tip(chain, q_hit)
+                spheres_at(motions.times, motions.points, motions.first, t_hit, centers, velocities)
+                spheres = SphereArrays(
+                    centers, velocities, radii, safety_radii, full_priority_radii
+                )
+                out = joint_velocity(chain, q_hit, np.zeros(m), spheres, law, slide_axis)
+                _record(records, row, t_hit, q_hit, tip_hit, rotation_hit, out, aim)
+                row += 1
+                status = COLLISION_BETWEEN
+                break
+        q[:] = q_next
+        step += 1
+    state[STEP] = step
+    state[TARGET] = target
+    state[ROWS] = row
+    state[STATUS] = status

@@ -1,0 +1,312 @@
+"""The compiled planning loop (`sidestep.planning.loop`) plans what the step-by-step loop plans.
+
+Three references: `plan_stepwise` (the Python loop over a `StepController`, which `plan` keeps for
+peers and full-pose paths), trajectories recorded with the planner as it was before the compiled
+loop (tests/data/planner, see make_reference.py there), and numpy versions of the ported pieces
+written out here as they were.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
+from sidestep.planning import loop, planner
+from sidestep.planning.path import TipPath
+from sidestep.planning.planner import PROGRESS_STEPS, plan, plan_stepwise
+from sidestep.planning.problem import Problem
+from sidestep.planning.sweep import clearances, displacement_bound, first_collision_between
+from sidestep.planning.trajectory import Trajectory
+from sidestep.scenario import builtin_scenarios, load_scenario
+
+REFERENCE = np.load(Path(__file__).parent / "data" / "planner" / "reference_8499d20.npz")
+CASES = [tuple(REFERENCE[key][:2]) for key in REFERENCE.files if key.endswith("/case")]
+FIELDS = [
+    key[2:] for key in REFERENCE.files if key.startswith("0/") and key[2:] not in ("case", "ints")
+]
+METHODS = ("gp-wadv", "pinv", "paper-literal", "mk85")
+ARRAYS = (
+    "t",
+    "q",
+    "qd",
+    "tip",
+    "tip_rotation",
+    "link_clearance",
+    "priority",
+    "limit_scale",
+)
+INTS = ("closest_sphere", "n_active", "tip_in_zone", "target", "limiting_joint")
+
+
+@cache
+def _problem(name: str) -> Problem:
+    return load_scenario(name).problem
+
+
+def _position_scenarios() -> list[str]:
+    return [name for name in builtin_scenarios() if not _problem(name).path.has_orientation]
+
+
+def _close(actual: np.ndarray, expected: np.ndarray, what: str) -> None:
+    assert actual.shape == expected.shape, what
+    finite = np.isfinite(expected)
+    np.testing.assert_array_equal(np.isfinite(actual), finite, err_msg=what)
+    np.testing.assert_array_equal(actual[~finite], expected[~finite], err_msg=what)
+    np.testing.assert_allclose(actual[finite], expected[finite], rtol=1e-12, atol=0, err_msg=what)
+
+
+def assert_same(actual: Trajectory, expected: Trajectory) -> None:
+    assert (actual.method, actual.status, actual.reason) == (
+        expected.method,
+        expected.status,
+        expected.reason,
+    )
+    assert (actual.steps, actual.waypoints_reached) == (expected.steps, expected.waypoints_reached)
+    for name in ARRAYS:
+        _close(getattr(actual, name), getattr(expected, name), name)
+    for name in INTS:
+        value = getattr(actual, name)
+        assert value.dtype == getattr(expected, name).dtype, name
+        np.testing.assert_array_equal(value, getattr(expected, name), err_msg=name)
+    assert actual.limit_kind == expected.limit_kind
+
+
+def _compiled(problem: Problem, method: str, monkeypatch: pytest.MonkeyPatch) -> Trajectory:
+    """`plan`, made to fail should it fall back to the Python loop."""
+
+    def refuse(*args: object) -> None:
+        raise AssertionError("planned step by step")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(planner, "_run_stepwise", refuse)
+        return plan(problem, method)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("name", _position_scenarios())
+def test_compiled_plan_equals_the_stepwise_plan(
+    name: str, method: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    problem = _problem(name)
+    assert_same(_compiled(problem, method, monkeypatch), plan_stepwise(problem, method))
+
+
+@pytest.mark.parametrize("case", range(len(CASES)), ids=[" ".join(c) for c in CASES])
+def test_compiled_plan_equals_the_planner_before_it(case: int) -> None:
+    name, method, status, reason = REFERENCE[f"{case}/case"]
+    trajectory = plan(_problem(str(name)), str(method))
+    assert (trajectory.status, trajectory.reason) == (status, reason)
+    steps, reached = REFERENCE[f"{case}/ints"]
+    assert (trajectory.steps, trajectory.waypoints_reached) == (steps, reached)
+    for field in FIELDS:
+        _close(getattr(trajectory, field), REFERENCE[f"{case}/{field}"], field)
+
+
+def test_a_moving_sphere_met_between_steps_is_reported_alike(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    problem = _problem("robustness/fast-obstacle")
+    assert problem.obstacles.moving
+    compiled = _compiled(problem, "pinv", monkeypatch)
+    assert compiled.status == "collision"
+    assert compiled.reason.endswith("(between steps)")
+    assert compiled.t[-1] - compiled.t[-2] < problem.path.dt  # the instant found in the step
+    assert compiled.min_clearance[-1] < 0 < compiled.min_clearance[-2]
+    assert_same(compiled, plan_stepwise(problem, "pinv"))
+
+
+def test_a_stall_is_reported_alike(monkeypatch: pytest.MonkeyPatch) -> None:
+    problem = _problem("paper/sliding-two-holes")
+    compiled = _compiled(problem, "paper-literal", monkeypatch)
+    assert compiled.status == "stalled"
+    assert compiled.reason.startswith("no progress toward waypoint 1 for 200 steps (t = 2000 s,")
+    assert_same(compiled, plan_stepwise(problem, "paper-literal"))
+
+
+def test_the_step_limit_is_reported_alike(monkeypatch: pytest.MonkeyPatch) -> None:
+    problem = dataclasses.replace(_problem("paper/dynamic"), max_steps=12)
+    compiled = _compiled(problem, "gp-wadv", monkeypatch)
+    assert (compiled.status, compiled.reason) == ("step_limit", "step limit of 12 reached")
+    assert compiled.steps == 12
+    assert_same(compiled, plan_stepwise(problem, "gp-wadv"))
+
+
+def test_no_obstacles(monkeypatch: pytest.MonkeyPatch) -> None:
+    problem = dataclasses.replace(_problem("paper/multiple"), obstacles=Obstacles(()))
+    compiled = _compiled(problem, "gp-wadv", monkeypatch)
+    assert compiled.reached and np.all(np.isinf(compiled.link_clearance))
+    assert_same(compiled, plan_stepwise(problem, "gp-wadv"))
+
+
+def test_progress_is_reported_between_chunks_without_changing_the_plan() -> None:
+    problem = _problem("robots/panda-spheres")
+    calls: list[tuple[int, int]] = []
+    trajectory = plan(problem, progress=lambda step, limit: calls.append((step, limit)))
+    assert trajectory.steps > 2 * PROGRESS_STEPS
+    expected = range(PROGRESS_STEPS, trajectory.steps + 1, PROGRESS_STEPS)
+    assert calls == [(step, problem.max_steps) for step in expected]
+    assert_same(trajectory, plan(problem))
+
+
+def test_full_pose_paths_and_peers_plan_step_by_step(monkeypatch: pytest.MonkeyPatch) -> None:
+    def refuse(*args: object) -> None:
+        raise AssertionError("compiled")
+
+    monkeypatch.setattr(planner, "run_steps", refuse)
+    pose = dataclasses.replace(_problem("robots/panda-rail-pose"), max_steps=3)
+    assert pose.path.has_orientation
+    assert plan(pose).steps == 3
+    pytest.importorskip("roboticstoolbox")
+    short = dataclasses.replace(_problem("paper/case1"), max_steps=3)
+    assert plan(short, "neo").steps == 3
+
+
+def test_step_outcome_checks_in_order() -> None:
+    state, fstate = loop.initial_state()
+    qd = np.zeros(3)
+    args = (0, 5, 0.1, 100, state, fstate)  # step, stall_steps, min_progress, max_steps
+    assert loop.step_outcome(np.array([0.0, np.nan, 0.0]), -1.0, True, 1.0, *args) == loop.DIVERGED
+    assert loop.step_outcome(qd, -1.0, True, 1.0, *args) == loop.COLLISION
+    assert loop.step_outcome(qd, 1.0, True, 1.0, *args) == loop.REACHED
+    assert loop.step_outcome(qd, 1.0, False, 1.0, *args) == loop.RUNNING
+    assert fstate[loop.BEST_REMAINING] == 1.0 and state[loop.LAST_PROGRESS] == 0
+    for step in range(1, 5):  # too little progress, not yet for stall_steps steps
+        assert loop.step_outcome(qd, 1.0, False, 0.95, step, *args[1:]) == loop.RUNNING
+    assert loop.step_outcome(qd, 1.0, False, 0.95, 5, *args[1:]) == loop.STALLED
+    assert fstate[loop.STALL_REMAINING] == 0.95
+    assert loop.step_outcome(qd, 1.0, False, 0.5, 100, *args[1:]) == loop.STEP_LIMIT
+
+
+# The pieces as numpy code, as they were before they became kernels.
+
+
+def _numpy_command(path: TipPath, tip: np.ndarray, target: int) -> np.ndarray:
+    a, b = path.points[target - 1], path.points[target]
+    ab = b - a
+    length = float(np.linalg.norm(ab))
+    if length <= 0:
+        aim = b
+    else:
+        s = float(np.clip(np.dot(tip - a, ab) / length, 0.0, length))
+        aim = a + ab * (min(s + path.step, length) / length)
+    offset = aim - tip
+    distance = float(np.linalg.norm(offset))
+    if distance <= 0:
+        return np.zeros_like(tip)
+    return offset * (min(path.speed, distance / path.dt) / distance)
+
+
+def test_the_path_command_is_the_numpy_one() -> None:
+    rng = np.random.default_rng(4)
+    for dim in (2, 3):
+        points = np.cumsum(rng.normal(size=(5, dim)), axis=0)
+        points[2] = points[1]  # a zero-length segment
+        path = TipPath(points, 0.1, 0.5, 1e-3)
+        for _ in range(200):
+            target = int(rng.integers(1, 5))
+            tip = points[target] + rng.normal(size=dim) * rng.choice([1e-3, 0.05, 1.0])
+            np.testing.assert_allclose(
+                path.command(tip, target), _numpy_command(path, tip, target), rtol=1e-15, atol=1e-16
+            )
+            # never past the waypoint: a tip one step short aims at the waypoint itself
+            if target != 2:
+                short = points[target] + 0.5 * path.step * (
+                    (points[target - 1] - points[target])
+                    / np.linalg.norm(points[target - 1] - points[target])
+                )
+                np.testing.assert_allclose(
+                    short + path.command(short, target) * path.dt, points[target], atol=1e-12
+                )
+
+
+def test_motion_is_numpy_interp() -> None:
+    times = np.array([0.5, 1.0, 2.5, 4.0])
+    points = np.array([[0.0, 1.0, 2.0], [1.0, 1.0, 0.0], [1.0, -3.0, 0.5], [2.0, 0.0, 0.0]])
+    motion = Motion(times, points)
+    for t in [-1.0, 0.0, *times, 0.7, 1.3, 2.5000001, 3.99, 4.0, 7.0]:
+        expected = [np.interp(t, times, points[:, k]) for k in range(3)]
+        np.testing.assert_array_equal(motion.position(t), expected)
+        k = int(np.searchsorted(times, t, side="right")) - 1
+        velocity = (
+            np.zeros(3)
+            if k < 0 or k >= len(times) - 1
+            else (points[k + 1] - points[k]) / (times[k + 1] - times[k])
+        )
+        np.testing.assert_array_equal(motion.velocity(t), velocity)
+
+
+def _numpy_bound(chain: object, q0: np.ndarray, q1: np.ndarray) -> float:
+    from sidestep.planning.sweep import levers
+    from sidestep.robots.chain import PRISMATIC
+
+    assert hasattr(chain, "joint_types")
+    dq = np.abs(q1 - q0)
+    prismatic = chain.joint_types == PRISMATIC
+    extension = np.where(prismatic, np.maximum(np.abs(q0), np.abs(q1)), 0.0)
+    offsets, reach = levers(chain)  # type: ignore[arg-type]
+    beyond = np.cumsum((offsets + extension)[::-1])[::-1]
+    lever = np.append(beyond[1:], 0.0) + reach
+    return float(np.sum(np.where(prismatic, dq, dq * lever)))
+
+
+def _numpy_sweep(
+    problem: Problem, q0: np.ndarray, q1: np.ndarray, t0: float, t1: float, c0: float
+) -> tuple[float, np.ndarray] | None:
+    chain, obstacles = problem.chain, problem.obstacles
+    moved = np.linalg.norm(obstacles.at(t1).centers - obstacles.at(t0).centers, axis=1).max()
+    motion = _numpy_bound(chain, q0, q1) + float(moved)
+    if motion < 0.5 * c0:
+        return None
+    f, clearance = 0.0, c0
+    for _ in range(256):
+        f = min(1.0, f + max(0.5 * clearance / motion, 1.0 / 256))
+        t = (1 - f) * t0 + f * t1
+        q = (1 - f) * q0 + f * q1
+        clearance = float(clearances(chain, q, obstacles, t).min())
+        if clearance < 0:
+            return float(t), q
+        if f >= 1.0:
+            break
+    return None
+
+
+@pytest.mark.parametrize("name", ["paper/sliding-two-holes", "robustness/fast-obstacle"])
+def test_the_sweep_is_the_numpy_one(name: str) -> None:
+    problem = _problem(name)
+    chain = problem.chain
+    scale = np.where(chain.joint_types == 1, 50.0, 1.0)
+    rng = np.random.default_rng(5)
+    hits = 0
+    for _ in range(40):
+        q0 = problem.q0 + rng.normal(size=chain.n_joints) * 0.05 * scale
+        q1 = q0 + rng.normal(size=chain.n_joints) * 0.2 * scale
+        c0 = float(clearances(chain, q0, problem.obstacles, 0.3).min())
+        if c0 <= 0:
+            continue
+        bound = displacement_bound(chain, q0, q1)
+        assert bound == pytest.approx(_numpy_bound(chain, q0, q1), rel=1e-15)
+        found = first_collision_between(chain, problem.obstacles, q0, q1, 0.3, 0.5, c0)
+        expected = _numpy_sweep(problem, q0, q1, 0.3, 0.5, c0)
+        assert (found is None) == (expected is None)
+        if found is not None and expected is not None:
+            hits += 1
+            assert found[0] == pytest.approx(expected[0], rel=1e-12)
+            np.testing.assert_allclose(found[1], expected[1], rtol=1e-12)
+    assert hits > 0
+
+
+def test_obstacles_at_mixes_static_and_moving_spheres() -> None:
+    obstacles = Obstacles(
+        (
+            Sphere(Motion.static([1.0, 2.0]), 0.1, 0.5, 0.2),
+            Sphere(Motion.linear([0.0, 0.0], [1.0, 0.0], 2.0), 0.1, 0.5, 0.2),
+        )
+    )
+    spheres = obstacles.at(1.0)
+    np.testing.assert_array_equal(spheres.centers, [[1.0, 2.0, 0.0], [0.5, 0.0, 0.0]])
+    np.testing.assert_array_equal(spheres.velocities, [[0.0, 0.0, 0.0], [0.5, 0.0, 0.0]])
