@@ -57,6 +57,7 @@ def test_the_step_is_scaled_by_the_largest_admissible_factor(seed: int) -> None:
     discrete bound of every pair in its zone at either end (checked here on independent
     distances), not merely an admissible one."""
     from sidestep.control.law import _step_scale
+    from sidestep.robots.kinematics import body_segments, joint_poses
 
     rng = np.random.default_rng(seed)
     q = rng.uniform(-0.9, 0.9, 7)
@@ -74,7 +75,9 @@ def test_the_step_is_scaled_by_the_largest_admissible_factor(seed: int) -> None:
     )
     qd = rng.normal(size=7)  # any velocity, as the damper's input may be
     law = Controller(CHAIN, PARAMS, "gp-wadv", period=PERIOD)._law
-    got = _step_scale(CHAIN.arrays(), q, qd, spheres, law)
+    arrays = CHAIN.arrays()
+    starts, ends = body_segments(arrays, *joint_poses(arrays, q)[:2])
+    got = _step_scale(arrays, q, qd, spheres, law, starts, ends, _distances(q, center))
     d_stop = radius + DAMPER_MARGIN * (0.8 - radius)
     gamma = min(1.0, PARAMS.escape_speed * PERIOD / (0.8 - d_stop))
     h0 = d0 - d_stop

@@ -534,7 +534,14 @@ def limit_step(
 
 @njit(cache=True)
 def _step_scale(
-    chain: ChainArrays, q: FloatArray, qd: FloatArray, spheres: SphereArrays, params: LawParams
+    chain: ChainArrays,
+    q: FloatArray,
+    qd: FloatArray,
+    spheres: SphereArrays,
+    params: LawParams,
+    starts: FloatArray,
+    ends: FloatArray,
+    distances: FloatArray,
 ) -> float:
     """The largest of 1, 1/2, ..., 1/16, 0 by which qd may be scaled so that, one period on, every
     (capsule, sphere) pair inside its zone at the start or the end of the step keeps the velocity
@@ -550,13 +557,19 @@ def _step_scale(
     Pairs outside their zone at both ends are left alone (a far sphere coming fast is not a
     reason to stop the arm). Only a moving sphere can leave no factor admissible (standing still
     keeps every static pair's bound); the factor with the largest least slack is then taken.
+
+    Args:
+        starts, ends: the capsules' world end points at q, each shape (k, 3).
+        distances: centre-to-capsule distances at q, shape (k, s).
+
+    A pair is evaluated at the end of a trial step only if it could be in its zone there: no point
+    of a rigidly moved segment moves further than its farther end point, so a pair whose start
+    distance exceeds d_m by more than that and the sphere's own displacement is skipped.
     """
     n_spheres = spheres.centers.shape[0]
     n_bodies = chain.body_links.shape[0]
     if params.period <= 0.0 or n_spheres == 0:
         return 1.0
-    rotations, origins, _ = joint_poses(chain, q)
-    starts, ends = body_segments(chain, rotations, origins)
     d_safe = np.empty((n_bodies, n_spheres))
     d_stop = np.empty((n_bodies, n_spheres))
     h_allowed = np.empty((n_bodies, n_spheres))
@@ -566,23 +579,34 @@ def _step_scale(
             d_safe[b, j] = spheres.safety_radii[j] + chain.body_radii[b]
             contact = spheres.radii[j] + chain.body_radii[b]
             d_stop[b, j] = contact + DAMPER_MARGIN * (d_safe[b, j] - contact)
-            d = segment_distance(starts[b], ends[b], spheres.centers[j])[1]
+            d = distances[b, j]
             inside[b, j] = d < d_safe[b, j]
             h = d - d_stop[b, j]
             gamma = min(1.0, params.escape_speed * params.period / (d_safe[b, j] - d_stop[b, j]))
             h_allowed[b, j] = (1.0 - gamma) * h if h > 0.0 else h
     centers = spheres.centers + params.period * spheres.velocities
+    sphere_moves = np.empty(n_spheres)
+    for j in range(n_spheres):
+        sphere_moves[j] = params.period * np.sqrt(
+            _dot(spheres.velocities[j], spheres.velocities[j])
+        )
     best, best_slack = 0.0, -np.inf
     scale = 1.0
     for trial in range(6):
         if trial == 5:
             scale = 0.0
         rotations, origins, _ = joint_poses(chain, q + (scale * params.period) * qd)
-        starts, ends = body_segments(chain, rotations, origins)
+        new_starts, new_ends = body_segments(chain, rotations, origins)
         slack = np.inf
         for b in range(n_bodies):
+            moved = max(
+                np.sqrt(_dot(new_starts[b] - starts[b], new_starts[b] - starts[b])),
+                np.sqrt(_dot(new_ends[b] - ends[b], new_ends[b] - ends[b])),
+            )
             for j in range(n_spheres):
-                d = segment_distance(starts[b], ends[b], centers[j])[1]
+                if not inside[b, j] and distances[b, j] - moved - sphere_moves[j] >= d_safe[b, j]:
+                    continue  # cannot be in its zone at the end of this step
+                d = segment_distance(new_starts[b], new_ends[b], centers[j])[1]
                 if inside[b, j] or d < d_safe[b, j]:
                     slack = min(slack, d - d_stop[b, j] - h_allowed[b, j])
         if slack >= 0.0:
@@ -647,12 +671,14 @@ def joint_velocity(
     pair_d = np.empty(pairs)
     n_active = 0
     n_in_zone = 0  # pairs inside their zone, at the true centres (whatever the method does)
+    distances = np.empty((n_bodies, n_spheres))
     zone_centers = spheres.centers + params.lookahead * spheres.velocities
     for b in range(n_bodies):
         link = chain.body_links[b]
         radius = chain.body_radii[b]
         for j in range(n_spheres):
             t, d = segment_distance(starts[b], ends[b], spheres.centers[j])
+            distances[b, j] = d
             if d < spheres.safety_radii[j] + radius:
                 n_in_zone += 1
             clearance = d - spheres.radii[j] - radius
@@ -775,7 +801,7 @@ def joint_velocity(
             limit_scale = keep
             limiting_joint, limit_kind = limited[slowest - n_active], POSITION_LIMIT
     if params.discrete_damper:
-        qd *= _step_scale(chain, q, qd, spheres, params)
+        qd *= _step_scale(chain, q, qd, spheres, params, starts, ends, distances)
     scale, joint, kind = limit_step(chain, q, qd, params.period)
     if scale < 1.0:
         qd *= scale
