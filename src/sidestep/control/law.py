@@ -337,11 +337,11 @@ def _deviate_tip(
 
 
 @njit(cache=True)
-def _any_short(gradients: FloatArray, floors: FloatArray, qd: FloatArray, positive: bool) -> bool:
-    """Whether some row k has J_d,k qd < floor_k (with ``positive``: among rows whose floor is
-    > 0 only). gradients shape (p, n), floors (p,), qd (n,)."""
+def _must_escape(gradients: FloatArray, floors: FloatArray, qd: FloatArray) -> bool:
+    """Whether some row k that must move away (floor_k > 0) has J_d,k qd < floor_k.
+    gradients shape (p, n), floors (p,), qd (n,)."""
     for k in range(floors.shape[0]):
-        if (floors[k] > 0.0 or not positive) and _dot(gradients[k], qd) < floors[k]:
+        if floors[k] > 0.0 and _dot(gradients[k], qd) < floors[k]:
             return True
     return False
 
@@ -424,7 +424,7 @@ def _velocity_damper(
     # and still does not: the tip gives way. Corrections along J_d itself (off the null space),
     # swept over every row still short of its floor, so the escape drives no other link in and
     # no joint past its limit row.
-    if off_path and _any_short(gradients[:escape_rows], floors[:escape_rows], qd, True):
+    if off_path and _must_escape(gradients[:escape_rows], floors[:escape_rows], qd):
         for _ in range(sweeps):
             corrected = False
             for k in range(p):
@@ -721,19 +721,6 @@ def joint_velocity(
         weighted_priority[k] = weight * priority(pair_d[k], d_full, d_safe)
         total_priority += weighted_priority[k]
 
-    # The closest points, n0 and J_d (eq 12) of the active pairs.
-    x0 = np.empty((n_active, 3))
-    n0 = np.empty((n_active, 3))
-    gradients = np.zeros((n_active, n))
-    for k in range(n_active):
-        b = pair_body[k]
-        j = pair_sphere[k]
-        for r in range(3):
-            x0[k, r] = starts[b, r] + pair_t[k] * (ends[b, r] - starts[b, r])
-            n0[k, r] = (x0[k, r] - zone_centers[j, r]) / pair_d[k]
-        link = chain.body_links[b]
-        distance_gradient(chain.joint_types, origins, axes, link, x0[k], n0[k], gradients[k])
-
     # Primary task, slowed by (1 - Lambda), plus the tip's deviation.
     xd_cmd = (1.0 - total_priority) * xd_ee if params.blend_primary else xd_ee.copy()
     tip_in_zone = False
@@ -748,15 +735,23 @@ def joint_velocity(
     qd = qd_primary.copy()
     gain = params.nullspace_gain if params.literal_gain else 1.0
     rows = np.zeros((n_active, n))
+    gradients = np.zeros((n_active, n))
     floors = np.zeros(n_active)
+    x0 = np.empty(3)
+    n0 = np.empty(3)
     for k in range(n_active):
         b = pair_body[k]
         j = pair_sphere[k]
+        for r in range(3):
+            x0[r] = starts[b, r] + pair_t[k] * (ends[b, r] - starts[b, r])
+            n0[r] = (x0[r] - zone_centers[j, r]) / pair_d[k]
+        link = chain.body_links[b]
+        distance_gradient(chain.joint_types, origins, axes, link, x0, n0, gradients[k])
         _project_row(gradients[k], P, gain, rows[k])
         d_safe = spheres.safety_radii[j] + chain.body_radii[b]
         d_stop = spheres.radii[j] + chain.body_radii[b]
         d_stop += DAMPER_MARGIN * (d_safe - d_stop)
-        approach = _dot(n0[k], spheres.velocities[j])  # > 0: the sphere closes in
+        approach = _dot(n0, spheres.velocities[j])  # > 0: the sphere closes in
         floors[k] = approach - params.escape_speed * (pair_d[k] - d_stop) / (d_safe - d_stop)
         target = escape_gain(pair_d[k], d_safe) * params.escape_speed
         if params.feedforward:

@@ -64,14 +64,21 @@ class MotionArrays(NamedTuple):
 
 
 @njit(cache=True)
+def _last_time_at_or_before(times: FloatArray, t: float) -> int:
+    """Index of the last of ``times`` (increasing, shape (k,)) that is <= t; -1 if none is."""
+    j = -1
+    while j + 1 < times.shape[0] and times[j + 1] <= t:
+        j += 1
+    return j
+
+
+@njit(cache=True)
 def motion_position(times: FloatArray, points: FloatArray, t: float, out: FloatArray) -> None:
     """Write the centre at time t into ``out`` (3,): ``np.interp`` of each coordinate over
     ``times`` (k,) and ``points`` (k, 3), with numpy's arithmetic (rest before the first time and
     after the last)."""
     k = times.shape[0]
-    j = -1  # the last time <= t
-    while j + 1 < k and times[j + 1] <= t:
-        j += 1
+    j = _last_time_at_or_before(times, t)
     for r in range(3):
         if j < 0:
             out[r] = points[0, r]
@@ -92,9 +99,7 @@ def motion_velocity(times: FloatArray, points: FloatArray, t: float, out: FloatA
     """Write the velocity at time t into ``out`` (3,): the slope of the segment that starts at
     or before t (zero before the first time and from the last on)."""
     k = times.shape[0]
-    j = -1
-    while j + 1 < k and times[j + 1] <= t:
-        j += 1
+    j = _last_time_at_or_before(times, t)
     for r in range(3):
         if j < 0 or j >= k - 1:
             out[r] = 0.0
