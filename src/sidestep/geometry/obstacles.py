@@ -18,6 +18,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from sidestep.frozen import KeepsArraysReadOnly
 from sidestep.robots.chain import FloatArray, IntArray
 
 
@@ -125,7 +126,7 @@ def spheres_at(
 
 
 @dataclass(frozen=True, eq=False)
-class Motion:
+class Motion(KeepsArraysReadOnly):
     """Piecewise-linear motion through ``points`` at increasing ``times``.
 
     Attributes:
@@ -224,7 +225,7 @@ class Sphere:
 
 
 @dataclass(frozen=True, eq=False)
-class Obstacles:
+class Obstacles(KeepsArraysReadOnly):
     """A fixed set of spheres, evaluated in batch at any time."""
 
     spheres: tuple[Sphere, ...]

@@ -19,6 +19,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
+from sidestep.frozen import KeepsArraysReadOnly
 from sidestep.robots.chain import FloatArray
 
 
@@ -109,7 +110,7 @@ def position_remaining(points: FloatArray, rest: FloatArray, tip: FloatArray, ta
 
 
 @dataclass(frozen=True, eq=False)
-class TipPath:
+class TipPath(KeepsArraysReadOnly):
     """A polyline from the start position through the waypoints.
 
     Attributes:

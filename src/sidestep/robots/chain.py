@@ -25,6 +25,8 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from sidestep.frozen import KeepsArraysReadOnly
+
 REVOLUTE = 0
 PRISMATIC = 1
 
@@ -113,7 +115,7 @@ def _no_limits() -> FloatArray:
 
 
 @dataclass(frozen=True, eq=False)
-class Chain:
+class Chain(KeepsArraysReadOnly):
     """A serial chain of revolute and prismatic joints (frozen; arrays are read-only).
 
     Build one with a model function (`sidestep.robots.planar`, `sidestep.robots.sliding`,
