@@ -250,7 +250,7 @@ def sidestep_methods() -> list[Method]:
     try:
         from sidestep.control.law import joint_velocity
 
-        args = (controller._arrays, controller._law, controller._slide_state)
+        args = (controller._arrays, controller._law, controller._law_state)
         chain, law_params, axis = args
         joint_velocity(chain, Q_READY, XD, spheres, law_params, axis, NO_BIAS, NO_WAYPOINT)
 
@@ -263,7 +263,7 @@ def sidestep_methods() -> list[Method]:
                 "sidestep gp-wadv: kernel alone (joint_velocity)",
                 kernel,
                 "sidestep.control.law.joint_velocity(controller._arrays, q, XD, spheres, "
-                "controller._law, controller._slide_state), called from Python (no input checks, "
+                "controller._law, controller._law_state), called from Python (no input checks, "
                 "no VelocityCommand)",
             )
         )

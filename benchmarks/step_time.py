@@ -241,7 +241,7 @@ def _compiled_loop(
     xd_ee: FloatArray,
     spheres: SphereArrays,
     params: object,
-    slide_state: FloatArray,
+    law_state: FloatArray,
     calls: int,
 ) -> float:
     """Call `joint_velocity` ``calls`` times inside compiled code (no dispatch per call)."""
@@ -249,7 +249,7 @@ def _compiled_loop(
     bias = np.zeros(q.shape[0])
     waypoint = np.full(3, np.nan)
     for _ in range(calls):
-        total += joint_velocity(chain, q, xd_ee, spheres, params, slide_state, bias, waypoint)[0][0]
+        total += joint_velocity(chain, q, xd_ee, spheres, params, law_state, bias, waypoint)[0][0]
     return total
 
 
@@ -337,7 +337,7 @@ def kernel_runner(
     controller: Controller, q: FloatArray, xd_ee: FloatArray, spheres: SphereArrays
 ) -> Runner:
     """Steps through `joint_velocity` called from Python, with the arguments evaluate passes."""
-    chain, params, axis = controller._arrays, controller._law, controller._slide_state
+    chain, params, axis = controller._arrays, controller._law, controller._law_state
 
     def run(calls: int) -> None:
         for _ in range(calls):
@@ -352,7 +352,7 @@ def compiled_runner(
     controller: Controller, q: FloatArray, xd_ee: FloatArray, spheres: SphereArrays
 ) -> Runner:
     """Steps through `joint_velocity` called from a compiled loop."""
-    chain, params, axis = controller._arrays, controller._law, controller._slide_state
+    chain, params, axis = controller._arrays, controller._law, controller._law_state
 
     def run(calls: int) -> None:
         _compiled_loop(chain, q, xd_ee, spheres, params, axis, calls)

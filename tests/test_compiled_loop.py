@@ -94,7 +94,11 @@ def _compiled(problem: Problem, method: str, monkeypatch: pytest.MonkeyPatch) ->
 def test_compiled_plan_equals_the_stepwise_plan(
     name: str, method: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    # the step-by-step loop does not recover from stalls (`sidestep.planning.recovery`)
     problem = _problem(name)
+    problem = dataclasses.replace(
+        problem, params=dataclasses.replace(problem.params, recovery=False)
+    )
     assert_same(_compiled(problem, method, monkeypatch), plan_stepwise(problem, method))
 
 
@@ -146,7 +150,10 @@ def test_no_obstacles(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def test_progress_is_reported_between_chunks_without_changing_the_plan() -> None:
-    problem = _problem("robots/panda-spheres")
+    problem = _problem("robots/panda-spheres")  # without the recovery's jumps: steps 250, 500, ...
+    problem = dataclasses.replace(
+        problem, params=dataclasses.replace(problem.params, recovery=False)
+    )
     calls: list[tuple[int, int]] = []
     trajectory = plan(problem, progress=lambda step, limit: calls.append((step, limit)))
     assert trajectory.steps > 2 * PROGRESS_STEPS

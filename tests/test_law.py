@@ -12,7 +12,7 @@ from sidestep.control.law import (
     LawParams,
     SphereArrays,
     escape_gain,
-    initial_slide_state,
+    initial_law_state,
     joint_velocity,
     priority,
 )
@@ -410,7 +410,14 @@ def test_single_pair_closest_point_velocity(
     )
     params = _single_pair_params(literal, compensate, sigma0)
     qd, clearance, closest, Lambda, n_active, tip_in_zone, *_ = joint_velocity(
-        arr, q_arr, xd_ee, spheres, params, initial_slide_state(), np.zeros(len(q_arr)), NO_WAYPOINT
+        arr,
+        q_arr,
+        xd_ee,
+        spheres,
+        params,
+        initial_law_state(len(q_arr)),
+        np.zeros(len(q_arr)),
+        NO_WAYPOINT,
     )
     assume(n_active == 1)
     assert not tip_in_zone
@@ -466,7 +473,7 @@ def test_literal_gain_scales_the_avoidance_term_by_one_over_k(
         feedforward=True,
         priority_by_contact=True,
     )
-    axis = initial_slide_state()
+    axis = initial_law_state(len(q))
     none = np.zeros(len(q))
     derived = joint_velocity(arr, q, xd, spheres, base, axis, none, NO_WAYPOINT)
     literal = joint_velocity(

@@ -83,3 +83,19 @@ def test_recovery_finds_a_way_on_where_the_law_alone_stalls() -> None:
     assert plan(problem).status == "reached"
     alone = replace(problem, params=replace(problem.params, recovery=False))
     assert plan(alone).status == "stalled"
+
+
+def test_a_self_motion_longer_than_the_stall_window_is_not_a_stall() -> None:
+    """`robots/panda-spheres` stalls without recovery; its self-motions take longer than the
+    stall window (the tip is held, so no progress by design), and the loop once declared every
+    candidate stalled half-way through its self-motion, so none was ever kept."""
+    from sidestep.control.methods import get_method
+    from sidestep.planning.planner import _recovery_plan
+
+    problem = load_scenario("robots/panda-spheres").problem
+    law = get_method("gp-wadv").configure(problem.chain, problem.params, problem.path.dt)
+    recovery = _recovery_plan(problem, "gp-wadv", law)
+    assert recovery is not None and recovery.motion_steps > problem.stall_steps
+    assert plan(problem).status == "reached"
+    alone = replace(problem, params=replace(problem.params, recovery=False))
+    assert plan(alone).status == "stalled"

@@ -129,6 +129,17 @@ def test_no_joint_outside_the_urdf_limits(planned) -> None:  # type: ignore[no-u
     assert np.all(speeds <= limits * (1 + 1e-12)), name
 
 
+def test_no_interior_step_exceeds_the_acceleration_limits(planned) -> None:  # type: ignore[no-untyped-def]
+    """Issue 10/12: every interior step's finite-difference acceleration within the robot's
+    published limits (the start from rest and the stop at the end are reported apart)."""
+    from sidestep.planning.metrics import joint_accelerations
+
+    name, scenario, trajectory = planned
+    limits = scenario.problem.chain.acceleration_limits
+    accel = np.abs(joint_accelerations(trajectory, scenario.problem.path.dt))
+    assert np.all(accel <= limits * (1 + 1e-9)), (name, float((accel / limits).max()))
+
+
 def test_the_summary_reports_the_limits(planned) -> None:  # type: ignore[no-untyped-def]
     from sidestep import summarize
 

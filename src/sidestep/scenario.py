@@ -274,6 +274,7 @@ class AvoidanceSpec(_Strict):
     directional_blend: bool = AvoidanceParams.directional_blend
     joint_weights: Annotated[list[PositiveFloat], Field(min_length=1)] | None = None
     recovery: bool = AvoidanceParams.recovery
+    acceleration_limits: bool = AvoidanceParams.acceleration_limits
 
     @model_validator(mode="after")
     def _ordered(self) -> AvoidanceSpec:
@@ -526,6 +527,7 @@ class Scenario:
             directional_blend=a.directional_blend,
             joint_weights=None if a.joint_weights is None else tuple(a.joint_weights),
             recovery=a.recovery,
+            acceleration_limits=a.acceleration_limits,
         )
         if a.joint_weights is not None and len(a.joint_weights) != chain.n_joints:
             raise ScenarioError(

@@ -77,6 +77,10 @@ FILTER_SOFTNESS = 0.1
 #: The safety filter stops once a sweep moves no residual by more than this fraction of v0.
 FILTER_TOLERANCE = 1e-6
 
+#: Elements of the kernel's state (`initial_law_state`): the circulation axis, whether the tip
+#: is going round, and from `PREVIOUS_VELOCITY` on the last cycle's joint velocity.
+GOING_ROUND, PREVIOUS_VELOCITY = 3, 4
+
 #: The tip stops going round a zone once its command points out of it by more than this share of
 #: its speed (`_deviate_tip`'s hysteresis).
 SLIDE_EXIT = 0.2
@@ -85,7 +89,7 @@ SLIDE_EXIT = 0.2
 WEIGHTED_PAIRS, CLOSEST_PAIR, GRADIENT = 0, 1, 2
 
 #: Kinds of the limit that scaled a step (`joint_velocity`'s ``limit_kind``).
-NO_LIMIT, POSITION_LIMIT, VELOCITY_LIMIT = 0, 1, 2
+NO_LIMIT, POSITION_LIMIT, VELOCITY_LIMIT, ACCELERATION_LIMIT = 0, 1, 2, 3
 
 
 class LawParams(NamedTuple):
@@ -132,6 +136,9 @@ class LawParams(NamedTuple):
             u = qd / joint_scales, so J^+ and P are the weighted pseudo-inverse and projector of
             the metric W = diag(joint_scales)^-2 (a prismatic joint's scale is a length: the
             plan does not depend on the length unit); all 1 is the Moore-Penrose metric.
+        acceleration_limits: shape (n,), rad/s^2 or length/s^2 (inf: none): the safety filter
+            keeps each joint's velocity within limit * period of the last cycle's (from rest
+            at the first); a hard bound, where the dampers are soft (the arm cannot do more).
     """
 
     avoid: bool
@@ -151,6 +158,7 @@ class LawParams(NamedTuple):
     limit_time: float
     period: float
     joint_scales: FloatArray
+    acceleration_limits: FloatArray
     pair_weighting: int = WEIGHTED_PAIRS
     blend_primary: bool = True
     discrete_damper: bool = False
@@ -159,10 +167,12 @@ class LawParams(NamedTuple):
     tip_weight: float = 0.0
 
 
-def initial_slide_state() -> FloatArray:
-    """The kernel's state before the first cycle (`joint_velocity`'s ``slide_state``): no way
-    round chosen, not going round."""
-    return np.array([np.nan, np.nan, np.nan, 0.0])
+def initial_law_state(n: int) -> FloatArray:
+    """The kernel's state before the first cycle (`joint_velocity`'s ``law_state``) of an arm of
+    ``n`` joints, shape (4 + n,): no way round chosen, not going round, at rest."""
+    state = np.zeros(PREVIOUS_VELOCITY + n)
+    state[:GOING_ROUND] = np.nan
+    return state
 
 
 @njit(cache=True)
@@ -330,9 +340,10 @@ def _deviate_tip(
     in act as one surface: its normal is the eq-19-weighted mean of their
     normals and its priority the largest of their lambdas; each zone adds its own escape velocity
     lambda alpha v0 n (lambda: that zone's priority, so the push fades out towards the zone's
-    edge instead of holding the tip at a balance with the path command). ``slide_state``, shape
-    (4,), keeps the way round (the axis, elements 0-2, see `_slide`; NaN once the tip is outside
-    every zone) and whether the tip is going round (element 3: 1.0 or 0.0). Going round starts
+    edge instead of holding the tip at a balance with the path command). ``slide_state`` (the
+    kernel's state, `initial_law_state`) keeps the way round (the axis, elements 0-2, see
+    `_slide`; NaN once the tip is outside every zone) and whether the tip is going round
+    (element `GOING_ROUND`: 1.0 or 0.0). Going round starts
     when the command points into the surface and stops only once it points out by more than
     `SLIDE_EXIT` of its speed: without that hysteresis a command along the surface flipped
     between going round and straight at every step (seen: 372 reversals of the joint velocity in
@@ -371,8 +382,8 @@ def _deviate_tip(
         push += speed * n_j
     norm = np.sqrt(np.sum(normal**2))
     if norm <= 0.0:
-        slide_state[:3] = np.nan
-        slide_state[3] = 0.0
+        slide_state[:GOING_ROUND] = np.nan
+        slide_state[GOING_ROUND] = 0.0
         return False
     normal /= norm
     command = np.zeros(3)
@@ -383,11 +394,11 @@ def _deviate_tip(
             reachable[rows[r]] = J[r]
     inward = np.sum(normal * command)
     speed = np.sqrt(np.sum(command**2))
-    if inward < 0.0 or (slide_state[3] == 1.0 and inward < SLIDE_EXIT * speed):
-        _slide(command, normal, inward, lam, slide_state[:3], reachable)
-        slide_state[3] = 1.0
+    if inward < 0.0 or (slide_state[GOING_ROUND] == 1.0 and inward < SLIDE_EXIT * speed):
+        _slide(command, normal, inward, lam, slide_state[:GOING_ROUND], reachable)
+        slide_state[GOING_ROUND] = 1.0
     else:
-        slide_state[3] = 0.0
+        slide_state[GOING_ROUND] = 0.0
     command += push
     for r in range(rows.shape[0]):
         if rows[r] < 3:
@@ -488,13 +499,18 @@ def _filter(
     limited: IntArray,
     limit_gradients: FloatArray,
     limit_floors: FloatArray,
+    previous: FloatArray,
 ) -> tuple[FloatArray, int, int, float]:
     """Eq 20's velocity ``u`` (scaled coordinates, shape (n,)) through the safety filter
     (`sidestep.control.filter.safety_filter`): every active pair's velocity damper (rows
     ``gradients``, shape (p, n), floors (p,)), every joint-limit damper (``limit_gradients``,
     ``limit_floors``, for the joints ``limited``) and each joint's speed limit and position limits
     within one period, solved together with the least change of u, a change of the tip's
-    velocity weighted by ``params.tip_weight``.
+    velocity weighted by ``params.tip_weight``; and, where the robot has acceleration limits,
+    each joint within ``acceleration_limits * period`` of its ``previous`` velocity (shape (n,),
+    rad/s or length/s). Those bounds are hard and the dampers soft: a sphere that would need
+    more than the arm can do is met as well as the arm can (measured: one more collision with a
+    moving sphere in 300 Panda scenarios, none with a static one).
 
     The velocity damper (Faverjon & Tournassoud 1987) lets a pair's distance shrink at most at
     v0 (d - d_s) / (d_m - d_s), d_s just outside contact (`DAMPER_MARGIN`), so d_s is approached
@@ -505,7 +521,8 @@ def _filter(
     Returns:
         u: the filtered velocity, shape (n,).
         limiting_joint: the joint whose limit row or bound binds hardest (-1 if none).
-        limit_kind: `POSITION_LIMIT` or `VELOCITY_LIMIT` for it (`NO_LIMIT` if none).
+        limit_kind: `POSITION_LIMIT`, `VELOCITY_LIMIT` or `ACCELERATION_LIMIT` for it (`NO_LIMIT`
+            if none).
         limit_scale: where a joint's limit binds, the share of the tip's commanded velocity
             kept (its projection on the command, in [0, 1]); 1 otherwise.
     """
@@ -524,13 +541,24 @@ def _filter(
         delta[p + k] = (FILTER_SOFTNESS * LIMIT_DAMPING * scales[limited[k]]) ** 2
     lo = np.empty(n)
     hi = np.empty(n)
+    # per joint, whether its acceleration limit tightened its lower (0) and upper (1) bound
+    by_accel = np.zeros((n, 2), dtype=np.bool_)
     for j in range(n):
         low, high = -chain.velocity_limits[j], chain.velocity_limits[j]
         if params.period > 0.0:
             low = max(low, (chain.lower[j] - q[j]) / params.period)
             high = min(high, (chain.upper[j] - q[j]) / params.period)
-        lo[j] = min(low, high) / scales[j]
-        hi[j] = high / scales[j]
+        low = min(low, high)
+        change = params.acceleration_limits[j] * params.period
+        if change < np.inf and params.period > 0.0:
+            # the nearest velocities to the last one that the speed and position bounds allow
+            by_accel[j, 0] = previous[j] - change > low
+            by_accel[j, 1] = previous[j] + change < high
+            low, high = (
+                min(max(low, previous[j] - change), high),
+                max(min(high, previous[j] + change), low),
+            )
+        lo[j], hi[j] = low / scales[j], high / scales[j]
     tolerance = FILTER_TOLERANCE * params.escape_speed
     filtered, mu, bound_mu = safety_filter(
         u, J, params.tip_weight, G, h, delta, lo, hi, params.filter_sweeps, tolerance
@@ -544,7 +572,10 @@ def _filter(
             strongest = abs(bound_mu[j])
             joint = j
             at_speed = abs(filtered[j] * scales[j]) >= chain.velocity_limits[j] * (1.0 - 1e-9)
-            kind = VELOCITY_LIMIT if at_speed else POSITION_LIMIT
+            if by_accel[j, 0 if bound_mu[j] > 0.0 else 1]:
+                kind = ACCELERATION_LIMIT
+            else:
+                kind = VELOCITY_LIMIT if at_speed else POSITION_LIMIT
     scale = 1.0
     if joint >= 0:
         wanted = _matvec(J, u)
@@ -657,7 +688,7 @@ def joint_velocity(
     xd_ee: FloatArray,
     spheres: SphereArrays,
     params: LawParams,
-    slide_state: FloatArray,
+    law_state: FloatArray,
     bias: FloatArray,
     waypoint: FloatArray,
 ) -> tuple[FloatArray, FloatArray, IntArray, float, int, bool, float, int, int]:
@@ -670,9 +701,10 @@ def joint_velocity(
             rows).
         spheres: the obstacles at this instant.
         params: the method's configuration.
-        slide_state: state kept between calls, shape (4,), NaN initially (0.0 in element 3): the
-            axis the tip circulates about round the zones it is in (see `_slide`), and whether it
-            is going round (`_deviate_tip`); updated in place.
+        law_state: state kept between calls, shape (4 + n,), from `initial_law_state`: the
+            axis the tip circulates about round the zones it is in (see `_slide`), whether it is
+            going round (`_deviate_tip`), and the last cycle's joint velocity (the acceleration
+            limits' reference); updated in place.
         bias: a secondary joint velocity, shape (n,) (zeros for none): its part in the null
             space (in the law's metric) is added before the safety filter, so it moves the
             arm without moving the tip and never against a damper or limit (the planner's
@@ -693,7 +725,7 @@ def joint_velocity(
             the primary motion's share kept where a joint's limit band slowed the path, times the
             scale of the whole velocity where it would pass a speed or position limit.
         limiting_joint: the joint whose limit set it last (-1 if none).
-        limit_kind: `NO_LIMIT`, `POSITION_LIMIT` or `VELOCITY_LIMIT`.
+        limit_kind: `NO_LIMIT`, `POSITION_LIMIT`, `VELOCITY_LIMIT` or `ACCELERATION_LIMIT`.
     """
     n = q.shape[0]
     n_spheres = spheres.centers.shape[0]
@@ -803,7 +835,7 @@ def joint_velocity(
     tip_in_zone = False
     if params.avoid and params.ee_deviation:
         tip_in_zone = _deviate_tip(
-            chain, origins[n], J, xd_cmd, zone_centers, spheres, params, slide_state, waypoint
+            chain, origins[n], J, xd_cmd, zone_centers, spheres, params, law_state, waypoint
         )
     qd_primary = _matvec(J_pinv, xd_cmd)
     qd_ref = qd_primary if params.compensate_actual else u_path
@@ -850,6 +882,7 @@ def joint_velocity(
             limited,
             limit_gradients,
             limit_floors,
+            law_state[PREVIOUS_VELOCITY:],
         )
     for i in range(n):
         qd[i] *= scales[i]
@@ -860,6 +893,7 @@ def joint_velocity(
         qd *= scale
         limit_scale *= scale
         limiting_joint, limit_kind = joint, kind
+    law_state[PREVIOUS_VELOCITY:] = qd
     return (
         qd,
         link_clearance,
@@ -880,7 +914,7 @@ def joint_velocity_from_tuples(
     xd_ee: FloatArray,
     spheres: tuple,  # type: ignore[type-arg]
     params: tuple,  # type: ignore[type-arg]
-    slide_state: FloatArray,
+    law_state: FloatArray,
     bias: FloatArray,
     waypoint: FloatArray,
 ) -> tuple[FloatArray, FloatArray, IntArray, float, int, bool, float, int, int]:
@@ -893,7 +927,7 @@ def joint_velocity_from_tuples(
         xd_ee,
         SphereArrays(*spheres),
         LawParams(*params),
-        slide_state,
+        law_state,
         bias,
         waypoint,
     )

@@ -33,13 +33,14 @@ from typing import Literal, Protocol
 import numpy as np
 
 from sidestep.control.law import (
+    ACCELERATION_LIMIT,
     CLOSEST_PAIR,
     GRADIENT,
     NO_LIMIT,
     POSITION_LIMIT,
     VELOCITY_LIMIT,
     LawParams,
-    initial_slide_state,
+    initial_law_state,
     joint_velocity_from_tuples,
 )
 from sidestep.errors import MethodUnavailableError
@@ -47,11 +48,13 @@ from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import PRISMATIC, Chain, FloatArray, IntArray
 
 NullspaceForm = Literal["derived", "literal"]
-LimitKind = Literal["", "position", "velocity"]
-_LIMIT_KINDS: dict[int, LimitKind] = {
+LimitKind = Literal["", "position", "velocity", "acceleration"]
+#: The names of the law's limit kinds (`sidestep.control.law.NO_LIMIT`, ...).
+LIMIT_KINDS: dict[int, LimitKind] = {
     NO_LIMIT: "",
     POSITION_LIMIT: "position",
     VELOCITY_LIMIT: "velocity",
+    ACCELERATION_LIMIT: "acceleration",
 }
 
 
@@ -80,6 +83,10 @@ class AvoidanceParams:
         joint_weights: the joint metric, one positive weight per joint (cost w_j qd_j^2); None
             gives the physical default of `joint_scales` (1 per revolute joint, 1 / reach^2 per
             prismatic joint), so a plan does not depend on the length unit.
+        acceleration_limits: keep each joint within the robot's acceleration limits
+            (`Chain.acceleration_limits`, where it has them) from one control period to the
+            next, from rest, in the safety filter; a damper that could not otherwise be met
+            overrides them (`sidestep.control.law.ACCEL_YIELD`).
         recovery: when a plan stalls, search the self-motion for a configuration from which
             progress resumes (the paper's Remark 1, `sidestep.planning.recovery`; only methods
             whose registry entry ``recovers``).
@@ -104,6 +111,7 @@ class AvoidanceParams:
     directional_blend: bool = True
     joint_weights: tuple[float, ...] | None = None
     recovery: bool = True
+    acceleration_limits: bool = True
 
     def __post_init__(self) -> None:
         positive = {
@@ -262,6 +270,11 @@ def _gp_wadv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
         directional_blend=p.directional_blend,
         tip_weight=TIP_WEIGHT / chain.reach**2,
         joint_scales=joint_scales(chain, p.joint_weights),
+        acceleration_limits=(
+            np.array(chain.acceleration_limits, dtype=float)
+            if p.acceleration_limits
+            else np.full(chain.n_joints, np.inf)
+        ),
     )
 
 
@@ -284,6 +297,7 @@ def _paper_literal(chain: Chain, p: AvoidanceParams, period: float) -> LawParams
         limit_time=p.limit_time,
         period=period,
         joint_scales=np.ones(chain.n_joints),  # the Moore-Penrose metric, as printed
+        acceleration_limits=np.full(chain.n_joints, np.inf),
     )
 
 
@@ -418,12 +432,14 @@ class Controller:
         self._law = self.method.configure(chain, params, period)
         self._arrays_tuple = tuple(self._arrays)
         self._law_tuple = tuple(self._law)
-        self._slide_state = initial_slide_state()
+        self._law_state = initial_law_state(chain.n_joints)
         self._no_bias = np.zeros(chain.n_joints)
 
     def reset(self) -> None:
-        """Forget the way round the obstacles the tip was taking (state kept between cycles)."""
-        self._slide_state[:] = initial_slide_state()
+        """Forget the state kept between cycles: the way round the obstacles the tip was taking,
+        and the last velocity (the acceleration limits' reference: the arm is taken to be at
+        rest, as at the first cycle)."""
+        self._law_state[:] = initial_law_state(self.chain.n_joints)
 
     def spheres(
         self, spheres: FloatArray | list[list[float]], velocities: FloatArray | None = None
@@ -470,7 +486,9 @@ class Controller:
         space), keeps the safety zones from holding the tip off it; None if not known.
 
         The controller remembers which way the tip goes round the safety zones it is in, until it
-        leaves them (`reset` forgets it).
+        leaves them, and the velocity it last commanded: where the robot has acceleration limits
+        (and ``period`` > 0), each joint's next velocity stays within limit * period of it, from
+        rest at the first call (`reset` forgets both).
         """
         q = np.ascontiguousarray(q, dtype=float)
         xd_ee = np.ascontiguousarray(xd_ee, dtype=float)
@@ -494,7 +512,7 @@ class Controller:
             xd_ee,
             tuple(spheres),
             self._law_tuple,
-            self._slide_state,
+            self._law_state,
             self._no_bias,
             self._waypoint(waypoint),
         )
@@ -508,7 +526,7 @@ class Controller:
             tip_in_zone,
             scale,
             joint,
-            _LIMIT_KINDS[kind],
+            LIMIT_KINDS[kind],
         )
 
     def _waypoint(self, waypoint: FloatArray | None) -> FloatArray:

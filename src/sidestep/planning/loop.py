@@ -234,7 +234,7 @@ def run_steps(
     levers: tuple[FloatArray, float],
     limits: tuple[int, int],
     q: FloatArray,
-    slide_state: FloatArray,
+    law_state: FloatArray,
     state: IntArray,
     fstate: FloatArray,
     record_fields: tuple,  # type: ignore[type-arg]
@@ -257,14 +257,15 @@ def run_steps(
         levers: the chain's fixed offsets and reach (`sidestep.planning.sweep.displacement_bound`).
         limits: max_steps and stall_steps.
         q: joint positions at step ``state[STEP]``; advanced in place.
-        slide_state: the kernel's state (`joint_velocity`); updated in place.
+        law_state: the kernel's state (`joint_velocity`); updated in place.
         state, fstate: the loop state (`STEP`, `BEST_REMAINING`); updated in place, with
             ``state[STATUS]`` set once the plan ends.
         record_fields: the `Records`, filled from row ``state[ROWS]`` on.
         stop: at most max_steps + 1.
         bias: the kernel's secondary null-space velocity, shape (n,) (`joint_velocity`).
         hold: command no tip motion (the self-motion of a recovery,
-            `sidestep.planning.recovery`); False follows the path.
+            `sidestep.planning.recovery`; no stall is declared during it); False follows the
+            path.
     """
     chain = ChainArrays(*chain_fields)
     law = LawParams(*law_fields)
@@ -299,9 +300,12 @@ def run_steps(
             for r in range(m):
                 waypoint[chain.task_rows[r]] = points[aim, r]
         spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
-        obstacle_moving = moving_sphere_near(chain, q, centers, safety_radii, motion_ends, t)
+        # a recovery's self-motion (``hold``) makes no progress by design: not a stall either
+        obstacle_moving = hold or moving_sphere_near(
+            chain, q, centers, safety_radii, motion_ends, t
+        )
         spheres = SphereArrays(centers, velocities, radii, safety_radii, full_priority_radii)
-        out = joint_velocity(chain, q, xd, spheres, law, slide_state, bias, waypoint)
+        out = joint_velocity(chain, q, xd, spheres, law, law_state, bias, waypoint)
         qd = out[0]
         clearance = out[1].min() if s > 0 else np.inf
         _record(records, row, t, q, tip, rotation, out, aim)
@@ -337,7 +341,7 @@ def run_steps(
                     centers, velocities, radii, safety_radii, full_priority_radii
                 )
                 out = joint_velocity(
-                    chain, q_hit, np.zeros(m), spheres, law, slide_state, bias, waypoint
+                    chain, q_hit, np.zeros(m), spheres, law, law_state, bias, waypoint
                 )
                 _record(records, row, t_hit, q_hit, tip_hit, rotation_hit, out, aim)
                 row += 1

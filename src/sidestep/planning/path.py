@@ -14,6 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, cast
 
+import numba
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
@@ -35,7 +36,15 @@ def _fma_intrinsic(typingctx: Any, a: Any, b: Any, c: Any) -> tuple[Any, Any]:
     return signature, codegen
 
 
-_fma = cast(Callable[[float, float, float], float], intrinsic(_fma_intrinsic))
+def _fma_python(a: float, b: float, c: float) -> float:
+    """a b + c for ``NUMBA_DISABLE_JIT=1`` (an intrinsic cannot run as Python; rounded twice)."""
+    return a * b + c
+
+
+_fma = cast(
+    Callable[[float, float, float], float],
+    _fma_python if numba.config.DISABLE_JIT else intrinsic(_fma_intrinsic),
+)
 
 
 @njit(cache=True)

@@ -15,14 +15,14 @@ from typing import Any, get_type_hints
 
 import numpy as np
 
-from sidestep.control.law import (
-    NO_LIMIT,
-    POSITION_LIMIT,
-    VELOCITY_LIMIT,
-    LawParams,
-    initial_slide_state,
+from sidestep.control.law import LawParams, initial_law_state
+from sidestep.control.methods import (
+    DEFAULT_METHOD,
+    LIMIT_KINDS,
+    StepController,
+    VelocityCommand,
+    get_method,
 )
-from sidestep.control.methods import DEFAULT_METHOD, StepController, VelocityCommand, get_method
 from sidestep.planning.loop import (
     COLLISION,
     COLLISION_BETWEEN,
@@ -65,8 +65,7 @@ _STATUS: dict[int, Status] = {
     DIVERGED: "diverged",
     OVERFLOW: "diverged",
 }
-_LIMIT_KINDS = {NO_LIMIT: "", POSITION_LIMIT: "position", VELOCITY_LIMIT: "velocity"}
-_LIMIT_CODES = {kind: code for code, kind in _LIMIT_KINDS.items()}
+_LIMIT_CODES = {kind: code for code, kind in LIMIT_KINDS.items()}
 #: The type of every `LawParams` field, so the compiled loop always sees the same types.
 _LAW_TYPES = tuple(get_type_hints(LawParams).values())
 
@@ -265,13 +264,15 @@ def _plan_compiled(
         (int(problem.max_steps), int(problem.stall_steps)),
     )
     no_bias = np.zeros(n)
-    if not run_steps.signatures:  # compile (or load) it before timing: wall_time_s is planning
+    # compile (or load) it before timing, wall_time_s is planning (no dispatcher under
+    # NUMBA_DISABLE_JIT=1: nothing to compile)
+    if not getattr(run_steps, "signatures", True):
         state, fstate = initial_state()
         records = Records.allocate(1, n, chain.task_dim)
         run_steps(
             *arguments,
             q.copy(),
-            initial_slide_state(),
+            initial_law_state(n),
             state,
             fstate,
             tuple(records),
@@ -284,7 +285,7 @@ def _plan_compiled(
     records = Records.allocate(problem.max_steps + 2, n, chain.task_dim)
     fields = tuple(records)
     state, fstate = initial_state()
-    slide_state = initial_slide_state()
+    law_state = initial_law_state(n)
     last = problem.max_steps + 1
     recoveries, next_try, next_report = 0, 0, PROGRESS_STEPS
     while state[STATUS] == RUNNING and state[STEP] < last:
@@ -293,7 +294,7 @@ def _plan_compiled(
         if recovery is not None and recoveries < MAX_RECOVERIES:
             due = max(int(state[LAST_PROGRESS]) + recovery.window, next_try)
             stop = min(stop, max(due, step + 1))
-        run_steps(*arguments, q, slide_state, state, fstate, fields, stop, no_bias, False)
+        run_steps(*arguments, q, law_state, state, fstate, fields, stop, no_bias, False)
         step = int(state[STEP])
         if (
             recovery is not None
@@ -303,7 +304,7 @@ def _plan_compiled(
             and stuck(state, recovery)
         ):
             recoveries += 1
-            recover(arguments, recovery, q, slide_state, state, fstate, fields, last)
+            recover(arguments, recovery, q, law_state, state, fstate, fields, last)
             next_try = int(state[STEP]) + recovery.window
         if progress is not None and state[STATUS] == RUNNING and state[STEP] >= next_report:
             progress(int(state[STEP]), problem.max_steps)
@@ -383,6 +384,6 @@ def _trajectory(
         target=kept.target,
         limit_scale=kept.limit_scale,
         limiting_joint=kept.limiting_joint,
-        limit_kind=tuple(_LIMIT_KINDS[int(kind)] for kind in kept.limit_kind),
+        limit_kind=tuple(LIMIT_KINDS[int(kind)] for kind in kept.limit_kind),
         wall_time_s=wall_time,
     )

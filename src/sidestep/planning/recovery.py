@@ -11,6 +11,9 @@ progress resumes:
    metric, is added through the null space (`sidestep.control.law.joint_velocity`'s ``bias``), so
    every damper, limit and the discrete check still apply and the arm never closes on a sphere
    faster than the law allows;
+   one more candidate, where the tip is going round safety zones, is the other way round: no
+   self-motion, the law's circulation axis reversed (`sidestep.control.law._slide`); the tip's
+   deviation depends on the tip alone, so no self-motion frees a tip held between two zones;
 2. the law then follows the path from there for `RecoveryPlan.window` steps; a candidate that
    collides, diverges or ends otherwise is rejected, the others are scored by the progress they
    make (a candidate that reaches the last waypoint wins at once);
@@ -32,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from sidestep.control.law import GOING_ROUND
 from sidestep.planning.loop import (
     BEST_REMAINING,
     LAST_PROGRESS,
@@ -102,7 +106,7 @@ def recover(
     arguments: LoopArguments,
     plan: RecoveryPlan,
     q: FloatArray,
-    slide_state: FloatArray,
+    law_state: FloatArray,
     state: np.ndarray,
     fstate: np.ndarray,
     records: tuple[Any, ...],
@@ -113,7 +117,7 @@ def recover(
     Args:
         arguments: `run_steps`'s first eight arguments for the problem.
         plan: the recovery's numbers.
-        q, slide_state, state, fstate: the loop's state, advanced in place past the kept
+        q, law_state, state, fstate: the loop's state, advanced in place past the kept
             self-motion (left as they were if none is kept).
         records: the `Records` fields; the kept self-motion's rows are written from
             ``state[ROWS]`` on (rows after the loop's current one may be overwritten either way).
@@ -125,39 +129,58 @@ def recover(
     n = q.shape[0]
     step = int(state[STEP])
     rng = np.random.default_rng([0x5EC0, step])
-    saved = (q.copy(), slide_state.copy(), state.copy(), fstate.copy())
+    saved = (q.copy(), law_state.copy(), state.copy(), fstate.copy())
     no_bias = np.zeros(n)
-    # at least a step's length of progress, or half of what is left near the end
-    best, best_progress = None, min(plan.min_progress, 0.5 * float(fstate[BEST_REMAINING]))
+    candidates: list[FloatArray | None] = []  # a self-motion's bias, or None: the other way round
     for _ in range(CANDIDATES):
         direction = rng.normal(size=n)
-        bias = plan.scales * (plan.bias_speed / np.linalg.norm(direction)) * direction
-        q_t, axis_t, state_t, fstate_t = (
-            saved[0].copy(),
-            saved[1].copy(),
-            saved[2].copy(),
-            saved[3].copy(),
-        )
-        motion_end = min(step + plan.motion_steps, last)
-        run_steps(*arguments, q_t, axis_t, state_t, fstate_t, records, motion_end, bias, True)
+        candidates.append(plan.scales * (plan.bias_speed / np.linalg.norm(direction)) * direction)
+    if not np.isnan(law_state[0]):
+        candidates.append(None)
+    # at least a step's length of progress, or half of what is left near the end
+    best, best_progress = -1, min(plan.min_progress, 0.5 * float(fstate[BEST_REMAINING]))
+    for k, bias in enumerate(candidates):
+        q_t, law_t = saved[0].copy(), saved[1].copy()
+        state_t, fstate_t = saved[2].copy(), saved[3].copy()
+        motion_end = _start(arguments, plan, bias, q_t, law_t, state_t, fstate_t, records, last)
         if state_t[STATUS] != RUNNING:  # the self-motion ended the plan (a collision)
             continue
         before = float(fstate_t[BEST_REMAINING])
         end = min(motion_end + plan.window, last)
-        run_steps(*arguments, q_t, axis_t, state_t, fstate_t, records, end, no_bias, False)
+        run_steps(*arguments, q_t, law_t, state_t, fstate_t, records, end, no_bias, False)
         status = int(state_t[STATUS])
         if status == REACHED:
-            best = bias
+            best = k
             break
         if status != RUNNING:
             continue
         progress = before - float(fstate_t[BEST_REMAINING])
         if progress >= best_progress:
-            best, best_progress = bias, progress
-    q[:], slide_state[:], state[:], fstate[:] = saved
-    if best is None:
+            best, best_progress = k, progress
+    q[:], law_state[:], state[:], fstate[:] = saved
+    if best < 0:
         return False
-    motion_end = min(step + plan.motion_steps, last)
-    run_steps(*arguments, q, slide_state, state, fstate, records, motion_end, best, True)
+    _start(arguments, plan, candidates[best], q, law_state, state, fstate, records, last)
     state[LAST_PROGRESS] = state[STEP]
     return True
+
+
+def _start(
+    arguments: LoopArguments,
+    plan: RecoveryPlan,
+    bias: FloatArray | None,
+    q: FloatArray,
+    law_state: FloatArray,
+    state: np.ndarray,
+    fstate: np.ndarray,
+    records: tuple[Any, ...],
+    last: int,
+) -> int:
+    """Begin a candidate on the loop's state (in place): its self-motion along ``bias`` (the
+    tip held), or for None the way round the zones reversed. Returns the step it ends at."""
+    if bias is None:
+        law_state[:GOING_ROUND] *= -1.0
+        return int(state[STEP])
+    motion_end = min(int(state[STEP]) + plan.motion_steps, last)
+    run_steps(*arguments, q, law_state, state, fstate, records, motion_end, bias, True)
+    return motion_end

@@ -39,8 +39,8 @@ class Trajectory:
         limit_scale: the factor the commanded velocity was scaled by so that no joint passes a
             speed or position limit, shape (N,) (1 where it was not scaled).
         limiting_joint: the joint that set it, shape (N,) (-1 where none did).
-        limit_kind: ``"position"`` or ``"velocity"`` for the limit that set it, ``""`` otherwise;
-            a tuple of N strings.
+        limit_kind: ``"position"``, ``"velocity"`` or ``"acceleration"`` for the limit that set
+            it, ``""`` otherwise; a tuple of N strings.
         wall_time_s: planning time, s.
     """
 

@@ -1,0 +1,78 @@
+"""The robot's acceleration limits in the safety filter (issues 10 and 12): a path with a sharp
+corner, which the unbounded law takes as a velocity step, keeps every joint within its limit."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sidestep.control.law import initial_law_state
+from sidestep.control.methods import AvoidanceParams, Controller
+from sidestep.planning.metrics import joint_accelerations
+from sidestep.planning.planner import plan
+from sidestep.robots.models import panda
+from sidestep.scenario import Scenario
+
+CORNER = {
+    "name": "panda-corner",
+    "robot": {"type": "panda"},
+    "q0": [0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398],
+    "path": {
+        # a right-angle corner at full speed: the command turns 90 degrees in one step
+        "waypoints": [[0.45, -0.15, 0.45], [0.45, -0.15, 0.30]],
+        "step": 0.004,
+        "speed": 0.2,
+        "tolerance": 0.002,
+    },
+    "obstacles": [],
+    "avoidance": {"safety_radius": 0.1, "full_priority_radius": 0.05, "escape_speed": 0.1},
+    "max_steps": 2000,
+}
+
+
+def _corner_plan(bounded: bool):  # type: ignore[no-untyped-def]
+    problem = Scenario.from_dict(CORNER, "corner").problem
+    problem = replace(problem, params=replace(problem.params, acceleration_limits=bounded))
+    return problem, plan(problem)
+
+
+@pytest.mark.parametrize("bounded", [True, False])
+def test_a_sharp_corner_within_the_acceleration_limits(bounded: bool) -> None:
+    problem, trajectory = _corner_plan(bounded)
+    assert trajectory.status == "reached", trajectory.reason
+    ratio = np.abs(joint_accelerations(trajectory, problem.path.dt)).max(axis=0)
+    ratio /= problem.chain.acceleration_limits
+    if bounded:
+        assert ratio.max() <= 1 + 1e-9
+        assert "acceleration" in trajectory.limit_kind  # the bound did act
+    else:
+        assert ratio.max() > 1.5  # the same corner without the bound: the check can fail
+
+
+def test_the_controller_ramps_from_rest_and_remembers_its_last_velocity() -> None:
+    chain = panda()
+    params = AvoidanceParams(0.1, 0.05, 0.1)
+    period = 0.01
+    controller = Controller(chain, params, period=period)
+    q = np.array(CORNER["q0"])
+    xd = np.array([0.0, 0.5, 0.0])  # far faster than one period's acceleration allows
+    no_spheres = controller.spheres(np.empty((0, 4)))
+    step = chain.acceleration_limits * period
+    previous = np.zeros(chain.n_joints)
+    for _ in range(5):
+        qd = controller.evaluate(q, xd, no_spheres).qd
+        assert np.all(np.abs(qd - previous) <= step * (1 + 1e-9))
+        previous = qd
+        q = q + qd * period
+    assert np.abs(previous).max() > step.max()  # it did speed up, over several periods
+    controller.reset()
+    first = controller.evaluate(q, xd, no_spheres).qd
+    assert np.all(np.abs(first) <= step * (1 + 1e-9))  # from rest again
+
+
+def test_the_law_state_starts_at_rest() -> None:
+    state = initial_law_state(7)
+    assert state.shape == (11,)
+    assert np.all(np.isnan(state[:3])) and np.all(state[3:] == 0.0)
