@@ -8,14 +8,22 @@ the field and what is wrong) or an output folder that cannot or may not be writt
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
+import warnings
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
 from sidestep.control.methods import DEFAULT_METHOD, METHODS
-from sidestep.errors import BenchError, MethodUnavailableError, OutputError, ScenarioError
+from sidestep.errors import (
+    BenchError,
+    MethodUnavailableError,
+    OutputError,
+    OutputWarning,
+    ScenarioError,
+)
 
 if TYPE_CHECKING:
     from sidestep.planning.trajectory import Trajectory
@@ -109,6 +117,22 @@ def _method_list(text: str) -> list[str]:
     return list(dict.fromkeys(names))
 
 
+#: A Dask scheduler's address: an optional protocol, a host name, IPv4 or [IPv6] address, a port.
+_SCHEDULER = re.compile(
+    r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:[A-Za-z0-9](?:[A-Za-z0-9.-]*[A-Za-z0-9])?|\[[0-9A-Fa-f:.]+\])"
+    r":(?P<port>[0-9]{1,5})"
+)
+
+
+def _scheduler_address(text: str) -> str:
+    match = _SCHEDULER.fullmatch(text.strip())
+    if match is None or not 0 < int(match["port"]) < 65536:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a scheduler address such as tcp://HOST:PORT"
+        )
+    return text.strip()
+
+
 def _add_bench(commands: Any) -> None:
     bench = commands.add_parser(
         "bench",
@@ -131,6 +155,7 @@ def _add_bench(commands: Any) -> None:
     bench.add_argument("-j", "--jobs", type=_positive_int, default=1, help="local processes")
     bench.add_argument(
         "--scheduler",
+        type=_scheduler_address,
         default=None,
         metavar="tcp://HOST:PORT",
         help="run on this Dask scheduler's workers instead (they need sidestep installed)",
@@ -215,7 +240,8 @@ def _report(source: str, s: dict[str, Any], folder: Path) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from sidestep.outputs import check_output_folder, write_results
+    from sidestep.folders import check_output_folder
+    from sidestep.outputs import write_results
     from sidestep.planning.metrics import summarize
     from sidestep.scenario import load_scenario
 
@@ -312,18 +338,32 @@ def _list() -> int:
     return EXIT_OK
 
 
+def _show_warning(message: Warning | str, category: type[Warning], *args: Any, **kw: Any) -> None:
+    """sidestep's own warnings as one line, ``sidestep: warning: ...``; others as Python's."""
+    if issubclass(category, OutputWarning):
+        print(f"sidestep: warning: {message}", file=sys.stderr)
+    else:
+        _python_show_warning(message, category, *args, **kw)
+
+
+_python_show_warning = warnings.showwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sidestep`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
     commands = {"run": _run, "bench": _bench, "suite": _suite}
-    try:
-        return commands[args.command](args) if args.command in commands else _list()
-    except (ScenarioError, OutputError, MethodUnavailableError, BenchError) as error:
-        print(f"sidestep: error: {error}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("sidestep: interrupted", file=sys.stderr)
-        return 130
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        warnings.simplefilter("always", OutputWarning)
+        try:
+            return commands[args.command](args) if args.command in commands else _list()
+        except (ScenarioError, OutputError, MethodUnavailableError, BenchError) as error:
+            print(f"sidestep: error: {error}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        except KeyboardInterrupt:
+            print("sidestep: interrupted", file=sys.stderr)
+            return 130
 
 
 if __name__ == "__main__":

@@ -8,6 +8,8 @@ on the `Trajectory`.
 
 from __future__ import annotations
 
+import errno
+
 
 class SidestepError(Exception):
     """Base class of every error sidestep raises on purpose."""
@@ -47,6 +49,19 @@ class RobotModelError(SidestepError, ValueError):
 
 class OutputError(SidestepError):
     """An output folder that cannot be written, or that holds something sidestep did not write."""
+
+    @classmethod
+    def writing(cls, path: object, error: OSError) -> OutputError:
+        """The error for an `OSError` raised while writing ``path``: "no space left writing
+        PATH" for a full disk or quota, else "PATH: cannot be written (REASON)"."""
+        if error.errno in (errno.ENOSPC, errno.EDQUOT):
+            return cls(f"no space left writing {path}")
+        return cls(f"{path}: cannot be written ({error.strerror or error})")
+
+
+class OutputWarning(UserWarning):
+    """Something about outputs the user should know that does not stop the run (a folder kept
+    because it holds files sidestep did not write, a benchmark record skipped)."""
 
 
 class MethodUnavailableError(SidestepError):

@@ -2,23 +2,21 @@
 
 A scenario's folder is built under a temporary name beside its final one and renamed into place
 when complete, so an interrupted run never leaves a half-written folder behind. An existing folder
-is replaced only if sidestep wrote it (it holds sidestep's `summary.json`); anything else there is
-refused with an `OutputError`, never deleted.
+is replaced only if sidestep wrote it (it holds sidestep's marker); anything else there is
+refused with an `OutputError`, never deleted (`sidestep.folders` has the rule).
 """
 
 from __future__ import annotations
 
 import csv
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from sidestep.errors import OutputError
+from sidestep.folders import StagingFolder, check_output_folder
 from sidestep.planning.metrics import summarize
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
@@ -89,90 +87,70 @@ def _write_json(data: dict[str, Any], path: Path) -> None:
     path.write_text(json.dumps(data, indent=2, allow_nan=False) + "\n", encoding="utf-8")
 
 
-def _written_by_sidestep(folder: Path) -> bool:
-    try:
-        summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return False
-    return isinstance(summary, dict) and {"scenario", "method", "status"} <= set(summary)
-
-
-def check_output_folder(out_root: Path, name: str) -> Path:
-    """The folder ``out_root / name`` results would go to, checked to be safe to (re)write.
-
-    Raises:
-        OutputError: ``out_root`` is not a folder, or the target exists and is not a folder of
-            sidestep's results.
-    """
-    final = out_root / name
-    if out_root.exists() and not out_root.is_dir():
-        raise OutputError(f"{out_root}: exists and is not a folder")
-    if final.exists() and not (final.is_dir() and _written_by_sidestep(final)):
-        raise OutputError(
-            f"{final}: exists and does not hold sidestep results; remove it or choose another -o"
-        )
-    return final
-
-
 def write_results(
     problem: Problem, trajectory: Trajectory, out_root: Path, figures: bool = True
 ) -> Path:
     """Write the scenario's folder ``out_root / problem.name`` and return it.
 
     Contents: ``trajectory.csv``, ``summary.json``, ``obstacles.json``, ``trajectory.npz`` (every
-    per-step array of the `Trajectory`) and, with ``figures``,
-    the PNG figures of `sidestep.report.figures`. An existing folder of sidestep's results of the
-    same name is replaced only once the new one is complete.
+    per-step array of the `Trajectory`), with ``figures`` the PNG figures of
+    `sidestep.report.figures`, and the marker `sidestep.folders.MARKER` listing them. An
+    existing folder of sidestep's results of the same name is replaced only once the new one is
+    complete (files in it that sidestep did not write are kept, `sidestep.folders`).
 
     Raises:
-        OutputError: see `check_output_folder`, or the folder cannot be created.
+        OutputError: see `check_output_folder`, or a file cannot be written (a full disk:
+            "no space left writing ..."); an older folder is then left as it was.
     """
     final = check_output_folder(out_root, problem.name)
     try:
         out_root.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{problem.name}.", dir=out_root))
+        staging = StagingFolder(out_root, problem.name)
     except OSError as error:
-        raise OutputError(f"{out_root}: cannot write results ({error.strerror})") from None
+        raise OutputError.writing(final, error) from None
+    writing = final
     try:
-        write_trajectory_csv(problem, trajectory, staging / "trajectory.csv")
-        summary = summarize(problem, trajectory)
-        _write_json(summary, staging / "summary.json")
-        _write_json(obstacles_record(problem), staging / "obstacles.json")
-        np.savez_compressed(
-            staging / "trajectory.npz",
-            t=trajectory.t,
-            q=trajectory.q,
-            qd=trajectory.qd,
-            tip=trajectory.tip,
-            tip_rotation=trajectory.tip_rotation,
-            link_clearance=trajectory.link_clearance,
-            closest_sphere=trajectory.closest_sphere,
-            priority=trajectory.priority,
-            n_active=trajectory.n_active,
-            tip_in_zone=trajectory.tip_in_zone,
-            target=trajectory.target,
-            limit_scale=trajectory.limit_scale,
-            limiting_joint=trajectory.limiting_joint,
+        csv_path, summary_path, obstacles_path, npz_path = staging.add(
+            "trajectory.csv", "summary.json", "obstacles.json", "trajectory.npz"
         )
+        writing = final / csv_path.name
+        write_trajectory_csv(problem, trajectory, csv_path)
+        writing = final / summary_path.name
+        _write_json(summarize(problem, trajectory), summary_path)
+        writing = final / obstacles_path.name
+        _write_json(obstacles_record(problem), obstacles_path)
+        writing = final / npz_path.name
+        _write_npz(trajectory, npz_path)
         if figures:
-            from sidestep.report.figures import write_figures
+            from sidestep.report.figures import FIGURE_FILES, write_figures
 
-            write_figures(problem, trajectory, staging)
-        os.chmod(staging, 0o755)
-        _swap_into_place(staging, final)
+            staging.add(*FIGURE_FILES)
+            writing = final
+            write_figures(problem, trajectory, staging.path)
+        writing = final
+        return staging.commit()
+    except OSError as error:
+        staging.discard()
+        raise OutputError.writing(writing, error) from None
     except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
+        staging.discard()
         raise
-    return final
 
 
-def _swap_into_place(staging: Path, final: Path) -> None:
-    """Rename the complete ``staging`` folder to ``final``, replacing an old one."""
-    if not final.exists():
-        staging.rename(final)
-        return
-    retired = Path(tempfile.mkdtemp(prefix=f".{final.name}.old.", dir=final.parent))
-    retired.rmdir()
-    final.rename(retired)
-    staging.rename(final)
-    shutil.rmtree(retired, ignore_errors=True)
+def _write_npz(trajectory: Trajectory, path: Path) -> None:
+    np.savez_compressed(
+        path,
+        t=trajectory.t,
+        q=trajectory.q,
+        qd=trajectory.qd,
+        tip=trajectory.tip,
+        tip_rotation=trajectory.tip_rotation,
+        link_clearance=trajectory.link_clearance,
+        closest_sphere=trajectory.closest_sphere,
+        priority=trajectory.priority,
+        n_active=trajectory.n_active,
+        tip_in_zone=trajectory.tip_in_zone,
+        target=trajectory.target,
+        limit_scale=trajectory.limit_scale,
+        limiting_joint=trajectory.limiting_joint,
+    )

@@ -14,6 +14,7 @@ from typing import Any
 
 from sidestep.atomic import write_atomically
 from sidestep.bench.run import METRIC_KEYS, Record
+from sidestep.errors import OutputError
 
 #: Columns of results.csv, one row per run.
 RUN_COLUMNS = (
@@ -60,7 +61,9 @@ CHATTER_STEPS = 3
 
 
 def _values(records: Sequence[Record], key: str) -> list[float]:
-    return [float(r[key]) for r in records if isinstance(r.get(key), int | float)]
+    """The finite numbers ``key`` holds in ``records`` (NaN, inf and non-numbers left out)."""
+    values = (r.get(key) for r in records)
+    return [float(v) for v in values if isinstance(v, int | float) and math.isfinite(v)]
 
 
 def _median(values: list[float]) -> float:
@@ -256,17 +259,28 @@ def markdown(records: Sequence[Record], reference: str = "gp-wadv") -> str:
 
 def write_report(records: Sequence[Record], out: Path, figures: bool = True) -> list[Path]:
     """Write results.csv, summary.csv, summary.md and (with ``figures``) success_rate.png and
-    clearance.png into ``out``, each atomically; return the paths."""
+    clearance.png into ``out``, each atomically; return the paths.
+
+    Raises:
+        OutputError: a file cannot be written (a full disk: "no space left writing ..."); the
+            files already there are left as they were.
+    """
     written = []
     for name, text in (
         ("results.csv", _csv(records, RUN_COLUMNS)),
         ("summary.csv", _csv(aggregate(records), SUMMARY_COLUMNS)),
         ("summary.md", markdown(records)),
     ):
-        write_atomically(out / name, text.encode())
+        try:
+            write_atomically(out / name, text.encode())
+        except OSError as error:
+            raise OutputError.writing(out / name, error) from None
         written.append(out / name)
     if figures:
         from sidestep.bench.figures import write_bench_figures
 
-        written += write_bench_figures(records, out)
+        try:
+            written += write_bench_figures(records, out)
+        except OSError as error:
+            raise OutputError.writing(f"{out}/ (its figures)", error) from None
     return written

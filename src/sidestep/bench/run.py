@@ -5,16 +5,18 @@ stopped."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 import traceback
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import as_completed
 from pathlib import Path
 from typing import Any
 
 from sidestep.bench.tasks import BenchTask
-from sidestep.errors import BenchError
+from sidestep.errors import BenchError, OutputError, OutputWarning
 
 #: One JSON record per finished run, appended as runs finish.
 RUNS_FILE = "runs.jsonl"
@@ -46,6 +48,45 @@ METRIC_KEYS = (
 
 Record = dict[str, Any]
 ProgressCallback = Callable[[Record], None]
+
+#: How a finished run can end (`sidestep.planning.trajectory.Status`).
+STATUSES = ("reached", "collision", "stalled", "step_limit", "diverged")
+
+#: The text fields of a finished run's record; every other of its `METRIC_KEYS` but
+#: ``reached`` (a bool) is a finite number or null.
+_TEXT_KEYS = ("key", "digest", "suite", "scenario", "method", "status")
+
+
+def record_problem(record: Record) -> str | None:
+    """What makes ``record`` (a line of ``runs.jsonl``) unusable as a finished run, or None.
+
+    A finished run has every key of `_TEXT_KEYS` as text, a status of `STATUSES`, ``reason``
+    text or null, ``reached`` a bool and every other of `METRIC_KEYS` a finite number or null.
+    """
+    for key in _TEXT_KEYS:
+        if not isinstance(record.get(key), str):
+            return f"{key!r} is missing or not text"
+    if record["status"] not in STATUSES:
+        return f"status {record['status']!r} is not one of {', '.join(STATUSES)}"
+    for key in METRIC_KEYS:
+        if key not in record:
+            return f"{key!r} is missing"
+        value = record[key]
+        if key in _TEXT_KEYS:
+            continue
+        if key == "reason":
+            ok = value is None or isinstance(value, str)
+        elif key == "reached":
+            ok = isinstance(value, bool)
+        else:
+            ok = value is None or (
+                isinstance(value, int | float)
+                and not isinstance(value, bool)
+                and math.isfinite(value)
+            )
+        if not ok:
+            return f"{key!r} is {value!r}"
+    return None
 
 
 def run_task(task: BenchTask) -> Record:
@@ -85,6 +126,8 @@ def load_records(out: Path, tasks: Sequence[BenchTask]) -> dict[str, Record]:
 
     A run counts only if its scenario and sidestep are unchanged (same digest); a line cut short
     by an interruption, or a run that ended in ``error`` (an exception in a method), is redone.
+    So is a record of one of these tasks that is not a finished run (`record_problem`: a field
+    missing, NaN, of the wrong type), with an `OutputWarning` naming its line.
 
     Raises:
         BenchError: the file cannot be read.
@@ -98,7 +141,7 @@ def load_records(out: Path, tasks: Sequence[BenchTask]) -> dict[str, Record]:
         raise BenchError(f"{path}: cannot be read ({error.strerror})") from None
     wanted = {task.key: task.digest for task in tasks}
     records: dict[str, Record] = {}
-    for line in text.splitlines():
+    for number, line in enumerate(text.splitlines(), start=1):
         try:
             record = json.loads(line)
         except json.JSONDecodeError:
@@ -108,8 +151,16 @@ def load_records(out: Path, tasks: Sequence[BenchTask]) -> dict[str, Record]:
         key = record.get("key")
         current = isinstance(key, str) and key in wanted and record.get("digest") == wanted[key]
         # a run that raised (a method's bug) is run again
-        if current and record.get("status") not in (None, "error"):
+        if not current or record.get("status") == "error":
+            continue
+        problem = record_problem(record)
+        if problem is None:
             records[str(key)] = record
+        else:
+            warnings.warn(
+                OutputWarning(f"{path}: line {number}: {problem}; {key} is run again"),
+                stacklevel=2,
+            )
     return records
 
 
@@ -190,7 +241,7 @@ def run_bench(
     try:
         _append(out / RUNS_FILE, results, done, progress)
     except OSError as error:
-        raise BenchError(f"{out / RUNS_FILE}: cannot be written ({error.strerror})") from None
+        raise OutputError.writing(out / RUNS_FILE, error) from None
     return [done[task.key] for task in tasks]
 
 

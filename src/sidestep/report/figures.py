@@ -46,6 +46,9 @@ _BUILDERS: tuple[tuple[str, Callable[[Problem, Trajectory], Figure]], ...] = (
     ("snapshots.png", snapshots_figure),
 )
 
+#: The files `write_figures` writes.
+FIGURE_FILES = tuple(name for name, _ in _BUILDERS)
+
 
 def write_figures(problem: Problem, trajectory: Trajectory, out_dir: Path) -> list[Path]:
     """Write the four figures of a plan into ``out_dir`` (which must exist) and return their paths.
