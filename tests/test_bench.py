@@ -263,12 +263,64 @@ def test_an_unreadable_runs_file_is_a_bench_error(tmp_path: Path) -> None:
         run_bench(tasks, tmp_path / "out")
 
 
-@pytest.mark.parametrize("address", ["garbage", "tcp://127.0.0.1", "foo://1.2.3.4:5"])
+@pytest.mark.parametrize(
+    "address", ["garbage", "tcp://127.0.0.1", "foo://1.2.3.4:5", "", " ", "tcp://h:0", "h:1:2"]
+)
 def test_a_malformed_scheduler_address_is_a_bench_error(tmp_path: Path, address: str) -> None:
-    pytest.importorskip("distributed")
     tasks = collect_tasks([str(_suite(tmp_path / "s", 1))], ["pinv"])
-    with pytest.raises(BenchError, match="cannot reach the Dask scheduler"):
+    with pytest.raises(BenchError, match="is not a scheduler address such as tcp://HOST:PORT"):
         run_bench(tasks, tmp_path / "out", scheduler=address, connect_timeout=0.5)
+    # checked even when nothing is left to run, on the command line too
+    run_bench(tasks, tmp_path / "out")
+    with pytest.raises(BenchError, match="not a scheduler address"):
+        run_bench(tasks, tmp_path / "out", scheduler=address)
+    argv = ["bench", str(tmp_path / "s"), "--methods", "pinv", "-o", str(tmp_path / "out")]
+    with pytest.raises(SystemExit) as exited:
+        main([*argv, "--scheduler", address, "-q"])
+    assert exited.value.code == 2
+
+
+def _summary_without_times(out: Path) -> list[dict[str, str]]:
+    rows = list(csv.DictReader((out / "summary.csv").open()))
+    return [{k: v for k, v in row.items() if k != "time_per_step_us_median"} for row in rows]
+
+
+def test_a_hand_edited_record_is_run_again_with_a_warning(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A valid-JSON record without its fields, or with a NaN clearance: no KeyError, no
+    shifted percentile; the run is redone and the report is the one of a clean benchmark."""
+    suite = _suite(tmp_path / "s", 2)
+    argv = ["bench", str(suite), "--methods", "pinv", "--no-figures", "-q"]
+    assert main([*argv, "-o", str(tmp_path / "clean")]) == 0
+    clean = _summary_without_times(tmp_path / "clean")
+    out = tmp_path / "edited"
+    assert main([*argv, "-o", str(out)]) == 0
+    first, second = (json.loads(line) for line in (out / RUNS_FILE).read_text().splitlines())
+    del first["suite"], first["status"]
+    second["min_clearance"] = float("nan")
+    (out / RUNS_FILE).write_text(
+        json.dumps(first) + "\n" + json.dumps(second) + "\n" + '{"key": 3}\n[1]\n'
+    )
+    planned = _counting(monkeypatch)
+    capsys.readouterr()
+    assert main([*argv, "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "KeyError" not in err
+    assert "line 1: 'suite' is missing or not text; s/small-0::pinv is run again" in err
+    assert "line 2: 'min_clearance' is nan; s/small-1::pinv is run again" in err
+    assert sorted(planned) == ["s/small-0::pinv", "s/small-1::pinv"]
+    assert _summary_without_times(out) == clean
+
+
+def test_nan_clearances_do_not_shift_the_percentiles() -> None:
+    runs = [
+        {"suite": "s", "method": "m", "status": "reached", "min_clearance": c}
+        for c in [float("nan")] * 3 + [0.5, 0.1, 0.3, float("inf")]
+    ]
+    (row,) = aggregate(runs)
+    assert row["min_clearance_p05"] == 0.1
+    assert row["min_clearance_median"] == 0.3
 
 
 def test_time_in_zones_never_exceeds_the_plan(tmp_path: Path) -> None:

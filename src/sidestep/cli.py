@@ -8,7 +8,6 @@ the field and what is wrong) or an output folder that cannot or may not be writt
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 import time
 import warnings
@@ -117,20 +116,13 @@ def _method_list(text: str) -> list[str]:
     return list(dict.fromkeys(names))
 
 
-#: A Dask scheduler's address: an optional protocol, a host name, IPv4 or [IPv6] address, a port.
-_SCHEDULER = re.compile(
-    r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:[A-Za-z0-9](?:[A-Za-z0-9.-]*[A-Za-z0-9])?|\[[0-9A-Fa-f:.]+\])"
-    r":(?P<port>[0-9]{1,5})"
-)
-
-
 def _scheduler_address(text: str) -> str:
-    match = _SCHEDULER.fullmatch(text.strip())
-    if match is None or not 0 < int(match["port"]) < 65536:
-        raise argparse.ArgumentTypeError(
-            f"{text!r} is not a scheduler address such as tcp://HOST:PORT"
-        )
-    return text.strip()
+    from sidestep.bench.address import scheduler_address
+
+    try:
+        return scheduler_address(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
 
 
 def _add_bench(commands: Any) -> None:

@@ -15,6 +15,7 @@ from concurrent.futures import as_completed
 from pathlib import Path
 from typing import Any
 
+from sidestep.bench.address import scheduler_address
 from sidestep.bench.tasks import BenchTask
 from sidestep.errors import BenchError, OutputError, OutputWarning
 
@@ -189,12 +190,23 @@ def _dask(tasks: Sequence[BenchTask], scheduler: str, timeout: float) -> Iterato
         ) from None
     try:
         client = Client(scheduler, timeout=timeout)
-    except (OSError, TimeoutError, ValueError, TypeError) as error:
+    except (OSError, TimeoutError) as error:
         raise BenchError(f"cannot reach the Dask scheduler at {scheduler}: {error}") from None
+    except (ValueError, TypeError):
+        raise BenchError(
+            f"{scheduler!r} is not a scheduler address such as tcp://HOST:PORT"
+        ) from None
     try:
         futures = client.map(run_task, list(tasks), pure=False)
         for future in dask_completed(futures):
-            yield future.result()
+            try:
+                record = future.result()
+            except Exception as error:  # a worker lost or unable to run sidestep
+                raise BenchError(
+                    f"the Dask cluster at {scheduler} failed a run ({error.__class__.__name__}: "
+                    f"{error}); finished runs are kept: run the same command again to resume"
+                ) from None
+            yield record
     finally:
         client.close()
 
@@ -221,8 +233,15 @@ def run_bench(
         connect_timeout: s to wait for the Dask scheduler.
 
     Raises:
-        BenchError: the folder cannot be written, or the cluster cannot be reached.
+        BenchError: the folder cannot be written, ``scheduler`` is not an address (checked even
+            when nothing is left to run), or the cluster cannot be reached or fails.
+        OutputError: ``runs.jsonl`` cannot be written (a full disk: "no space left writing").
     """
+    if scheduler is not None:
+        try:
+            scheduler = scheduler_address(scheduler)
+        except ValueError as error:
+            raise BenchError(str(error)) from None
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
@@ -234,7 +253,7 @@ def run_bench(
     pending = [task for task in tasks if task.key not in done]
     if not pending:
         results: Iterable[Record] = ()
-    elif scheduler:
+    elif scheduler is not None:
         results = _dask(pending, scheduler, connect_timeout)
     else:
         results = _local(pending, jobs)

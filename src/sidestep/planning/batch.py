@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import multiprocessing
+import os
+import signal
 import sys
 from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -12,16 +14,40 @@ from sidestep.planning.planner import plan
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
 
+#: Linux's prctl option that signals a process when its parent dies (<linux/prctl.h>).
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent(parent: int) -> None:
+    """A worker's initializer on Linux: be killed when the process that forked it dies (even by
+    kill -9), so a killed ``sidestep run -j N`` or ``bench -j N`` leaves no worker behind."""
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) != 0:
+        return  # not Linux after all: the pool still works, as it did before
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(1)
+
 
 def process_pool(workers: int) -> ProcessPoolExecutor:
     """A pool of ``workers`` planning processes.
 
     Forked on Linux: the workers share the loaded kernels (a spawned worker pays the import and
     the cache load again, about 2 s, more than most plans), and the kernels start no threads, so
-    forking is safe. Spawned where fork is unavailable or unsafe (macOS, Windows).
+    forking is safe; each worker is killed if this process dies (`_die_with_parent`). Spawned
+    where fork is unavailable or unsafe (macOS, Windows).
     """
-    context = multiprocessing.get_context("fork" if sys.platform == "linux" else "spawn")
-    return ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    if sys.platform != "linux":
+        return ProcessPoolExecutor(
+            max_workers=workers, mp_context=multiprocessing.get_context("spawn")
+        )
+    return ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("fork"),
+        initializer=_die_with_parent,
+        initargs=(os.getpid(),),
+    )
 
 
 def _plan_one(task: tuple[int, Problem, str]) -> tuple[int, Trajectory]:
