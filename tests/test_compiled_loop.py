@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 from functools import cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -24,7 +25,7 @@ from sidestep.planning.problem import Problem, tip_position
 from sidestep.planning.sweep import clearances, displacement_bound, first_collision_between
 from sidestep.planning.trajectory import Trajectory
 from sidestep.robots import planar
-from sidestep.scenario import builtin_scenarios, load_scenario
+from sidestep.scenario import Scenario, builtin_scenarios, load_scenario
 
 REFERENCE = np.load(Path(__file__).parent / "data" / "planner" / "reference_stepwise.npz")
 CASES = [tuple(REFERENCE[key][:2]) for key in REFERENCE.files if key.endswith("/case")]
@@ -123,11 +124,17 @@ def test_a_moving_sphere_met_between_steps_is_reported_alike(
 
 
 def test_a_stall_is_reported_alike(monkeypatch: pytest.MonkeyPatch) -> None:
-    problem = _problem("paper/sliding-two-holes-r100")
-    compiled = _compiled(problem, "paper-literal", monkeypatch)
+    """A target beyond reach: the arm stretches toward it and stops making progress. (This was
+    paper-literal on sliding-two-holes-r100, until the sweep found that plan's flung arm
+    passing through a sphere within one step: a collision.)"""
+    data = load_scenario("paper/case1").spec.model_dump()
+    data |= {"name": "far", "stall_steps": 20}
+    data["path"]["waypoints"] = [[20.0, 0.0]]
+    problem = Scenario.from_dict(data).problem
+    compiled = _compiled(problem, "gp-wadv", monkeypatch)
     assert compiled.status == "stalled"
-    assert compiled.reason.startswith("no progress toward waypoint 1 for 200 steps (t = 2000 s,")
-    assert_same(compiled, plan_stepwise(problem, "paper-literal"))
+    assert compiled.reason.startswith("no progress toward waypoint 1 for 20 steps")
+    assert_same(compiled, plan_stepwise(problem, "gp-wadv"))
 
 
 def test_the_step_limit_is_reported_alike(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -366,22 +373,52 @@ def _numpy_bound(chain: object, q0: np.ndarray, q1: np.ndarray) -> float:
 def _numpy_sweep(
     problem: Problem, q0: np.ndarray, q1: np.ndarray, t0: float, t1: float, c0: float
 ) -> tuple[float, np.ndarray] | None:
+    """The sweep of `sidestep.planning.sweep.sweep_step`, written again over `Motion`."""
+    from sidestep.planning.sweep import CONTACT, MAX_SAMPLES, SCAN_SAMPLES, levers
+
     chain, obstacles = problem.chain, problem.obstacles
-    moved = np.linalg.norm(obstacles.at(t1).centers - obstacles.at(t0).centers, axis=1).max()
-    motion = _numpy_bound(chain, q0, q1) + float(moved)
-    if motion < 0.5 * c0:
+    motions = [sphere.motion for sphere in obstacles.spheres]
+
+    def path_length(m: Any) -> float:
+        inside = [t for t in m.times if t0 < t < t1]
+        points = [m.position(t) for t in [t0, *inside, t1]]
+        return float(sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+
+    def speed_from(t: float) -> tuple[float, float]:
+        speed, until = 0.0, t1
+        for m in motions:
+            k = int(np.searchsorted(m.times, t, side="right")) - 1
+            if k + 1 < len(m.times):
+                until = min(until, float(m.times[k + 1]))
+                if k >= 0:
+                    piece = np.linalg.norm(m.points[k + 1] - m.points[k])
+                    speed = max(speed, piece / (m.times[k + 1] - m.times[k]))
+        return speed, until
+
+    arm = _numpy_bound(chain, q0, q1)
+    if arm + max(map(path_length, motions)) < 0.5 * c0:
         return None
-    f, clearance = 0.0, c0
-    for _ in range(256):
-        f = min(1.0, f + max(0.5 * clearance / motion, 1.0 / 256))
-        t = (1 - f) * t0 + f * t1
-        q = (1 - f) * q0 + f * q1
+    offsets, reach = levers(chain)
+    contact = CONTACT * (reach + offsets.sum())
+    t, clearance = t0, c0
+    for _ in range(MAX_SAMPLES):
+        sphere_speed, until = speed_from(t)
+        speed = arm / (t1 - t0) + sphere_speed
+        t = min(t + max(0.5 * clearance, contact) / speed, until)
+        f = (t - t0) / (t1 - t0)
+        q = q1 if t >= t1 else (1 - f) * q0 + f * q1
         clearance = float(clearances(chain, q, obstacles, t).min())
         if clearance < 0:
             return float(t), q
-        if f >= 1.0:
-            break
-    return None
+        if t >= t1:
+            return None
+    stopped, q_stopped = t, q
+    for f in np.linspace((t - t0) / (t1 - t0), 1.0, SCAN_SAMPLES + 1)[1:]:
+        q = (1 - f) * q0 + f * q1
+        t = (1 - f) * t0 + f * t1
+        if clearances(chain, q, obstacles, t).min() < 0:
+            return float(t), q
+    return float(stopped), q_stopped
 
 
 @pytest.mark.parametrize("name", ["paper/sliding-two-holes", "robustness/fast-obstacle"])

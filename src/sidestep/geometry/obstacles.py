@@ -64,7 +64,7 @@ class MotionArrays(NamedTuple):
 
 
 @njit(cache=True)
-def _last_time_at_or_before(times: FloatArray, t: float) -> int:
+def last_time_at_or_before(times: FloatArray, t: float) -> int:
     """Index of the last of ``times`` (increasing, shape (k,)) that is <= t; -1 if none is."""
     j = -1
     while j + 1 < times.shape[0] and times[j + 1] <= t:
@@ -78,7 +78,7 @@ def motion_position(times: FloatArray, points: FloatArray, t: float, out: FloatA
     ``times`` (k,) and ``points`` (k, 3), with numpy's arithmetic (rest before the first time and
     after the last)."""
     k = times.shape[0]
-    j = _last_time_at_or_before(times, t)
+    j = last_time_at_or_before(times, t)
     for r in range(3):
         if j < 0:
             out[r] = points[0, r]
@@ -99,7 +99,7 @@ def motion_velocity(times: FloatArray, points: FloatArray, t: float, out: FloatA
     """Write the velocity at time t into ``out`` (3,): the slope of the segment that starts at
     or before t (zero before the first time and from the last on)."""
     k = times.shape[0]
-    j = _last_time_at_or_before(times, t)
+    j = last_time_at_or_before(times, t)
     for r in range(3):
         if j < 0 or j >= k - 1:
             out[r] = 0.0

@@ -8,13 +8,28 @@ import numpy as np
 from numba import njit
 
 from sidestep.geometry.distance import link_point_distances, segment_distance
-from sidestep.geometry.obstacles import MotionArrays, Obstacles, spheres_at
+from sidestep.geometry.obstacles import (
+    MotionArrays,
+    Obstacles,
+    last_time_at_or_before,
+    motion_position,
+    spheres_at,
+)
 from sidestep.robots.chain import PRISMATIC, Chain, ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import body_segments, joint_poses
 
-#: At most this many intermediate states are checked per step (and at least 1 / this of a step
-#: is advanced each time).
-MAX_SAMPLES = 256
+#: At most this many states of a step are checked by conservative advancement; a step that
+#: needs more (a pass closer than about 1 / 500 of the step's motion bound, or a flung arm whose
+#: bound is loose) is scanned on at `SCAN_SAMPLES` evenly spaced states, and counts as a contact
+#: where the advancement stopped if none of them collides.
+MAX_SAMPLES = 1024
+
+#: States of the scan that ends a step not certified within `MAX_SAMPLES`.
+SCAN_SAMPLES = 256
+
+#: Each state checked advances at least this share of the arm's size (the sum of its levers),
+#: so a penetration shallower than that can be missed; it is about 1e-6 mm on a 1 m arm.
+CONTACT = 1e-9
 
 
 def capsule_segments(chain: Chain, q: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -44,13 +59,19 @@ def first_collision_between(
 ) -> tuple[float, FloatArray] | None:
     """Time and joint positions of the first collision on the step (q0, t0) -> (q1, t1), or None.
 
-    Conservative advancement along the step (q and the spheres moving linearly): from a state
-    with clearance c, the next state checked is the one at which no point of the arm nor any
-    sphere can have moved c / 2 (bounds: `displacement_bound` for the arm, the largest sphere
-    displacement for the spheres). A step whose whole motion bound is below half its starting
-    clearance is not sampled at all. At most `MAX_SAMPLES` states are checked, each advancing at
-    least 1 / `MAX_SAMPLES` of the step, so a graze shallower than that resolution can be missed.
-    The work is `sweep_step`'s (the compiled planning loop calls it directly).
+    Conservative advancement along the step (q moving linearly, each sphere along its
+    piecewise-linear path): from a state with clearance c, the next state checked is the one at
+    which no point of the arm nor any sphere can have moved c / 2, bounded by the arm's speed
+    (`displacement_bound` over the step) plus the largest sphere speed on the current piece of
+    the motions, and never past the next vertex of any motion inside the step (so a sphere that
+    crosses the arm and stops within the step, or turns, is followed along its whole path). A
+    step whose whole motion bound (the arm's plus the longest sphere path within the step) is
+    below half its starting clearance is not sampled at all. Every advance covers at least
+    `CONTACT` times the arm's size, so a penetration shallower than that can be missed. A step
+    that needs more than `MAX_SAMPLES` states is scanned on to its end (`SCAN_SAMPLES` states);
+    the first colliding one is the answer, else the state where the advancement stopped counts
+    as a contact (never a step passed as clear without proof). The work is `sweep_step`'s (the
+    compiled planning loop calls it directly).
 
     Args:
         clearance0: the smallest clearance at (q0, t0), > 0.
@@ -91,6 +112,45 @@ def min_clearance(
 
 
 @njit(cache=True)
+def _path_length(times: FloatArray, points: FloatArray, t0: float, t1: float) -> float:
+    """How far a sphere moving through ``points`` at ``times`` (`motion_position`) travels
+    between t0 and t1: the sum of its straight pieces between every vertex inside the span."""
+    here = np.empty(3)
+    there = np.empty(3)
+    motion_position(times, points, t0, here)
+    length = 0.0
+    for k in range(times.shape[0] + 1):
+        t = times[k] if k < times.shape[0] else t1
+        if t <= t0:
+            continue
+        t = min(t, t1)
+        motion_position(times, points, t, there)
+        length += np.sqrt(np.sum((there - here) ** 2))
+        here[:] = there
+        if t >= t1:
+            break
+    return length
+
+
+@njit(cache=True)
+def _sphere_speed(motions: MotionArrays, t: float, t_end: float) -> tuple[float, float]:
+    """The largest speed of any sphere from t on, and until when it holds: the first vertex
+    time of any motion after t (at most ``t_end``). On that span every sphere moves in a
+    straight line at constant speed."""
+    times, points, first = motions.times, motions.points, motions.first
+    fastest, until = 0.0, t_end
+    for j in range(first.shape[0] - 1):
+        a, b = first[j], first[j + 1]
+        k = last_time_at_or_before(times[a:b], t)
+        if k + 1 < b - a:  # a vertex still ahead: the sphere rests or moves until it
+            until = min(until, times[a + k + 1])
+            if k >= 0:
+                moved = np.sqrt(np.sum((points[a + k + 1] - points[a + k]) ** 2))
+                fastest = max(fastest, moved / (times[a + k + 1] - times[a + k]))
+    return fastest, until
+
+
+@njit(cache=True)
 def sweep_step(
     chain: ChainArrays,
     offsets: FloatArray,
@@ -112,34 +172,45 @@ def sweep_step(
         q: the joint positions then (q1 if none).
     """
     s = radii.shape[0]
-    centers0 = np.empty((s, 3))
-    centers1 = np.empty((s, 3))
+    centers = np.empty((s, 3))
     velocities = np.empty((s, 3))
-    spheres_at(motions.times, motions.points, motions.first, t0, centers0, velocities)
-    spheres_at(motions.times, motions.points, motions.first, t1, centers1, velocities)
-    largest = 0.0
+    longest = 0.0  # the farthest any sphere travels along its path within the step
     for j in range(s):
-        moved = 0.0
-        for r in range(3):
-            moved += (centers1[j, r] - centers0[j, r]) ** 2
-        largest = max(largest, np.sqrt(moved))
-    motion = _displacement_bound(chain.joint_types, offsets, reach, q0, q1) + largest
-    if motion < 0.5 * clearance0:
+        a, b = motions.first[j], motions.first[j + 1]
+        longest = max(longest, _path_length(motions.times[a:b], motions.points[a:b], t0, t1))
+    arm = _displacement_bound(chain.joint_types, offsets, reach, q0, q1)
+    if arm + longest < 0.5 * clearance0:
         return 0, np.nan, q1
-    f, clearance = 0.0, clearance0
+    arm_speed = arm / (t1 - t0)
+    contact = CONTACT * (reach + np.sum(offsets))
+    t, clearance = t0, clearance0
     q = np.empty_like(q0)
     for sample in range(MAX_SAMPLES):
-        f = min(1.0, f + max(0.5 * clearance / motion, 1.0 / MAX_SAMPLES))
+        sphere_speed, until = _sphere_speed(motions, t, t1)
+        speed = arm_speed + sphere_speed
+        advance = max(0.5 * clearance, contact) / speed if speed > 0 else np.inf
+        t = min(t + advance, until)
+        f = (t - t0) / (t1 - t0)
+        for i in range(q.shape[0]):
+            q[i] = q1[i] if t >= t1 else (1 - f) * q0[i] + f * q1[i]
+        spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
+        clearance = min_clearance(chain, q, centers, radii)
+        if clearance < 0:
+            return sample + 1, t, q
+        if t >= t1:
+            return sample + 1, np.nan, q1
+    # not certified to the end: the rest of the step at evenly spaced states, then the state
+    # where the advancement stopped counts as a contact if none of them collides
+    stopped, q_stopped = t, q.copy()
+    for k in range(1, SCAN_SAMPLES + 1):
+        f = (stopped - t0) / (t1 - t0) + k * (1.0 - (stopped - t0) / (t1 - t0)) / SCAN_SAMPLES
         t = (1 - f) * t0 + f * t1
         for i in range(q.shape[0]):
             q[i] = (1 - f) * q0[i] + f * q1[i]
-        spheres_at(motions.times, motions.points, motions.first, t, centers0, velocities)
-        clearance = min_clearance(chain, q, centers0, radii)
-        if clearance < 0:
-            return sample + 1, t, q
-        if f >= 1.0:
-            return sample + 1, np.nan, q1
-    return MAX_SAMPLES, np.nan, q1
+        spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
+        if min_clearance(chain, q, centers, radii) < 0:
+            return MAX_SAMPLES + k, t, q
+    return MAX_SAMPLES + SCAN_SAMPLES, stopped, q_stopped
 
 
 def displacement_bound(chain: Chain, q0: FloatArray, q1: FloatArray) -> float:

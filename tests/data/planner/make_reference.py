@@ -3,8 +3,11 @@
 
 Recorded after issue 10 changed the law (the safety filter, the directional blend, the joint
 metric, the tip deviation); the first reference (reference_75e6748.npz, the Python loop before the
-compiled one existed) matched the compiled loop bit for bit until then. Re-run after a change of
-the law: ``python tests/data/planner/make_reference.py``.
+compiled one existed) matched the compiled loop bit for bit until then. Re-recorded after issue 13
+changed the sweep (the spheres followed along their whole path within a step, advances down to
+`CONTACT` instead of 1 / 256 of a step): the three plans that collide between steps now end at
+the first contact, and paper-literal on sliding-two-holes-r100 ends in a collision, not a stall.
+Re-run after a change of the law or the sweep: ``python tests/data/planner/make_reference.py``.
 """
 
 from __future__ import annotations
