@@ -47,6 +47,11 @@ class RobotModelError(SidestepError, ValueError):
         super().__init__(f"{field}: {reason}")
 
 
+class ControllerInputError(SidestepError, ValueError):
+    """A value the online `Controller` cannot use (NaN or inf, a radius <= 0, a period < 0),
+    named with its argument and row."""
+
+
 class OutputError(SidestepError):
     """An output folder that cannot be written, or that holds something sidestep did not write."""
 

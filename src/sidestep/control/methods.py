@@ -26,12 +26,15 @@ method's velocity is scaled down where it would pass a joint's speed or position
 from __future__ import annotations
 
 import importlib
+import math
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal, Protocol
 
 import numpy as np
 
+from sidestep.control.checks import PROBLEMS, SPHERE_PROBLEMS, first_bad_input
 from sidestep.control.law import (
     CLOSEST_PAIR,
     GRADIENT,
@@ -42,7 +45,7 @@ from sidestep.control.law import (
     initial_slide_state,
     joint_velocity_from_tuples,
 )
-from sidestep.errors import MethodUnavailableError
+from sidestep.errors import ControllerInputError, MethodUnavailableError
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import PRISMATIC, Chain, FloatArray, IntArray
 
@@ -394,11 +397,19 @@ class Controller:
         controller = Controller(planar([1.0] * 7), AvoidanceParams(1.5, 1.0, 0.5))
         qd = controller.velocity(q, xd_ee, spheres=[[2.0, 2.0, 1.0]])
 
+    Every number it is given is checked (q, the tip velocity, the spheres' centres,
+    velocities and radii, the waypoint, the period): NaN, inf, a radius <= 0 or zones out of
+    order raise `ControllerInputError` naming the argument and the row, never a NaN velocity.
+
+    One controller serves one motion: it keeps the way the tip goes round a safety zone between
+    cycles, so two arms, or two motions planned at once, each need their own (or `reset`
+    between them).
+
     Args:
         chain: the robot.
         params: the method's parameters.
         method: a name in `METHODS`.
-        period: the control period, s (the planner's time step); with
+        period: the control period, s (the planner's time step), finite and >= 0; with
             ``params.lookahead_steps`` it sets how far ahead moving spheres are anticipated.
     """
 
@@ -409,6 +420,10 @@ class Controller:
         method: str = DEFAULT_METHOD,
         period: float = 0.0,
     ) -> None:
+        if not (isinstance(period, numbers.Real) and math.isfinite(period) and period >= 0):
+            raise ControllerInputError(
+                f"period must be a finite number of seconds >= 0, got {period!r}"
+            )
         self.chain = chain
         self.params = params
         self.method = get_method(method)
@@ -488,15 +503,22 @@ class Controller:
             or any(a.shape != (s,) for a in spheres[2:])
         ):
             raise ValueError("spheres: centers and velocities need shape (s, 3), radii (s,)")
+        arrays = tuple(np.ascontiguousarray(a, dtype=float) for a in spheres)
+        point = self._waypoint(waypoint)
+        centers, velocities, radii, safety, full = arrays
+        code, where = first_bad_input(q, xd_ee, centers, velocities, radii, safety, full, point)
+        if code:
+            kind = "sphere" if code in SPHERE_PROBLEMS else "element"
+            raise ControllerInputError(f"{PROBLEMS[code]} ({kind} {where})")
         out = joint_velocity_from_tuples(
             self._arrays_tuple,
             q,
             xd_ee,
-            tuple(spheres),
+            arrays,
             self._law_tuple,
             self._slide_state,
             self._no_bias,
-            self._waypoint(waypoint),
+            point,
         )
         qd, clearance, closest, total_priority, n_active, tip_in_zone, scale, joint, kind = out
         return VelocityCommand(
