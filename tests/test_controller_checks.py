@@ -99,12 +99,13 @@ def test_the_error_is_a_value_error(controller: Controller) -> None:
     )
 )
 def test_the_velocity_is_finite_or_refused(controller: Controller, values: list[float]) -> None:
-    """Any mix of finite and non-finite numbers: a finite velocity, or the error."""
+    """Any mix of finite and non-finite numbers: a finite velocity, or the error (and the error
+    only for a value that cannot be used)."""
     q, xd, sphere = values[:7], values[7:9], values[9:]
     try:
         qd = controller.velocity(np.array(q), np.array(xd), [sphere])
-    except ControllerInputError:
-        assert not all(map(math.isfinite, values)) or sphere[2] <= 0
+    except ControllerInputError:  # the default zones: a radius must be inside the safety zone
+        assert not all(map(math.isfinite, values)) or not 0 < sphere[2] < PARAMS.safety_radius
         return
     assert np.all(np.isfinite(qd))
-    assert all(map(math.isfinite, values)) and sphere[2] > 0
+    assert all(map(math.isfinite, values)) and 0 < sphere[2] < PARAMS.safety_radius

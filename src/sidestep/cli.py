@@ -12,6 +12,7 @@ import sys
 import time
 import warnings
 from collections.abc import Iterator, Sequence
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
@@ -352,6 +353,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             return commands[args.command](args) if args.command in commands else _list()
         except (ScenarioError, OutputError, MethodUnavailableError, BenchError) as error:
             print(f"sidestep: error: {error}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        except BrokenProcessPool:
+            print(
+                "sidestep: error: a worker process died (killed, or out of memory); what "
+                "finished is kept: run the same command again",
+                file=sys.stderr,
+            )
             return EXIT_BAD_INPUT
         except KeyboardInterrupt:
             print("sidestep: interrupted", file=sys.stderr)

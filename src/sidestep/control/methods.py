@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import importlib
 import math
-import numbers
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal, Protocol
@@ -420,7 +419,7 @@ class Controller:
         method: str = DEFAULT_METHOD,
         period: float = 0.0,
     ) -> None:
-        if not (isinstance(period, numbers.Real) and math.isfinite(period) and period >= 0):
+        if isinstance(period, str | bool) or not self._finite_at_least_zero(period):
             raise ControllerInputError(
                 f"period must be a finite number of seconds >= 0, got {period!r}"
             )
@@ -435,6 +434,14 @@ class Controller:
         self._law_tuple = tuple(self._law)
         self._slide_state = initial_slide_state()
         self._no_bias = np.zeros(chain.n_joints)
+
+    @staticmethod
+    def _finite_at_least_zero(value: object) -> bool:
+        try:
+            number = float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            return False
+        return math.isfinite(number) and number >= 0
 
     def reset(self) -> None:
         """Forget the way round the obstacles the tip was taking (state kept between cycles)."""
@@ -508,8 +515,8 @@ class Controller:
         centers, velocities, radii, safety, full = arrays
         code, where = first_bad_input(q, xd_ee, centers, velocities, radii, safety, full, point)
         if code:
-            kind = "sphere" if code in SPHERE_PROBLEMS else "element"
-            raise ControllerInputError(f"{PROBLEMS[code]} ({kind} {where})")
+            item = "sphere" if code in SPHERE_PROBLEMS else "element"
+            raise ControllerInputError(f"{PROBLEMS[code]} ({item} {where})")
         out = joint_velocity_from_tuples(
             self._arrays_tuple,
             q,
