@@ -43,7 +43,7 @@ def _fma_python(a: float, b: float, c: float) -> float:
 
 _fma = cast(
     Callable[[float, float, float], float],
-    _fma_python if numba.config.DISABLE_JIT else intrinsic(_fma_intrinsic),
+    _fma_python if getattr(numba.config, "DISABLE_JIT", False) else intrinsic(_fma_intrinsic),
 )
 
 
