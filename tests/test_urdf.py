@@ -15,6 +15,7 @@ bad input through `load_urdf`, `load_scenario` and the command line.
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -496,6 +497,13 @@ def _serial(*joints: str) -> str:
     return "\n".join([*parts, "</robot>"])
 
 
+def _with_shape(text: str, shape: str, origin: str = "") -> str:
+    """``text`` (a `_serial` URDF) with one collision element on link l1."""
+    collision = f"<collision>{origin}<geometry>{shape}</geometry></collision>"
+    return text.replace('<link name="l1"/>', f'<link name="l1">{collision}</link>')
+
+
+CYLINDER = '<cylinder radius="0.05" length="0.3"/>'
 PANDA_TEXT = (BUILTIN / "panda.urdf").read_text()
 FOLDED_TEXT = FOLDED.read_text()
 ZERO_RAIL = {"axis": [0.0, 0.0, 0.0], "travel": [-1.0, 1.0], "speed": 0.5}
@@ -605,6 +613,119 @@ BAD: dict[str, tuple[str | None, str, str, dict[str, Any] | None, str, str]] = {
         None,
         "file",
         "joint 'j1' has a velocity limit <= 0",
+    ),
+    # a NaN length made the link invisible to every distance: a plan "reached" through a sphere
+    "NaN cylinder length": (
+        _with_shape(_serial("revolute", "revolute"), '<cylinder radius="0.05" length="nan"/>'),
+        "l0",
+        "l2",
+        None,
+        "file",
+        "link 'l1' <collision> 1 <cylinder> length must be a finite number, got 'nan'",
+    ),
+    "NaN collision radius": (
+        _with_shape(_serial("revolute"), '<sphere radius="NaN"/>'),
+        "l0",
+        "l1",
+        None,
+        "file",
+        "link 'l1' <collision> 1 <sphere> radius must be a finite number, got 'NaN'",
+    ),
+    "negative cylinder length": (
+        _with_shape(_serial("revolute"), '<cylinder radius="0.05" length="-0.3"/>'),
+        "l0",
+        "l1",
+        None,
+        "file",
+        "<cylinder> length must be >= 0, got [-0.3]",
+    ),
+    "inf collision origin": (
+        _with_shape(_serial("revolute"), CYLINDER, '<origin xyz="0 0 0" rpy="0 inf 0"/>'),
+        "l0",
+        "l1",
+        None,
+        "file",
+        "link 'l1' <collision> 1 <origin> rpy must be 3 finite numbers, got '0 inf 0'",
+    ),
+    "NaN joint origin": (
+        _serial("revolute", "revolute").replace('xyz="0 0 0.1"', 'xyz="0 nan 0.1"', 1),
+        "l0",
+        "l2",
+        None,
+        "file",
+        "joint 'j1' <origin> xyz must be 3 finite numbers, got '0 nan 0.1'",
+    ),
+    "huge joint origin": (
+        _serial("revolute").replace('xyz="0 0 0.1"', 'xyz="0 0 1e300"', 1),
+        "l0",
+        "l1",
+        None,
+        "file",
+        "joint 'j1' <origin> xyz must be at most 1e+09 in size",
+    ),
+    "NaN joint axis": (  # was reported as "a zero axis"
+        _serial("revolute").replace('<axis xyz="0 0 1"/>', '<axis xyz="nan 0 1"/>'),
+        "l0",
+        "l1",
+        None,
+        "file",
+        "joint 'j1' <axis> xyz must be 3 finite numbers, got 'nan 0 1'",
+    ),
+    "axis of two numbers": (
+        _serial("revolute").replace('<axis xyz="0 0 1"/>', '<axis xyz="0 1"/>'),
+        "l0",
+        "l1",
+        None,
+        "file",
+        "joint 'j1' <axis> xyz must be 3 finite numbers, got '0 1'",
+    ),
+    "NaN joint limit": (
+        _serial("revolute").replace('upper="1"', 'upper="nan"'),
+        "l0",
+        "l1",
+        None,
+        "file",
+        "joint 'j1' <limit> upper must be a finite number, got 'nan'",
+    ),
+    "empty geometry": (  # was an IndexError traceback from yourdfpy
+        _with_shape(_serial("revolute"), ""),
+        "l0",
+        "l1",
+        None,
+        "file",
+        "link 'l1' <collision> 1 has no shape in <geometry>",
+    ),
+    "cylinder without radius": (  # was "not a valid URDF ('radius')"
+        _with_shape(_serial("revolute"), '<cylinder length="0.3"/>'),
+        "l0",
+        "l1",
+        None,
+        "file",
+        "link 'l1' <collision> 1 <cylinder> has no radius",
+    ),
+    "joint without parent": (  # was "'NoneType' object has no attribute 'get'"
+        _serial("revolute").replace('<parent link="l0"/>', ""),
+        "l0",
+        "l1",
+        None,
+        "file",
+        """joint 'j1' needs <parent link="..."/>""",
+    ),
+    "two links of one name": (
+        _serial("revolute").replace('<link name="l1"/>', '<link name="l1"/><link name="l1"/>'),
+        "l0",
+        "l1",
+        None,
+        "file",
+        "link 'l1' is defined twice",
+    ),
+    "two joints of one name": (
+        _serial("revolute", "revolute").replace('name="j2"', 'name="j1"'),
+        "l0",
+        "l2",
+        None,
+        "file",
+        "joint 'j1' is defined twice",
     ),
     "zero rail axis": (
         PANDA_TEXT,
@@ -727,3 +848,30 @@ def test_a_revolute_limit_without_lower_and_upper_is_zero_as_the_spec_says(tmp_p
     chain = load_urdf(_write_urdf(tmp_path, text), "l0", "l2")
     assert (chain.lower[0], chain.upper[0]) == (0.0, 0.0)
     assert (chain.lower[1], chain.upper[1]) == (-1.0, 1.0)
+
+
+def test_a_package_uri_is_reported_as_given(tmp_path: Path) -> None:
+    """``package://`` is not resolved, and the message quotes it whole (a path would fold the
+    ``//`` into ``/`` and name a file that was never given)."""
+    robot = _urdf_robot("l0", "l1") | {"file": "package://my_robot/urdf/arm.urdf"}
+    path = _scenario(tmp_path, robot, [0.0])
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(str(path))
+    assert info.value.field == "robot.file"
+    assert "'package://my_robot/urdf/arm.urdf': package:// locations are not resolved" in str(
+        info.value
+    )
+
+
+@pytest.mark.parametrize("kind", ["folder", "fifo"])
+def test_a_urdf_that_is_not_a_regular_file(kind: str, tmp_path: Path) -> None:
+    urdf = tmp_path / "arm.urdf"
+    if kind == "folder":
+        urdf.mkdir()
+    else:
+        os.mkfifo(urdf)
+    with pytest.raises(RobotModelError) as info:
+        load_urdf(urdf, "l0", "l1")
+    assert info.value.field == "file"
+    expected = "is a folder" if kind == "folder" else "is not a regular file"
+    assert f"{urdf} {expected}, not a URDF file" in info.value.reason

@@ -8,6 +8,8 @@ on the `Trajectory`.
 
 from __future__ import annotations
 
+import reprlib
+
 
 class SidestepError(Exception):
     """Base class of every error sidestep raises on purpose."""
@@ -70,3 +72,28 @@ class MethodUnavailableError(SidestepError):
 class BenchError(SidestepError):
     """A benchmark that cannot run: its output folder cannot be written, or its cluster cannot
     be reached."""
+
+
+def _short_repr() -> reprlib.Repr:
+    short = reprlib.Repr()
+    short.maxstring = short.maxother = 60
+    short.maxlist = short.maxtuple = short.maxset = 6
+    short.maxdict = 4
+    short.maxlevel = 3
+    return short
+
+
+_SHORT = _short_repr()
+
+
+def brief(value: object, limit: int = 60) -> str:
+    """``value`` for an error message, never longer than about ``limit`` characters: a string as
+    it is, anything else as its ``repr``; cut with ``...`` (input is echoed, and input may be
+    huge, or an alias bomb whose full ``repr`` would not fit in memory)."""
+    text = value if isinstance(value, str) else _SHORT.repr(value)
+    return text if len(text) <= limit else text[: max(limit - 3, 1)] + "..."
+
+
+def brief_repr(value: object) -> str:
+    """``repr(value)`` cut as `brief` cuts, for quoting input (``'abc'``, ``[1, 2, ...]``)."""
+    return _SHORT.repr(value)

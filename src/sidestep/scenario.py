@@ -20,29 +20,27 @@ from pydantic import (
     ConfigDict,
     Discriminator,
     Field,
-    NonNegativeFloat,
-    PositiveFloat,
-    PositiveInt,
     Tag,
     ValidationError,
     model_validator,
 )
 
 from sidestep.control.methods import METHODS, AvoidanceParams, NullspaceForm
-from sidestep.errors import RobotModelError, ScenarioError
+from sidestep.errors import RobotModelError, ScenarioError, brief, brief_repr
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
 from sidestep.geometry.rings import ring_count, sphere_ring
+from sidestep.limits import MAX_MAGNITUDE, MAX_NAME_LENGTH, MAX_SPHERES, MAX_STEPS
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import clearances
 from sidestep.robots.chain import Chain
 from sidestep.robots.models import SLIDING_LINK_LENGTH_MM, builtin_arm, planar, sliding
 from sidestep.robots.urdf import CollisionModel, Rail, load_urdf
+from sidestep.yamldoc import load_yaml, read_text
 
-Vector = list[float]
-
-
-#: Most spheres a scenario may hold (rings expanded).
-MAX_SPHERES = 100_000
+Real = Annotated[float, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE)]
+Positive = Annotated[float, Field(gt=0.0, le=MAX_MAGNITUDE)]
+NonNegative = Annotated[float, Field(ge=0.0, le=MAX_MAGNITUDE)]
+Vector = list[Real]
 
 
 class _Strict(BaseModel):
@@ -53,8 +51,8 @@ class PlanarRobot(_Strict):
     """``type: planar``: n revolute joints about +z, links along x (relative angles)."""
 
     type: Literal["planar"]
-    link_lengths: Annotated[list[PositiveFloat], Field(min_length=1)]
-    link_radius: NonNegativeFloat = 0.0
+    link_lengths: Annotated[list[Positive], Field(min_length=1)]
+    link_radius: NonNegative = 0.0
 
     def chain(self, folder: FilePath) -> Chain:
         return planar(self.link_lengths, self.link_radius)
@@ -64,10 +62,10 @@ class SlidingRobot(_Strict):
     """``type: sliding``: a rail along +x, then revolute joints about +y (q0 starts on the rail)."""
 
     type: Literal["sliding"]
-    link_lengths: Annotated[list[PositiveFloat], Field(min_length=1)] = Field(
+    link_lengths: Annotated[list[Positive], Field(min_length=1)] = Field(
         default_factory=lambda: [SLIDING_LINK_LENGTH_MM] * 6
     )
-    link_radius: NonNegativeFloat = 0.0
+    link_radius: NonNegative = 0.0
 
     def chain(self, folder: FilePath) -> Chain:
         return sliding(self.link_lengths, self.link_radius)
@@ -77,8 +75,8 @@ class RailSpec(_Strict):
     """A linear axis under the arm's base (a prismatic joint first in q)."""
 
     axis: Vector
-    travel: Annotated[list[float], Field(min_length=2, max_length=2)]
-    speed: PositiveFloat | None = None
+    travel: Annotated[list[Real], Field(min_length=2, max_length=2)]
+    speed: Positive | None = None
 
     def rail(self) -> Rail:
         if len(self.axis) != 3:
@@ -99,12 +97,19 @@ class UrdfRobot(_Strict):
     file: Annotated[str, Field(min_length=1)]
     base_link: Annotated[str, Field(min_length=1)]
     tip_link: Annotated[str, Field(min_length=1)]
-    link_radius: NonNegativeFloat = 0.0
+    link_radius: NonNegative = 0.0
     collision: CollisionModel = "urdf"
     rail: RailSpec | None = None
 
     def chain(self, folder: FilePath) -> Chain:
         rail = None if self.rail is None else self.rail.rail()
+        scheme = re.match(r"^([A-Za-z][A-Za-z0-9+.-]*)://", self.file)
+        if scheme:  # FilePath would fold the "//" and report a path that was never given
+            raise RobotModelError(
+                "file",
+                f"{brief_repr(self.file)}: {scheme[1]}:// locations are not resolved; give the "
+                "URDF's path (relative to the scenario file)",
+            )
         path = folder / self.file
         return load_urdf(
             path, self.base_link, self.tip_link, self.link_radius, self.collision, rail
@@ -115,7 +120,7 @@ class ArmRobot(_Strict):
     """``type: panda`` or ``type: iiwa14``: a built-in arm, base to flange, in metres."""
 
     type: Literal["panda", "iiwa14"]
-    link_radius: NonNegativeFloat = 0.06
+    link_radius: NonNegative = 0.06
     collision: CollisionModel = "urdf"
     rail: RailSpec | None = None
 
@@ -134,8 +139,8 @@ class PoseWaypoint(_Strict):
     (roll, pitch, yaw in rad about the fixed x, y, z axes, as in URDF)."""
 
     position: Vector
-    quaternion: Annotated[list[float], Field(min_length=4, max_length=4)] | None = None
-    rpy: Annotated[list[float], Field(min_length=3, max_length=3)] | None = None
+    quaternion: Annotated[list[Real], Field(min_length=4, max_length=4)] | None = None
+    rpy: Annotated[list[Real], Field(min_length=3, max_length=3)] | None = None
 
     @model_validator(mode="after")
     def _one_orientation(self) -> PoseWaypoint:
@@ -173,17 +178,17 @@ class PathSpec(_Strict):
     """
 
     waypoints: Annotated[list[WaypointSpec], Field(min_length=1)]
-    step: PositiveFloat
-    speed: PositiveFloat | None = None
-    tolerance: PositiveFloat = 1e-3
-    angular_speed: PositiveFloat = 0.5
-    angular_tolerance: PositiveFloat = 0.01
+    step: Positive
+    speed: Positive | None = None
+    tolerance: Positive = 1e-3
+    angular_speed: Positive = 0.5
+    angular_tolerance: Positive = 0.01
 
 
 class TimedPoint(_Strict):
     """A point of a piecewise-linear motion: time t (s) and the centre there."""
 
-    t: NonNegativeFloat
+    t: NonNegative
     center: Vector
 
 
@@ -191,7 +196,7 @@ class MotionSpec(_Strict):
     """Linear (``to`` + ``duration``) or piecewise-linear (``points``) motion of a sphere."""
 
     to: Vector | None = None
-    duration: PositiveFloat | None = None
+    duration: Positive | None = None
     points: Annotated[list[TimedPoint], Field(min_length=2)] | None = None
 
     @model_validator(mode="after")
@@ -211,15 +216,15 @@ class MotionSpec(_Strict):
 
 
 class _Zones(_Strict):
-    safety_radius: PositiveFloat | None = None
-    full_priority_radius: NonNegativeFloat | None = None
+    safety_radius: Positive | None = None
+    full_priority_radius: NonNegative | None = None
 
 
 class SphereSpec(_Zones):
     """One sphere (a circle for a planar arm)."""
 
     center: Vector
-    radius: PositiveFloat
+    radius: Positive
     motion: MotionSpec | None = None
 
 
@@ -228,10 +233,10 @@ class RingGeometry(_Strict):
 
     center: Vector
     normal: Vector
-    ring_radius: PositiveFloat
-    sphere_radius: PositiveFloat
+    ring_radius: Positive
+    sphere_radius: Positive
     count: Annotated[int, Field(ge=3)] | None = None
-    spacing: PositiveFloat | None = None
+    spacing: Positive | None = None
 
     @model_validator(mode="after")
     def _count_or_spacing(self) -> RingGeometry:
@@ -259,20 +264,20 @@ ObstacleSpec = Annotated[
 class AvoidanceSpec(_Strict):
     """Scenario-wide method parameters (METHOD.md sections 4 and 9)."""
 
-    safety_radius: PositiveFloat
-    full_priority_radius: NonNegativeFloat
-    escape_speed: PositiveFloat
-    nullspace_gain: PositiveFloat = 6.0
+    safety_radius: Positive
+    full_priority_radius: NonNegative
+    escape_speed: Positive
+    nullspace_gain: Positive = 6.0
     nullspace_form: NullspaceForm = "derived"
-    damping: PositiveFloat = AvoidanceParams.damping
+    damping: Positive = AvoidanceParams.damping
     feedforward: bool = True
     tip_deviation: bool = True
-    lookahead_steps: NonNegativeFloat = AvoidanceParams.lookahead_steps
+    lookahead_steps: NonNegative = AvoidanceParams.lookahead_steps
     damper: bool = True
     limit_band: Annotated[float, Field(ge=0.0, lt=0.5)] = AvoidanceParams.limit_band
-    limit_time: PositiveFloat = AvoidanceParams.limit_time
+    limit_time: Positive = AvoidanceParams.limit_time
     directional_blend: bool = AvoidanceParams.directional_blend
-    joint_weights: Annotated[list[PositiveFloat], Field(min_length=1)] | None = None
+    joint_weights: Annotated[list[Positive], Field(min_length=1)] | None = None
     recovery: bool = AvoidanceParams.recovery
 
     @model_validator(mode="after")
@@ -285,16 +290,19 @@ class AvoidanceSpec(_Strict):
 class ScenarioSpec(_Strict):
     """A whole scenario file."""
 
-    name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")]
+    name: Annotated[
+        str,
+        Field(min_length=1, max_length=MAX_NAME_LENGTH, pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$"),
+    ]
     description: str = ""
     robot: RobotSpec
-    q0: Annotated[list[float], Field(min_length=1)]
+    q0: Annotated[list[Real], Field(min_length=1)]
     path: PathSpec
     obstacles: list[ObstacleSpec] = Field(default_factory=list)
     avoidance: AvoidanceSpec
     method: str | None = None
-    max_steps: PositiveInt = 5000
-    stall_steps: PositiveInt = 200
+    max_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 5000
+    stall_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 200
 
 
 _UNION_TAGS = {
@@ -304,22 +312,29 @@ _UNION_TAGS = {
 }
 
 
-def _field_path(loc: tuple[int | str, ...]) -> str:
+def _field_path(loc: tuple[Any, ...]) -> str:
     """``('obstacles', 0, 'ring', 'ring', 'count')`` -> ``obstacles[0].ring.count``.
 
     pydantic puts the union member's tag after the union's own location (``robot``,
-    ``obstacles[k]``); only there is it dropped, so real fields of the same name survive.
+    ``obstacles[k]``); only there is it dropped, so real fields of the same name survive. A key
+    that is not a string (``1.5: x``) is shown as YAML wrote it; every part is cut short.
     """
     out = ""
     for k, part in enumerate(loc):
-        shape = tuple(int if isinstance(p, int) else p for p in loc[:k])
+        shape = _shape(loc[:k])
         if isinstance(part, str) and part in _UNION_TAGS.get(shape, ()):
             continue
         if isinstance(part, int):
             out += f"[{part}]"
-        elif not part.startswith("function-"):
-            out += f".{part}" if out else part
+        elif not (isinstance(part, str) and part.startswith("function-")):
+            text = brief(part, 40)
+            out += f".{text}" if out else text
     return out
+
+
+def _shape(loc: tuple[Any, ...]) -> tuple[Any, ...]:
+    """A location with its list indices as ``int`` (the keys of `_UNION_TAGS`)."""
+    return tuple(int if isinstance(p, int) else p for p in loc)
 
 
 def _first_error(source: str, error: ValidationError) -> ScenarioError:
@@ -346,11 +361,25 @@ def _first_error(source: str, error: ValidationError) -> ScenarioError:
         reason = "required field is missing"
     elif kind == "union_tag_invalid":
         ctx = details.get("ctx", {})
-        reason = f"unknown type {ctx.get('tag')!r} (known: {ctx.get('expected_tags')})"
+        reason = f"unknown type {brief_repr(ctx.get('tag'))} (known: {ctx.get('expected_tags')})"
+    elif kind == "union_tag_not_found":
+        known = ", ".join(sorted(_UNION_TAGS.get(_shape(tuple(details["loc"])), ())))
+        reason = f"needs a type (one of: {known})" if known else reason
+    elif kind in ("model_attributes_type", "model_type", "dict_type"):
+        reason = f"must be a mapping of fields, got {brief_repr(details.get('input'))}"
     elif kind == "string_pattern_mismatch":
         reason = "must start with a letter or digit and hold only letters, digits, '_', '.', '-'"
+    elif kind == "string_too_long" and tuple(details["loc"]) == ("name",):
+        reason = (
+            f"is {len(details['input'])} characters long, at most {MAX_NAME_LENGTH} "
+            "(it names the output folder)"
+        )
+    elif kind in ("less_than_equal", "greater_than_equal"):
+        ctx = details.get("ctx", {})
+        bound = f"at most {ctx['le']:g}" if "le" in ctx else f"at least {ctx.get('ge', 0):g}"
+        reason = f"must be {bound} (got {brief_repr(details.get('input'))})"
     elif kind == "literal_error" and "input" in details:
-        reason = f"{reason} (got {details['input']!r})"
+        reason = f"{reason} (got {brief_repr(details['input'])})"
     elif kind == "finite_number":
         reason = "must be a finite number"
     return ScenarioError(source, _field_path(tuple(details["loc"])), reason)
@@ -421,6 +450,10 @@ class Scenario:
             inherited = item.full_priority_radius is None
             full_from = " (avoidance.full_priority_radius)" if inherited else ""
             if isinstance(item, SphereSpec):
+                if total + 1 > MAX_SPHERES:
+                    raise ScenarioError(
+                        src, field, f"a scenario may hold at most {MAX_SPHERES} spheres"
+                    )
                 center = _vector(src, f"{field}.center", item.center, dim)
                 motions = [self._motion(item, center, field, dim)]
                 radius = item.radius
@@ -634,15 +667,8 @@ def builtin_scenarios() -> dict[str, str]:
 def _read(source: str) -> tuple[str, str, FilePath]:
     """The text of a scenario file or built-in name, the name to report it by, and its folder."""
     path = FilePath(source)
-    if path.is_dir():
-        raise ScenarioError(source, "", "is a folder, not a scenario file")
-    if path.is_file():
-        try:
-            return path.read_text(encoding="utf-8"), str(path), path.parent
-        except UnicodeDecodeError:
-            raise ScenarioError(source, "", "is not a UTF-8 text file") from None
-        except OSError as error:
-            raise ScenarioError(source, "", f"cannot be read ({error.strerror})") from None
+    if path.exists() or path.is_symlink():
+        return read_text(path, source), str(path), path.parent
     builtin = resources.files("sidestep") / "scenarios" / f"{source}.yaml"
     if not path.suffix and builtin.is_file():
         folder = FilePath(str(builtin)).parent
@@ -652,42 +678,17 @@ def _read(source: str) -> tuple[str, str, FilePath]:
     )
 
 
-class _Loader(yaml.SafeLoader):
-    """PyYAML's safe loader, but reading ``1e-3`` as a number (YAML 1.2), not as text."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(
-        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-        |[-+]?\.(?:inf|Inf|INF)
-        |\.(?:nan|NaN|NAN))$""",
-        re.X,
-    ),
-    list("-+0123456789."),
-)
-
-
 def read_document(source: str) -> tuple[Any, str, FilePath]:
     """The parsed YAML of a scenario file or built-in name (not yet validated), the name to
     report it by and the folder its relative paths start from.
 
     Raises:
-        ScenarioError: no such file or scenario, unreadable, or invalid YAML.
+        ScenarioError: no such file or scenario, unreadable, larger than
+            `sidestep.yamldoc.MAX_FILE_BYTES`, invalid YAML, or outside the bounds of
+            `sidestep.yamldoc` (nesting, aliases, duplicate keys).
     """
     text, name, folder = _read(source)
-    try:
-        data = yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(error, "problem", None)
-        context = getattr(error, "context", None)
-        what = ": " + " ".join(str(p) for p in (context, problem) if p) if problem else ""
-        raise ScenarioError(name, "", f"invalid YAML{where}{what}") from None
-    return data, name, folder
+    return load_yaml(text, name), name, folder
 
 
 def load_scenario(source: str) -> Scenario:

@@ -28,7 +28,7 @@ def joint_jerks(trajectory: Trajectory, dt: float) -> np.ndarray:
     commanded = trajectory.qd[:-1]
     if len(commanded) < 3:
         return np.zeros((0, trajectory.qd.shape[1]))
-    return np.diff(commanded, n=2, axis=0) / dt**2
+    return np.diff(commanded, n=2, axis=0) / np.float64(dt) ** 2  # inf, not OverflowError
 
 
 def start_stop_accelerations(trajectory: Trajectory, dt: float) -> np.ndarray:
@@ -156,8 +156,14 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
     `joint_limit_report`), wall_time_s, wall_time_per_step_s, and the robot (with its
     acceleration_limits, None where unknown) and method parameters. Speeds are in each joint's
     unit per second (rad/s or length/s).
-    Values that are not finite (a diverged plan) are written as None.
+    Values that are not finite (a diverged plan; a time step so long that dt^2 overflows) are
+    written as None.
     """
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        return _summary(problem, trajectory)
+
+
+def _summary(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
     dt = problem.path.dt
     clearance = trajectory.link_clearance
     step, link = (int(i) for i in np.unravel_index(int(np.argmin(clearance)), clearance.shape))

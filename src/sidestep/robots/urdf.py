@@ -19,14 +19,17 @@ from __future__ import annotations
 
 import difflib
 import io
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from sidestep.errors import RobotModelError
+from sidestep.errors import RobotModelError, brief, brief_repr
+from sidestep.limits import MAX_URDF_BYTES
 from sidestep.robots.chain import PRISMATIC, REVOLUTE, Bodies, Chain, FloatArray, link_segments
+from sidestep.robots.urdf_check import check_urdf
 
 if TYPE_CHECKING:
     import yourdfpy
@@ -66,12 +69,14 @@ def _parse(path: Path) -> yourdfpy.URDF:
     import yourdfpy
     from lxml import etree
 
-    if not path.is_file():
-        raise RobotModelError("file", f"no such URDF file: {path}")
+    _check_file(path)
     try:
         tree = etree.parse(str(path))
     except (OSError, etree.XMLSyntaxError) as error:
-        raise RobotModelError("file", f"{path} is not valid XML ({error})") from None
+        raise RobotModelError(
+            "file", f"{path} is not valid XML ({brief(str(error), 200)})"
+        ) from None
+    check_urdf(tree.getroot(), str(path))
     for capsule in tree.getroot().iter("capsule"):
         capsule.tag = "cylinder"
     try:
@@ -82,15 +87,29 @@ def _parse(path: Path) -> yourdfpy.URDF:
             load_meshes=False,
             load_collision_meshes=False,
         )
-    except (ValueError, KeyError, AttributeError, TypeError) as error:
-        raise RobotModelError("file", f"{path} is not a valid URDF ({error})") from None
+    except (ValueError, KeyError, IndexError, AttributeError, TypeError) as error:
+        what = brief(f"{type(error).__name__}: {error}", 200)
+        raise RobotModelError("file", f"{path} is not a valid URDF (yourdfpy: {what})") from None
+
+
+def _check_file(path: Path) -> None:
+    """``path`` is a regular file of at most `MAX_URDF_BYTES` bytes."""
+    try:
+        info = path.stat()
+    except OSError:
+        raise RobotModelError("file", f"no such URDF file: {path}") from None
+    if not stat.S_ISREG(info.st_mode):
+        kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+        raise RobotModelError("file", f"{path} is {kind}, not a URDF file")
+    if info.st_size > MAX_URDF_BYTES:
+        raise RobotModelError("file", f"{path} is larger than {MAX_URDF_BYTES:,} bytes")
 
 
 def _known_link(robot: yourdfpy.URDF, name: str, field: str) -> None:
     if name not in robot.link_map:
         close = difflib.get_close_matches(name, list(robot.link_map), n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise RobotModelError(field, f"no link {name!r} in the URDF{hint}")
+        raise RobotModelError(field, f"no link {brief_repr(name)} in the URDF{hint}")
 
 
 def _joint_path(robot: yourdfpy.URDF, base_link: str, tip_link: str) -> list[Any]:
