@@ -76,7 +76,7 @@ class BenchError(SidestepError):
 
 def _short_repr() -> reprlib.Repr:
     short = reprlib.Repr()
-    short.maxstring = short.maxother = 60
+    short.maxstring = short.maxother = 40
     short.maxlist = short.maxtuple = short.maxset = 6
     short.maxdict = 4
     short.maxlevel = 3
@@ -94,6 +94,6 @@ def brief(value: object, limit: int = 60) -> str:
     return text if len(text) <= limit else text[: max(limit - 3, 1)] + "..."
 
 
-def brief_repr(value: object) -> str:
+def brief_repr(value: object, limit: int = 100) -> str:
     """``repr(value)`` cut as `brief` cuts, for quoting input (``'abc'``, ``[1, 2, ...]``)."""
-    return _SHORT.repr(value)
+    return brief(_SHORT.repr(value), limit)

@@ -639,13 +639,16 @@ class Scenario:
         self, chain: Chain, waypoints: np.ndarray, obstacles: Obstacles, fields: list[str]
     ) -> None:
         """No waypoint may lie inside a static sphere (the tip could never reach it)."""
-        for k, sphere in enumerate(obstacles.spheres):
-            if not sphere.motion.is_static:
-                continue
-            center = sphere.motion.points[0][chain.position_rows]
-            inside = np.linalg.norm(waypoints - center, axis=1) < sphere.radius + chain.tip_radius
+        static = [k for k, sphere in enumerate(obstacles.spheres) if sphere.motion.is_static]
+        if not static:
+            return
+        centers = np.array([obstacles.spheres[k].motion.points[0] for k in static])
+        radii = np.array([obstacles.spheres[k].radius for k in static]) + chain.tip_radius
+        for i, waypoint in enumerate(waypoints):
+            offsets = centers[:, chain.position_rows] - waypoint
+            inside = np.einsum("ij,ij->i", offsets, offsets) < radii**2
             if np.any(inside):
-                i = int(np.argmax(inside))
+                k = static[int(np.argmax(inside))]
                 raise ScenarioError(self.source, f"path.waypoints[{i}]", f"lies inside {fields[k]}")
 
 

@@ -32,19 +32,19 @@ from yaml.resolver import Resolver
 from sidestep.errors import ScenarioError, brief, brief_repr
 from sidestep.limits import MAX_DEPTH, MAX_FILE_BYTES, MAX_NODES
 
-_Parser: Any = getattr(yaml, "CParser", None)
-if _Parser is None:  # PyYAML built without libyaml
+_Parser: Any
+try:
+    from yaml.cyaml import CParser as _Parser  # type: ignore[attr-defined]  # libyaml
+except ImportError:  # PyYAML built without libyaml
     from yaml.parser import Parser
     from yaml.reader import Reader
     from yaml.scanner import Scanner
 
-    class _PurePythonParser(Reader, Scanner, Parser):
+    class _Parser(Reader, Scanner, Parser):  # type: ignore[no-redef]
         def __init__(self, stream: str) -> None:
             Reader.__init__(self, stream)
             Scanner.__init__(self)
             Parser.__init__(self)
-
-    _Parser = _PurePythonParser
 
 
 class _Refused(yaml.MarkedYAMLError):

@@ -55,6 +55,10 @@ ProgressCallback = Callable[[int, int], None]
 #: With a progress callback, the compiled loop runs this many steps per call and reports after
 #: each call.
 PROGRESS_STEPS = 250
+#: The recorded rows grow by at least this many at a time (doubling), never to more than a plan
+#: uses: a plan of ``max_steps: 1e9`` that ends in 45 steps allocates rows for thousands, not for
+#: a billion. The compiled loop runs at most this many steps per call.
+CHUNK_STEPS = 4096
 
 _STATUS: dict[int, Status] = {
     REACHED: "reached",
@@ -147,7 +151,9 @@ def _run_stepwise(
     controller.reset()
     started = time.perf_counter()
     min_progress = 0.25 * path.step
-    records = Records.allocate(problem.max_steps + 2, chain.n_joints, len(chain.position_rows))
+    records = Records.allocate(
+        min(problem.max_steps + 2, CHUNK_STEPS), chain.n_joints, len(chain.position_rows)
+    )
     arrays = chain.arrays()
     motion_ends = obstacles.motion_ends()
     state, fstate = initial_state()
@@ -171,6 +177,7 @@ def _run_stepwise(
         )
         command = controller.evaluate(q, xd, spheres, None if done else path.points[aim])
         clearance = float(command.link_clearance.min()) if len(obstacles) else np.inf
+        records = with_room(records, row + 2)  # this step's row and a contact's
         _store(records, row, t, q, tip, rotation, command, aim)
         row += 1
         remaining = 0.0 if done else path.remaining(tip, aim, rotation)
@@ -281,18 +288,21 @@ def _plan_compiled(
         )
     recovery = _recovery_plan(problem, method, law)
     started = time.perf_counter()
-    records = Records.allocate(problem.max_steps + 2, n, chain.task_dim)
-    fields = tuple(records)
+    records = Records.allocate(min(problem.max_steps + 2, CHUNK_STEPS), n, chain.task_dim)
     state, fstate = initial_state()
     slide_state = initial_slide_state()
     last = problem.max_steps + 1
     recoveries, next_try, next_report = 0, 0, PROGRESS_STEPS
     while state[STATUS] == RUNNING and state[STEP] < last:
         step = int(state[STEP])
-        stop = last if progress is None else min(next_report, last)
+        stop = min(last, step + CHUNK_STEPS)  # a chunk ends where the loop would stop anyway:
+        if progress is not None:  # at a report, or where a recovery is due (not sooner)
+            stop = min(stop, next_report)
         if recovery is not None and recoveries < MAX_RECOVERIES:
             due = max(int(state[LAST_PROGRESS]) + recovery.window, next_try)
             stop = min(stop, max(due, step + 1))
+        records = with_room(records, int(state[ROWS]) + stop - step + 1)
+        fields = tuple(records)
         run_steps(*arguments, q, slide_state, state, fstate, fields, stop, no_bias, False)
         step = int(state[STEP])
         if (
@@ -303,12 +313,30 @@ def _plan_compiled(
             and stuck(state, recovery)
         ):
             recoveries += 1
-            recover(arguments, recovery, q, slide_state, state, fstate, fields, last)
+            ahead = min(recovery.motion_steps + recovery.window, last - step)
+            records = with_room(records, int(state[ROWS]) + ahead + 1)
+            recover(arguments, recovery, q, slide_state, state, fstate, tuple(records), last)
             next_try = int(state[STEP]) + recovery.window
         if progress is not None and state[STATUS] == RUNNING and state[STEP] >= next_report:
             progress(int(state[STEP]), problem.max_steps)
             next_report = (int(state[STEP]) // PROGRESS_STEPS + 1) * PROGRESS_STEPS
     return _trajectory(problem, method, records, state, fstate, started)
+
+
+def with_room(records: Records, rows: int) -> Records:
+    """``records`` if they hold ``rows`` rows, else a copy with room for at least that many
+    (twice as many as before, or more), the rows so far kept."""
+    have = len(records.t)
+    if rows <= have:
+        return records
+    size = max(rows, 2 * have)
+
+    def grown(array: np.ndarray) -> np.ndarray:
+        out = np.empty((size, *array.shape[1:]), dtype=array.dtype)
+        out[:have] = array
+        return out
+
+    return Records._make(grown(array) for array in records)
 
 
 def _recovery_plan(problem: Problem, method: str, law: LawParams) -> RecoveryPlan | None:
