@@ -152,7 +152,7 @@ BAD = {
     "negative link radius": (
         dict(CASE1, robot=dict(CASE1["robot"], link_radius=-0.1)),
         "robot.link_radius",
-        "greater than or equal to 0",
+        "must be at least 0 (got -0.1)",
     ),
     "q0 of the wrong size": (dict(CASE1, q0=[0.1] * 6), "q0", "7 joint values"),
     "start in collision": (
@@ -302,7 +302,7 @@ SLIDING_RING = {
 @pytest.mark.parametrize(
     ("ring", "field", "words"),
     [
-        ({"count": 2}, "obstacles[0].ring.count", "greater than or equal to 3"),
+        ({"count": 2}, "obstacles[0].ring.count", "must be at least 3"),
         ({"spacing": 1e-3}, "obstacles[0].ring.spacing", "at most 100000"),
         ({"spacing": 1.0e-320}, "obstacles[0].ring.spacing", "spacing gives more than"),
         ({"count": 8, "sphere": 1}, "obstacles[0].ring.sphere", "unknown field"),

@@ -1,0 +1,16 @@
+# expect: 2 robot
+# robot given as null
+name: paper-case1
+robot: null
+q0: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]
+path:
+  waypoints:
+  - [2.2, 4.0]
+  step: 0.1
+  speed: 0.5
+  tolerance: 0.001
+obstacles:
+- center: [2.0, 2.0]
+  radius: 1.0
+avoidance: {safety_radius: 1.5, full_priority_radius: 1.0, escape_speed: 0.5, nullspace_gain: 6}
+max_steps: 400
