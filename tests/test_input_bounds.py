@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 import yaml
 
-from sidestep import Scenario, load_scenario, yamldoc
+from sidestep import Scenario, limits, load_scenario, yamldoc
 from sidestep.cli import EXIT_BAD_INPUT, main
 from sidestep.errors import ScenarioError
 from sidestep.limits import MAX_FILE_BYTES, MAX_NAME_LENGTH, MAX_STEPS
@@ -301,3 +301,19 @@ def test_rows_growing_in_small_chunks_change_nothing(
     chunked = planned(problem)
     assert len(chunked.t) > 3 * 7
     _same(reference, chunked)
+
+
+def test_the_readme_states_the_limits_as_implemented() -> None:
+    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
+    section = readme.split("### Limits", 1)[1].split("\n## ", 1)[0]
+    for stated in (
+        f"{MAX_FILE_BYTES:,} bytes",
+        f"nesting at most {limits.MAX_DEPTH} deep",
+        f"at most {limits.MAX_NODES:,} values",
+        f"1–{MAX_NAME_LENGTH} characters",
+        f"at most {limits.MAX_SPHERES:,} spheres",
+        f"1 to {MAX_STEPS:,}",
+        f"{limits.MAX_URDF_BYTES >> 20} MiB",
+    ):
+        assert stated in section, stated
+    assert limits.MAX_MAGNITUDE == 1e9 and "at most 10⁹ in magnitude" in section

@@ -536,7 +536,9 @@ class Scenario:
         waypoints, orientations = self._waypoints(chain)
         if spec.method is not None and spec.method not in METHODS:
             known = ", ".join(METHODS)
-            raise ScenarioError(src, "method", f"unknown method {spec.method!r} (known: {known})")
+            raise ScenarioError(
+                src, "method", f"unknown method {brief_repr(spec.method)} (known: {known})"
+            )
         located = self._spheres(dim)
         obstacles = Obstacles(tuple(sphere for _, sphere in located))
         fields = [field for field, _ in located]

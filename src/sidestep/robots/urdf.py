@@ -108,7 +108,7 @@ def _check_file(path: Path) -> None:
 def _known_link(robot: yourdfpy.URDF, name: str, field: str) -> None:
     if name not in robot.link_map:
         close = difflib.get_close_matches(name, list(robot.link_map), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        hint = f" (did you mean {brief_repr(close[0])}?)" if close else ""
         raise RobotModelError(field, f"no link {brief_repr(name)} in the URDF{hint}")
 
 
@@ -124,16 +124,17 @@ def _joint_path(robot: yourdfpy.URDF, base_link: str, tip_link: str) -> list[Any
         joint = parent_joint.get(link)
         if joint is None:
             reason = (
-                f"{base_link!r} is below it: swap base_link and tip_link"
+                f"{brief_repr(base_link)} is below it: swap base_link and tip_link"
                 if _is_above(parent_joint, tip_link, base_link)
-                else f"{tip_link!r} is not below {base_link!r}: going up from it reaches the "
-                f"root {link!r} (the two links are on different branches)"
+                else f"{brief_repr(tip_link)} is not below {brief_repr(base_link)}: going up from "
+                f"it reaches the "
+                f"root {brief_repr(link)} (the two links are on different branches)"
             )
             raise RobotModelError("tip_link", reason)
         joints.append(joint)
         link = joint.parent
         if link in seen:
-            raise RobotModelError("file", f"the joints form a loop through link {link!r}")
+            raise RobotModelError("file", f"the joints form a loop through link {brief_repr(link)}")
         seen.add(link)
     if not joints:
         raise RobotModelError("tip_link", "must differ from base_link")
@@ -180,9 +181,9 @@ def _limits(joint: Any) -> tuple[float, float, float]:
         upper = 0.0 if limit.upper is None else float(limit.upper)
     speed = float(limit.velocity) if limit is not None and limit.velocity else np.inf
     if np.isnan(lower) or np.isnan(upper) or lower > upper:
-        raise RobotModelError("file", f"joint {joint.name!r} has lower limit above upper")
+        raise RobotModelError("file", f"joint {brief_repr(joint.name)} has lower limit above upper")
     if not speed > 0:
-        raise RobotModelError("file", f"joint {joint.name!r} has a velocity limit <= 0")
+        raise RobotModelError("file", f"joint {brief_repr(joint.name)} has a velocity limit <= 0")
     return lower, upper, speed
 
 
@@ -208,7 +209,9 @@ def _capsules(link: Any, T_frame_link: FloatArray) -> list[tuple[FloatArray, Flo
         else:
             continue
         if not (np.isfinite(radius) and radius >= 0):
-            raise RobotModelError("file", f"link {link.name!r} has a collision radius < 0")
+            raise RobotModelError(
+                "file", f"link {brief_repr(link.name)} has a collision radius < 0"
+            )
     return out
 
 
@@ -249,19 +252,21 @@ def load_urdf(
     for joint in joints:
         T_acc = T_acc @ _origin(joint.origin)
         if joint.mimic is not None:
-            raise RobotModelError("file", f"joint {joint.name!r} mimics another: not supported")
+            raise RobotModelError(
+                "file", f"joint {brief_repr(joint.name)} mimics another: not supported"
+            )
         if joint.type == "fixed":
             frames[joint.child] = (len(types) - 1, T_acc.copy())
             continue
         if joint.type not in _MOVING:
             raise RobotModelError(
                 "file",
-                f"joint {joint.name!r} has type {joint.type!r}, not supported "
+                f"joint {brief_repr(joint.name)} has type {brief_repr(joint.type)}, not supported "
                 "(revolute, continuous, prismatic, fixed)",
             )
         axis = np.asarray(joint.axis, dtype=float)
         if not np.linalg.norm(axis) > 0:
-            raise RobotModelError("file", f"joint {joint.name!r} has a zero axis")
+            raise RobotModelError("file", f"joint {brief_repr(joint.name)} has a zero axis")
         types.append(_MOVING[joint.type])
         axes.append(axis)
         T_parents.append(T_acc)
@@ -273,7 +278,9 @@ def load_urdf(
         frames[joint.child] = (len(types) - 1, np.eye(4))
         T_acc = np.eye(4)
     if not types:
-        raise RobotModelError("tip_link", f"no movable joint between {base_link!r} and it")
+        raise RobotModelError(
+            "tip_link", f"no movable joint between {brief_repr(base_link)} and it"
+        )
     _attach_fixed(robot, frames)
 
     if rail is not None:
