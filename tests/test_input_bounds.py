@@ -310,7 +310,7 @@ def test_the_readme_states_the_limits_as_implemented() -> None:
         f"{MAX_FILE_BYTES:,} bytes",
         f"nesting at most {limits.MAX_DEPTH} deep",
         f"at most {limits.MAX_NODES:,} values",
-        f"1–{MAX_NAME_LENGTH} characters",
+        f"1 to {MAX_NAME_LENGTH} characters",
         f"at most {limits.MAX_SPHERES:,} spheres",
         f"1 to {MAX_STEPS:,}",
         f"{limits.MAX_URDF_BYTES >> 20} MiB",

@@ -71,8 +71,16 @@ def run_subprocess(scenario: Path, out: Path) -> Outcome:
     """The same as a fresh ``python -m sidestep.cli`` process, its address space limited."""
     started = time.perf_counter()
     result = subprocess.run(
-        [sys.executable, "-m", "sidestep.cli", "run", str(scenario), "--no-figures"]
-        + ["-o", str(out)],
+        [
+            sys.executable,
+            "-m",
+            "sidestep.cli",
+            "run",
+            str(scenario),
+            "--no-figures",
+            "-o",
+            f"{out}",
+        ],
         capture_output=True,
         text=True,
         check=False,

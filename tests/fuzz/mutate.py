@@ -80,7 +80,11 @@ URDF_SCENARIO: dict[str, Any] = {
     "path": {"waypoints": [[0.45, 0.1, 0.2]], "step": 0.01, "speed": 0.1, "tolerance": 0.002},
     "obstacles": [
         {"center": [0.3, 0.15, 0.1], "radius": 0.04},
-        {"center": [0.2, -0.2, 0.5], "radius": 0.05, "motion": {"to": [0.3, 0.0, 0.4], "duration": 2.0}},
+        {
+            "center": [0.2, -0.2, 0.5],
+            "radius": 0.05,
+            "motion": {"to": [0.3, 0.0, 0.4], "duration": 2.0},
+        },
     ],
     "avoidance": {"safety_radius": 0.12, "full_priority_radius": 0.06, "escape_speed": 0.1},
     "max_steps": MAX_PLAN_STEPS,
@@ -287,8 +291,27 @@ def _mutate_urdf(data: st.DataObject, text: str) -> str | bytes:
             name,
             data.draw(
                 st.sampled_from(
-                    ["nan", "NaN", "inf", "-inf", "1e300", "-1e300", "1e-300", "-1", "0", "",
-                     "abc", "1 2", "0 0 0", "nan 0 0", "1 2 3 4", "j1", "l1", "base", "0x10"]
+                    [
+                        "nan",
+                        "NaN",
+                        "inf",
+                        "-inf",
+                        "1e300",
+                        "-1e300",
+                        "1e-300",
+                        "-1",
+                        "0",
+                        "",
+                        "abc",
+                        "1 2",
+                        "0 0 0",
+                        "nan 0 0",
+                        "1 2 3 4",
+                        "j1",
+                        "l1",
+                        "base",
+                        "0x10",
+                    ]
                 ),
                 label="attribute value",
             ),
