@@ -711,6 +711,14 @@ BAD: dict[str, tuple[str | None, str, str, dict[str, Any] | None, str, str]] = {
         "file",
         """joint 'j1' needs <parent link="..."/>""",
     ),
+    "joint to an undefined link": (  # found by tests/fuzz: a KeyError traceback
+        _serial("revolute", "revolute").replace('<link name="l1"/>', ""),
+        "l0",
+        "l2",
+        None,
+        "file",
+        "joint 'j1' has child link 'l1', which the file does not define",
+    ),
     "two links of one name": (
         _serial("revolute").replace('<link name="l1"/>', '<link name="l1"/><link name="l1"/>'),
         "l0",

@@ -191,7 +191,12 @@ def _set(document: Any, path: Path, value: Any) -> Any:
 
 
 def _mutate_document(data: st.DataObject, document: Any) -> Any:
-    where = data.draw(st.sampled_from(paths(document)), label="where")
+    every = paths(document)
+    leaves = [p for p in every if not isinstance(_get(document, p), (dict, list))] or every
+    # three times in four a value (the subtle case), else any part, the whole document included
+    where = data.draw(
+        st.one_of(*[st.sampled_from(leaves)] * 3, st.sampled_from(every)), label="where"
+    )
     target = _get(document, where)
     number = isinstance(target, (int, float)) and not isinstance(target, bool)
     kinds = ["set", "scale", "perturb", "perturb", "perturb"] if number else ["set"]
@@ -280,13 +285,14 @@ class Case:
 def _mutate_urdf(data: st.DataObject, text: str) -> str | bytes:
     root = etree.fromstring(text.encode())
     elements = [e for e in root.iter() if isinstance(e.tag, str)]
+    attributes = [(e, name) for e in elements for name in sorted(e.attrib)]
     element = data.draw(st.sampled_from(elements), label="element")
     kind = data.draw(
         st.sampled_from(["attribute"] * 4 + ["remove", "duplicate", "empty", "cut"]),
         label="urdf mutation",
     )
-    if kind == "attribute" and element.attrib:
-        name = data.draw(st.sampled_from(sorted(element.attrib)), label="attribute")
+    if kind == "attribute":
+        element, name = data.draw(st.sampled_from(attributes), label="attribute")
         element.set(
             name,
             data.draw(

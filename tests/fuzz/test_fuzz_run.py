@@ -26,7 +26,7 @@ from .harness import check, run_in_process, run_subprocess
 from .mutate import Case, draw_case
 
 CORPUS = Path(__file__).parent / "corpus"
-EXAMPLES = 400
+EXAMPLES = 800
 #: Corpus cases replayed in a fresh ``python -m sidestep.cli`` process too.
 IN_A_FRESH_PROCESS = ["alias-bomb", "deep-nesting", "nan-cylinder-length", "speed-1e-300"]
 

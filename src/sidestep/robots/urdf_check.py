@@ -6,7 +6,8 @@ without its radius with a KeyError, and keeps the last of two links of one name.
 refuses all of these with the element that is wrong: the link or joint by name, the element and
 its attribute, and what was found there.
 
-Checked: unique link and joint names; every joint's name, type, parent and child; every
+Checked: unique link and joint names; every joint's name, type, parent and child (links the
+file defines); every
 ``<origin>`` (joints, collisions, visuals) and ``<axis>``: 3 finite numbers; joint limits finite;
 every collision and visual ``<geometry>`` holding one shape whose sizes are finite and >= 0. All
 lengths are at most `sidestep.limits.MAX_MAGNITUDE`.
@@ -38,7 +39,7 @@ def check_urdf(root: Any, path: str) -> None:
     """
     if root.tag != "robot":
         _fail(path, "the document", f"is <{brief(str(root.tag), 40)}>, not <robot>")
-    _unique(root, "link", path)
+    links = _unique(root, "link", path)
     _unique(root, "joint", path)
     for link in root.iterfind("link"):
         where = f"link {brief_repr(link.get('name'))}"
@@ -53,6 +54,9 @@ def check_urdf(root: Any, path: str) -> None:
             child = joint.find(end)
             if child is None or not child.get("link"):
                 _fail(path, where, f'needs <{end} link="..."/>')
+            if child.get("link") not in links:
+                name = brief_repr(child.get("link"))
+                _fail(path, where, f"has {end} link {name}, which the file does not define")
         _numbers(joint.find("origin"), ("xyz", "rpy"), where, path)
         _numbers(joint.find("axis"), ("xyz",), where, path)
         limit = joint.find("limit")
@@ -65,7 +69,8 @@ def _fail(path: str, where: str, reason: str) -> None:
     raise RobotModelError("file", f"{path}: {where} {reason}")
 
 
-def _unique(root: Any, kind: str, path: str) -> None:
+def _unique(root: Any, kind: str, path: str) -> set[str]:
+    """The names of the ``kind`` elements, each checked present and unique."""
     seen: set[str] = set()
     for element in root.iterfind(kind):
         name = element.get("name")
@@ -74,6 +79,7 @@ def _unique(root: Any, kind: str, path: str) -> None:
         if name in seen:
             _fail(path, f"{kind} {brief_repr(name)}", "is defined twice (names must be unique)")
         seen.add(name)
+    return seen
 
 
 def _element(element: Any, where: str, path: str) -> None:
