@@ -11,8 +11,8 @@ builds the document:
   instead of being expanded by whatever walks it next; an alias inside what it names is refused;
 * a mapping may not give one key twice (YAML says keys are unique; PyYAML keeps the last).
 
-Every refusal is a `ScenarioError` naming the file, the top-level field it happened in, and
-the line and column.
+Every refusal is a `ScenarioError` naming the file and the line and column; a nesting or alias
+refusal names the top-level field it happened in, a duplicate key names the key.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 # expect: 0|1
 # an extreme but valid gain
-name: paper-case1
+name: huge-nullspace-gain
 robot:
   type: planar
   link_lengths: [1, 1, 1, 1, 1, 1, 1]
