@@ -19,14 +19,17 @@ from __future__ import annotations
 
 import difflib
 import io
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from sidestep.errors import RobotModelError
+from sidestep.errors import RobotModelError, brief, brief_repr
+from sidestep.limits import MAX_URDF_BYTES
 from sidestep.robots.chain import PRISMATIC, REVOLUTE, Bodies, Chain, FloatArray, link_segments
+from sidestep.robots.urdf_check import check_urdf
 
 if TYPE_CHECKING:
     import yourdfpy
@@ -66,12 +69,14 @@ def _parse(path: Path) -> yourdfpy.URDF:
     import yourdfpy
     from lxml import etree
 
-    if not path.is_file():
-        raise RobotModelError("file", f"no such URDF file: {path}")
+    _check_file(path)
     try:
         tree = etree.parse(str(path))
     except (OSError, etree.XMLSyntaxError) as error:
-        raise RobotModelError("file", f"{path} is not valid XML ({error})") from None
+        raise RobotModelError(
+            "file", f"{path} is not valid XML ({brief(str(error), 200)})"
+        ) from None
+    check_urdf(tree.getroot(), str(path))
     for capsule in tree.getroot().iter("capsule"):
         capsule.tag = "cylinder"
     try:
@@ -82,15 +87,29 @@ def _parse(path: Path) -> yourdfpy.URDF:
             load_meshes=False,
             load_collision_meshes=False,
         )
-    except (ValueError, KeyError, AttributeError, TypeError) as error:
-        raise RobotModelError("file", f"{path} is not a valid URDF ({error})") from None
+    except (ValueError, KeyError, IndexError, AttributeError, TypeError) as error:
+        what = brief(f"{type(error).__name__}: {error}", 200)
+        raise RobotModelError("file", f"{path} is not a valid URDF (yourdfpy: {what})") from None
+
+
+def _check_file(path: Path) -> None:
+    """``path`` is a regular file of at most `MAX_URDF_BYTES` bytes."""
+    try:
+        info = path.stat()
+    except OSError:
+        raise RobotModelError("file", f"no such URDF file: {path}") from None
+    if not stat.S_ISREG(info.st_mode):
+        kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+        raise RobotModelError("file", f"{path} is {kind}, not a URDF file")
+    if info.st_size > MAX_URDF_BYTES:
+        raise RobotModelError("file", f"{path} is larger than {MAX_URDF_BYTES:,} bytes")
 
 
 def _known_link(robot: yourdfpy.URDF, name: str, field: str) -> None:
     if name not in robot.link_map:
         close = difflib.get_close_matches(name, list(robot.link_map), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise RobotModelError(field, f"no link {name!r} in the URDF{hint}")
+        hint = f" (did you mean {brief_repr(close[0])}?)" if close else ""
+        raise RobotModelError(field, f"no link {brief_repr(name)} in the URDF{hint}")
 
 
 def _joint_path(robot: yourdfpy.URDF, base_link: str, tip_link: str) -> list[Any]:
@@ -105,16 +124,17 @@ def _joint_path(robot: yourdfpy.URDF, base_link: str, tip_link: str) -> list[Any
         joint = parent_joint.get(link)
         if joint is None:
             reason = (
-                f"{base_link!r} is below it: swap base_link and tip_link"
+                f"{brief_repr(base_link)} is below it: swap base_link and tip_link"
                 if _is_above(parent_joint, tip_link, base_link)
-                else f"{tip_link!r} is not below {base_link!r}: going up from it reaches the "
-                f"root {link!r} (the two links are on different branches)"
+                else f"{brief_repr(tip_link)} is not below {brief_repr(base_link)}: going up from "
+                f"it reaches the "
+                f"root {brief_repr(link)} (the two links are on different branches)"
             )
             raise RobotModelError("tip_link", reason)
         joints.append(joint)
         link = joint.parent
         if link in seen:
-            raise RobotModelError("file", f"the joints form a loop through link {link!r}")
+            raise RobotModelError("file", f"the joints form a loop through link {brief_repr(link)}")
         seen.add(link)
     if not joints:
         raise RobotModelError("tip_link", "must differ from base_link")
@@ -161,9 +181,9 @@ def _limits(joint: Any) -> tuple[float, float, float]:
         upper = 0.0 if limit.upper is None else float(limit.upper)
     speed = float(limit.velocity) if limit is not None and limit.velocity else np.inf
     if np.isnan(lower) or np.isnan(upper) or lower > upper:
-        raise RobotModelError("file", f"joint {joint.name!r} has lower limit above upper")
+        raise RobotModelError("file", f"joint {brief_repr(joint.name)} has lower limit above upper")
     if not speed > 0:
-        raise RobotModelError("file", f"joint {joint.name!r} has a velocity limit <= 0")
+        raise RobotModelError("file", f"joint {brief_repr(joint.name)} has a velocity limit <= 0")
     return lower, upper, speed
 
 
@@ -189,7 +209,9 @@ def _capsules(link: Any, T_frame_link: FloatArray) -> list[tuple[FloatArray, Flo
         else:
             continue
         if not (np.isfinite(radius) and radius >= 0):
-            raise RobotModelError("file", f"link {link.name!r} has a collision radius < 0")
+            raise RobotModelError(
+                "file", f"link {brief_repr(link.name)} has a collision radius < 0"
+            )
     return out
 
 
@@ -230,19 +252,21 @@ def load_urdf(
     for joint in joints:
         T_acc = T_acc @ _origin(joint.origin)
         if joint.mimic is not None:
-            raise RobotModelError("file", f"joint {joint.name!r} mimics another: not supported")
+            raise RobotModelError(
+                "file", f"joint {brief_repr(joint.name)} mimics another: not supported"
+            )
         if joint.type == "fixed":
             frames[joint.child] = (len(types) - 1, T_acc.copy())
             continue
         if joint.type not in _MOVING:
             raise RobotModelError(
                 "file",
-                f"joint {joint.name!r} has type {joint.type!r}, not supported "
+                f"joint {brief_repr(joint.name)} has type {brief_repr(joint.type)}, not supported "
                 "(revolute, continuous, prismatic, fixed)",
             )
         axis = np.asarray(joint.axis, dtype=float)
         if not np.linalg.norm(axis) > 0:
-            raise RobotModelError("file", f"joint {joint.name!r} has a zero axis")
+            raise RobotModelError("file", f"joint {brief_repr(joint.name)} has a zero axis")
         types.append(_MOVING[joint.type])
         axes.append(axis)
         T_parents.append(T_acc)
@@ -254,7 +278,9 @@ def load_urdf(
         frames[joint.child] = (len(types) - 1, np.eye(4))
         T_acc = np.eye(4)
     if not types:
-        raise RobotModelError("tip_link", f"no movable joint between {base_link!r} and it")
+        raise RobotModelError(
+            "tip_link", f"no movable joint between {brief_repr(base_link)} and it"
+        )
     _attach_fixed(robot, frames)
 
     if rail is not None:
