@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any, TextIO
 from sidestep.control.methods import DEFAULT_METHOD, METHODS
 from sidestep.errors import (
     BenchError,
+    ExtraUnavailableError,
     MethodUnavailableError,
     OutputError,
     OutputWarning,
@@ -87,6 +88,7 @@ def _parser() -> argparse.ArgumentParser:
     commands.add_parser("scenarios", help="list the built-in scenarios")
     _add_bench(commands)
     _add_suite(commands)
+    _add_export(commands)
     return parser
 
 
@@ -321,6 +323,100 @@ def _suite(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"{value} is not a finite number > 0")
+    return value
+
+
+def _add_export(commands: Any) -> None:
+    """``sidestep export`` and ``sidestep play``: a result folder timed, then written or played."""
+    export = commands.add_parser(
+        "export",
+        help="a plan timed within the joint limits, as CSV, JointTrajectory JSON/YAML or a rosbag2",
+        description="Re-time a plan (time-optimal for a static scene, the planner's timing with "
+        "moving obstacles), re-check it collision-free and write it sampled at --rate. Needs "
+        "pip install 'sidestep[export]'.",
+    )
+    export.add_argument(
+        "--format", required=True, choices=("csv", "json-trajectory", "yaml-trajectory", "rosbag2")
+    )
+    export.add_argument("-o", "--out", type=Path, default=None, help="file (a folder for rosbag2)")
+    play = commands.add_parser(
+        "play",
+        help="play a plan on Dynamixel servos (protocol 1.0), or print the packets",
+        description="Time a plan as `export` does and stream it to AX-series servos, one "
+        "sync-write per tick; every target is checked against the servos' and the map's ranges "
+        "before anything moves; Ctrl-C holds position. Needs pip install 'sidestep[export]'.",
+    )
+    play.add_argument("--servo", required=True, choices=("ax-18a", "ax-12a"))
+    play.add_argument("--map", required=True, type=Path, help="servo map file (YAML)")
+    play.add_argument("--port", default=None, help="serial device of the servo bus")
+    play.add_argument("--rail-port", default=None, help="serial device of a stepper-driven rail")
+    play.add_argument("--dry-run", action="store_true", help="print the packets, move nothing")
+    play.add_argument("--settle", type=float, default=2.0, help="s at the start pose (default 2)")
+    for command, rate in ((export, 1000.0), (play, 50.0)):
+        command.add_argument("folder", type=Path, metavar="OUT/NAME", help="a result folder")
+        command.add_argument("--rate", type=_positive_float, default=rate, help=f"Hz ({rate:g})")
+        command.add_argument(
+            "--timing",
+            choices=("auto", "optimal", "planner"),
+            default="auto",
+            help="auto (default): time-optimal for a static scene, the planner's with moving "
+            "obstacles",
+        )
+        command.add_argument(
+            "--max-velocity",
+            default=None,
+            metavar="V[,V...]",
+            help="speed limits for joints without one (one per joint, or one "
+            "for all of one kind), rad/s or length/s",
+        )
+        command.add_argument(
+            "--max-acceleration",
+            default=None,
+            metavar="A[,A...]",
+            help="acceleration limits likewise, rad/s² or length/s²",
+        )
+        command.add_argument(
+            "--scenario",
+            default=None,
+            help="the scenario planned (default: the built-in of its name)",
+        )
+
+
+def _export(args: argparse.Namespace) -> int:
+    from sidestep.export.limits import parse_values
+    from sidestep.export.run import PlayRequest, TimingRequest, describe, export_result, play_result
+
+    request = TimingRequest(
+        args.rate,
+        args.timing,
+        None if args.max_velocity is None else parse_values(args.max_velocity, "--max-velocity"),
+        None
+        if args.max_acceleration is None
+        else parse_values(args.max_acceleration, "--max-acceleration"),
+        args.scenario,
+    )
+    if args.command == "play":
+        if args.port is None and not args.dry_run:
+            raise ScenarioError(
+                "<command line>", "--port", "give the servo bus's port, or --dry-run"
+            )
+        where = PlayRequest(
+            args.servo, args.map, None if args.dry_run else args.port, args.rail_port, args.settle
+        )
+        return play_result(args.folder, request, where)
+    path, plan = export_result(args.folder, args.format, request, args.out)
+    print(describe(plan))
+    print(f"  -> {path}")
+    return EXIT_OK
+
+
 def _list() -> int:
     from sidestep.scenario import builtin_scenarios
 
@@ -345,13 +441,19 @@ _python_show_warning = warnings.showwarning
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sidestep`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
-    commands = {"run": _run, "bench": _bench, "suite": _suite}
+    commands = {"run": _run, "bench": _bench, "suite": _suite, "export": _export, "play": _export}
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning
         warnings.simplefilter("always", OutputWarning)
         try:
             return commands[args.command](args) if args.command in commands else _list()
-        except (ScenarioError, OutputError, MethodUnavailableError, BenchError) as error:
+        except (
+            ScenarioError,
+            OutputError,
+            MethodUnavailableError,
+            BenchError,
+            ExtraUnavailableError,
+        ) as error:
             print(f"sidestep: error: {error}", file=sys.stderr)
             return EXIT_BAD_INPUT
         except BrokenProcessPool:

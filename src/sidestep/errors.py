@@ -116,3 +116,21 @@ def brief(value: object, limit: int = 60) -> str:
 def brief_repr(value: object, limit: int = 100) -> str:
     """``repr(value)`` cut as `brief` cuts, for quoting input (``'abc'``, ``[1, 2, ...]``)."""
     return brief(_SHORT.repr(value), limit)
+
+
+class ExtraUnavailableError(SidestepError):
+    """A feature whose optional extra is not installed (exports, servo playback).
+
+    Attributes:
+        feature: what needs it, e.g. ``"time-optimal timing"``.
+        reason: the import error.
+        install: the pip requirement that provides it.
+    """
+
+    def __init__(self, feature: str, reason: str, install: str) -> None:
+        self.feature = feature
+        self.reason = reason
+        self.install = install
+        super().__init__(
+            f"{feature} needs a library that is missing ({reason}): pip install '{install}'"
+        )

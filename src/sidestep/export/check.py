@@ -1,0 +1,98 @@
+"""The collision re-check of a timed path, with the planner's own sweep.
+
+A re-timed path is not the path the planner checked: the spline between planned states bends
+off the planner's straight steps, and with moving obstacles a new timing meets the spheres
+elsewhere. So the samples are checked again, every sample's clearance and every step between
+two samples swept (`sidestep.planning.sweep.sweep_step`, the planner's own: conservative
+advancement, q and the spheres moving linearly between the samples, no tunnelling). The loop over
+the samples is compiled with the planner's kernels (a timed path has thousands of samples; a
+Python loop cost about 0.3 ms per sample in call overhead).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from sidestep.export.result import PlannedPath
+from sidestep.geometry.obstacles import MotionArrays, spheres_at
+from sidestep.planning.sweep import levers, min_clearance, sweep_step
+from sidestep.robots.chain import ChainArrays, FloatArray
+
+
+@dataclass(frozen=True)
+class Recheck:
+    """What the re-check found.
+
+    Attributes:
+        contact_t: s, on the timed path's clock, of the first collision found; None if none.
+        contact_q: joint positions then, shape (n,); None if none.
+        min_clearance: the smallest clearance of any capsule to any sphere over the samples
+            checked (up to the contact; inf without spheres).
+    """
+
+    contact_t: float | None
+    contact_q: FloatArray | None
+    min_clearance: float
+
+    @property
+    def clear(self) -> bool:
+        """True when no collision was found."""
+        return self.contact_t is None
+
+
+def recheck(path: PlannedPath, t: FloatArray, q: FloatArray) -> Recheck:
+    """Check the samples against the path's spheres: each sample's clearance and the sweep of
+    each step between two samples.
+
+    Args:
+        t: sample times, s, shape (K,) (the spheres are placed at these times).
+        q: joint positions, shape (K, n).
+    """
+    if not len(path.obstacles):
+        return Recheck(None, None, np.inf)
+    offsets, reach = levers(path.chain)
+    hit, t_hit, q_hit, least = _first_contact(
+        path.chain.arrays(),
+        offsets,
+        reach,
+        path.obstacles.motion_arrays(),
+        path.obstacles.at(0.0).radii,
+        np.ascontiguousarray(t, dtype=np.float64),
+        np.ascontiguousarray(q, dtype=np.float64),
+    )
+    if hit < 0:
+        return Recheck(None, None, float(least))
+    return Recheck(float(t_hit), q_hit, float(least))
+
+
+@njit(cache=True)
+def _first_contact(
+    chain: ChainArrays,
+    offsets: FloatArray,
+    reach: float,
+    motions: MotionArrays,
+    radii: FloatArray,
+    t: FloatArray,
+    q: FloatArray,
+) -> tuple[int, float, FloatArray, float]:
+    """`recheck` over arrays: the index of the sample the first contact follows (-1 if none),
+    its time and joint positions, and the least clearance over the samples checked."""
+    centers = np.empty((radii.shape[0], 3))
+    velocities = np.empty((radii.shape[0], 3))
+    least = np.inf
+    for k in range(t.shape[0]):
+        spheres_at(motions.times, motions.points, motions.first, t[k], centers, velocities)
+        clearance = min_clearance(chain, q[k], centers, radii)
+        least = min(least, clearance)
+        if clearance <= 0:
+            return k, t[k], q[k].copy(), least
+        if k + 1 < t.shape[0]:
+            _, t_hit, q_hit = sweep_step(
+                chain, offsets, reach, motions, radii, q[k], q[k + 1], t[k], t[k + 1], clearance
+            )
+            if not np.isnan(t_hit):
+                return k, t_hit, q_hit, least
+    return -1, np.nan, q[-1].copy(), least
