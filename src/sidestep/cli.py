@@ -390,16 +390,16 @@ def _add_export(commands: Any) -> None:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from sidestep.export.limits import parse_values
+    from sidestep.export.limits import parse_limits
     from sidestep.export.run import PlayRequest, TimingRequest, describe, export_result, play_result
 
     request = TimingRequest(
         args.rate,
         args.timing,
-        None if args.max_velocity is None else parse_values(args.max_velocity, "--max-velocity"),
+        None if args.max_velocity is None else parse_limits(args.max_velocity, "--max-velocity"),
         None
         if args.max_acceleration is None
-        else parse_values(args.max_acceleration, "--max-acceleration"),
+        else parse_limits(args.max_acceleration, "--max-acceleration"),
         args.scenario,
     )
     if args.command == "play":

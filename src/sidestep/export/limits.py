@@ -1,9 +1,10 @@
 """The joint speed and acceleration limits a trajectory is timed within.
 
 The chain's own limits come first; a joint without one takes the value given on the command line
-(``--max-velocity`` / ``--max-acceleration``): one number per joint, or one number for every
-joint that lacks a limit when those joints are all of one kind (all revolute, rad/s, or all
-prismatic, length/s), so a rail in mm/s never silently gets a value meant in rad/s.
+(``--max-velocity`` / ``--max-acceleration``): one number per joint, values by joint name or by
+kind (``rail=100,revolute=5``), or one number for all joints when they are all of one kind (all
+revolute, rad/s, or all prismatic, length/s), so a rail in mm/s never silently gets a value meant
+in rad/s. There is no default: a joint left without a limit is an error that says so.
 """
 
 from __future__ import annotations
@@ -11,9 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from sidestep.errors import ScenarioError
-from sidestep.robots.chain import PRISMATIC, Chain, FloatArray
+from sidestep.robots.chain import Chain, FloatArray
 
 
 @dataclass(frozen=True, eq=False)
@@ -31,67 +33,105 @@ class JointLimits:
     sources: tuple[str, ...]
 
 
-def parse_values(text: str, option: str) -> FloatArray:
-    """Comma-separated positive numbers, shape (k,).
+#: Limits given on the command line: one value per joint (shape (n,)), one for every joint
+#: (shape (1,)), or by joint name or kind (``{"rail": 100.0, "revolute": 5.0}``).
+GivenLimits = FloatArray | dict[str, float]
+
+KINDS = ("revolute", "prismatic")
+
+
+def _number(text: str, option: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise ScenarioError("<command line>", option, f"{text!r} is not a number") from None
+    if not (np.isfinite(value) and value > 0):
+        raise ScenarioError("<command line>", option, f"{text!r} must be a finite number > 0")
+    return value
+
+
+def parse_limits(text: str, option: str) -> GivenLimits:
+    """``V`` or ``V,V,...`` (numbers) or ``NAME=V,...`` (joint names or ``revolute`` /
+    ``prismatic``), every value a finite number > 0.
 
     Raises:
-        ScenarioError: a value that is not a finite number > 0 (named by ``option``).
+        ScenarioError: a value that is not, or a mix of the two forms (named by ``option``).
     """
-    try:
-        values = np.array([float(item) for item in text.split(",")])
-    except ValueError:
-        raise ScenarioError(
-            "<command line>", option, f"{text!r} is not a list of numbers"
-        ) from None
-    if not np.all(np.isfinite(values) & (values > 0)):
-        raise ScenarioError("<command line>", option, f"{text!r}: every value must be > 0")
-    return values
+    items = [item.strip() for item in text.split(",")]
+    named = [item for item in items if "=" in item]
+    if not named:
+        return np.array([_number(item, option) for item in items])
+    if len(named) != len(items):
+        raise ScenarioError("<command line>", option, f"{text!r} mixes NAME=V and plain values")
+    pairs = [item.split("=", 1) for item in items]
+    return {key.strip(): _number(value, option) for key, value in pairs}
 
 
-def _filled(
-    chain: Chain, own: FloatArray, given: FloatArray | None, option: str
-) -> tuple[FloatArray, list[bool]]:
-    """``own`` with its infinite entries taken from ``given``; which entries were taken."""
+def _given_values(chain: Chain, given: GivenLimits, option: str) -> FloatArray:
+    """``given`` as shape (n,) (nan where it says nothing)."""
     n = chain.n_joints
-    missing = ~np.isfinite(own)
-    out = np.array(own, dtype=float)
-    if given is not None and len(given) == n:
-        out[missing] = given[missing]
-    elif given is not None and len(given) == 1:
-        kinds = {int(k) for k in chain.joint_types[missing]}
-        if len(kinds) > 1:
+    if isinstance(given, dict):
+        unknown = set(given) - set(chain.joint_names) - set(KINDS)
+        if unknown:
             raise ScenarioError(
                 "<command line>",
                 option,
-                "one value for revolute and prismatic joints mixes units: give one per joint ("
-                + ", ".join(chain.joint_names)
-                + ")",
+                f"{', '.join(sorted(unknown))}: not a joint ({', '.join(chain.joint_names)}) "
+                "nor a kind (revolute, prismatic)",
             )
-        out[missing] = given[0]
-    elif given is not None:
-        raise ScenarioError("<command line>", option, f"needs 1 or {n} values, got {len(given)}")
+        kinds = [KINDS[int(k)] for k in chain.joint_types]
+        return np.array(
+            [
+                given.get(name, given.get(kind, np.nan))
+                for name, kind in zip(chain.joint_names, kinds, strict=True)
+            ]
+        )
+    if len(given) == n:
+        return np.asarray(given, float)
+    if len(given) == 1:
+        if len(set(chain.joint_types.tolist())) > 1:
+            raise ScenarioError(
+                "<command line>",
+                option,
+                "one value for revolute and prismatic joints mixes units: give "
+                "revolute=V,prismatic=V, or one value per joint",
+            )
+        return np.full(n, float(given[0]))
+    raise ScenarioError("<command line>", option, f"needs 1 or {n} values, got {len(given)}")
+
+
+def _filled(
+    chain: Chain, own: FloatArray, given: GivenLimits | None, option: str
+) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """``own`` with its infinite entries taken from ``given``; which entries were taken."""
+    missing = ~np.isfinite(own)
+    values = (
+        np.full(chain.n_joints, np.nan) if given is None else _given_values(chain, given, option)
+    )
+    taken = missing & np.isfinite(values)
+    out: FloatArray = np.where(taken, values, own)
     still = [name for name, value in zip(chain.joint_names, out, strict=True) if np.isinf(value)]
     if still:
-        units = ["length/s" if t == PRISMATIC else "rad/s" for t in chain.joint_types]
+        squared = "²" if "accel" in option else ""
         raise ScenarioError(
             "<command line>",
             option,
             f"the robot {chain.name!r} has no such limit for {', '.join(still)}: give one "
-            f"(units per joint: {', '.join(units)}{'²' if 'accel' in option else ''})",
+            f"(e.g. {option} revolute=V,prismatic=V; rad/s{squared}, length/s{squared})",
         )
-    return out, list(missing & (given is not None))
+    return out, taken
 
 
 def resolve_limits(
     chain: Chain,
-    velocity: FloatArray | None = None,
-    acceleration: FloatArray | None = None,
+    velocity: GivenLimits | None = None,
+    acceleration: GivenLimits | None = None,
     velocity_cap: FloatArray | None = None,
 ) -> JointLimits:
     """The chain's limits, its missing ones filled from ``velocity`` / ``acceleration``.
 
     Args:
-        velocity, acceleration: shape (n,) or (1,) (see the module), or None.
+        velocity, acceleration: see `GivenLimits` and the module; None: none given.
         velocity_cap: shape (n,), the fastest the actuators can move each joint (a servo's
             rated speed through its gearing), or None; every joint's speed limit is at most
             this, and a joint without one takes it.

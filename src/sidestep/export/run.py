@@ -13,6 +13,7 @@ from typing import TextIO
 from sidestep.atomic import write_atomically
 from sidestep.errors import OutputError, ScenarioError
 from sidestep.export.formats import write_csv, write_json, write_yaml
+from sidestep.export.limits import GivenLimits
 from sidestep.export.result import load_result
 from sidestep.export.ros import write_rosbag2
 from sidestep.export.timed import TimedPlan, TimingChoice, limits_for, time_plan
@@ -44,8 +45,8 @@ class TimingRequest:
 
     rate: float
     timing: TimingChoice = "auto"
-    velocity: FloatArray | None = None
-    acceleration: FloatArray | None = None
+    velocity: GivenLimits | None = None
+    acceleration: GivenLimits | None = None
     scenario: str | None = None
 
 

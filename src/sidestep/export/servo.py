@@ -91,7 +91,7 @@ class ServoJoint(_Strict):
 
     type: Literal["servo"]
     id: int = Field(ge=0, le=252)
-    zero: float = Field(ge=0)
+    zero: float = Field(allow_inf_nan=False)
     direction: Literal[1, -1] = 1
     gear_ratio: float | None = Field(default=None, gt=0, allow_inf_nan=False)
     length_per_rad: float | None = Field(default=None, gt=0, allow_inf_nan=False)

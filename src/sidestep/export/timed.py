@@ -18,7 +18,7 @@ import numpy as np
 
 from sidestep.errors import ScenarioError, SidestepError
 from sidestep.export.check import Recheck, recheck
-from sidestep.export.limits import JointLimits, resolve_limits
+from sidestep.export.limits import GivenLimits, JointLimits, resolve_limits
 from sidestep.export.result import PlannedPath
 from sidestep.export.timing import (
     CHECK_RATE,
@@ -98,8 +98,8 @@ def _finite(value: float) -> float | None:
 def limits_for(
     path: PlannedPath,
     timing: TimingChoice,
-    velocity: FloatArray | None = None,
-    acceleration: FloatArray | None = None,
+    velocity: GivenLimits | None = None,
+    acceleration: GivenLimits | None = None,
     velocity_cap: FloatArray | None = None,
 ) -> JointLimits | None:
     """The limits the timing needs: required for a time-optimal timing (an error naming the

@@ -155,6 +155,12 @@ def _toppra_curve(path: PlannedPath, velocity: FloatArray, acceleration: FloatAr
     return curve
 
 
+def _shrink(ratio: FloatArray) -> FloatArray:
+    """Per joint, the factor that brings a sampled peak of ``ratio`` times its limit just below
+    it (1 where it is within)."""
+    return np.where(ratio > 1.0, (1 - 1e-3) / np.maximum(ratio, 1.0), 1.0)
+
+
 def optimal_timing(
     path: PlannedPath, limits: JointLimits, check_rate: float = CHECK_RATE
 ) -> TimedPath:
@@ -183,8 +189,8 @@ def optimal_timing(
         if ratio_v.max() <= 1.0 and ratio_a.max() <= 1.0:
             return timed
         # shrink just below what the samples showed, for the joints that exceeded
-        scale_v = np.where(ratio_v > 1.0, scale_v / ratio_v * (1 - 1e-3), scale_v)
-        scale_a = np.where(ratio_a > 1.0, scale_a / ratio_a * (1 - 1e-3), scale_a)
+        scale_v = scale_v * _shrink(ratio_v)
+        scale_a = scale_a * _shrink(ratio_a)
     raise TimingError(
         f"{path.source}: the time-optimal timing still exceeds the limits after {MAX_ROUNDS} "
         f"rounds (speed x{ratio_v.max():.4f}, acceleration x{ratio_a.max():.4f})"
