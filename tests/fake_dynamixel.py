@@ -40,6 +40,7 @@ class FakeBus:
     model_number: int = 18
     received: list[Received] = field(default_factory=list)
     bad_checksums: int = 0
+    _last_read: float = 0.0
 
     def __post_init__(self) -> None:
         self.master, slave = os.openpty()
@@ -60,10 +61,19 @@ class FakeBus:
         os.close(self.master)
         os.close(self._slave)
 
+    def packets(self, quiet: float = 0.2) -> list[Received]:
+        """Everything received, once the line has been quiet for ``quiet`` s (what was written
+        before the call has been read and handled by then)."""
+        while time.perf_counter() - self._last_read < quiet or select.select(
+            [self.master], [], [], 0
+        )[0]:
+            time.sleep(quiet / 4)
+        return list(self.received)
+
     def goal_writes(self) -> list[tuple[float, dict[int, tuple[int, int]]]]:
         """Every SYNC WRITE of goal position + moving speed: (time, {id: (goal, speed)})."""
         out = []
-        for packet in self.received:
+        for packet in self.packets():
             if packet.instruction != SYNC_WRITE or packet.parameters[0] != GOAL_POSITION:
                 continue
             length = packet.parameters[1]
@@ -89,6 +99,7 @@ class FakeBus:
             except OSError:
                 return
             arrived = time.perf_counter()
+            self._last_read = arrived
             while True:
                 start = buffer.find(b"\xff\xff")
                 if start < 0 or len(buffer) < start + 4:
@@ -128,7 +139,9 @@ class FakeBus:
         table = self.tables[servo_id]
         table[address : address + len(data)] = data
         if address <= GOAL_POSITION < address + len(data):  # the servo gets there at once
-            table[PRESENT_POSITION : PRESENT_POSITION + 2] = table[GOAL_POSITION : GOAL_POSITION + 2]
+            table[PRESENT_POSITION : PRESENT_POSITION + 2] = table[
+                GOAL_POSITION : GOAL_POSITION + 2
+            ]
 
     def _status(self, servo_id: int, data: bytes) -> None:
         body = bytes([servo_id, len(data) + 2, 0]) + data

@@ -3,6 +3,8 @@ here (no planner): the limits checked from the samples, the re-check against den
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -63,10 +65,13 @@ def test_optimal_timing_keeps_every_sample_within_the_limits(
     np.testing.assert_allclose(samples.q[[0, -1]], path.q[[0, -1]], atol=1e-9)
     np.testing.assert_allclose(samples.qd[[0, -1]], 0.0, atol=1e-6)
     # and time-optimal: some joint uses (nearly) all of one of its limits somewhere
-    assert max(
-        (np.abs(samples.qd) / limits.velocity).max(),
-        (np.abs(samples.qdd) / limits.acceleration).max(),
-    ) > 0.95
+    assert (
+        max(
+            (np.abs(samples.qd) / limits.velocity).max(),
+            (np.abs(samples.qdd) / limits.acceleration).max(),
+        )
+        > 0.95
+    )
 
 
 def test_samples_are_consistent_derivatives() -> None:
@@ -188,3 +193,13 @@ def test_missing_or_ambiguous_limits_are_refused(
 def test_limit_values_must_be_positive_numbers(text: str) -> None:
     with pytest.raises(ScenarioError, match="--max-velocity"):
         parse_limits(text, "--max-velocity")
+
+
+def test_a_missing_extra_is_named(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Without toppra the time-optimal timing is refused with the extra to install."""
+    from sidestep.errors import ExtraUnavailableError
+
+    monkeypatch.setitem(sys.modules, "toppra", None)  # `import toppra` then fails
+    path = _path(_wavy(np.random.default_rng(0), 5))
+    with pytest.raises(ExtraUnavailableError, match=r"pip install 'sidestep\[export\]'"):
+        optimal_timing(path, resolve_limits(ARM, np.ones(3), np.ones(3)))

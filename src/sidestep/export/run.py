@@ -120,10 +120,11 @@ class PlayRequest:
 
 
 def play_result(
-    folder: Path, request: TimingRequest, where: PlayRequest, log: TextIO = sys.stdout
+    folder: Path, request: TimingRequest, where: PlayRequest, log: TextIO | None = None
 ) -> int:
-    """Play a result folder on servos (or print the packets); the exit code (130 if stopped
-    by Ctrl-C). Every target is checked before the port is opened."""
+    """Play a result folder on servos (or print the packets to ``log``, default stdout); the
+    exit code (130 if stopped by Ctrl-C). Every target is checked before the port is opened."""
+    log = sys.stdout if log is None else log
     from sidestep.export.bus import DynamixelBus, StepperLine, play
     from sidestep.export.servo import load_servo_map, servo_commands
 

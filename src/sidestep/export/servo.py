@@ -226,10 +226,14 @@ def load_servo_map(path: Path, chain: Chain, servo: str | None = None) -> ServoM
         entry = spec.joints[joint_name]
         _check_kind(source, field, entry, kind == PRISMATIC)
         entries.append(entry)
-    ids = [e.id for e in entries if isinstance(e, ServoJoint)]
+    owners: dict[int, str] = {}
     for joint_name, entry in zip(chain.joint_names, entries, strict=True):
-        if isinstance(entry, ServoJoint) and ids.count(entry.id) > 1:
-            raise ScenarioError(source, f"joints.{joint_name}.id", f"{entry.id} is used twice")
+        if isinstance(entry, ServoJoint):
+            if entry.id in owners:
+                raise ScenarioError(
+                    source, f"joints.{joint_name}.id", f"{entry.id} is {owners[entry.id]}'s too"
+                )
+            owners[entry.id] = joint_name
     return ServoMap(source, SERVOS[name], spec.baudrate, tuple(entries), chain)
 
 
