@@ -64,9 +64,10 @@ class FakeBus:
     def packets(self, quiet: float = 0.2) -> list[Received]:
         """Everything received, once the line has been quiet for ``quiet`` s (what was written
         before the call has been read and handled by then)."""
-        while time.perf_counter() - self._last_read < quiet or select.select(
-            [self.master], [], [], 0
-        )[0]:
+        while (
+            time.perf_counter() - self._last_read < quiet
+            or select.select([self.master], [], [], 0)[0]
+        ):
             time.sleep(quiet / 4)
         return list(self.received)
 
