@@ -63,11 +63,15 @@ def describe(plan: TimedPlan) -> str:
     ]
     if "limits" in r:
         limits = r["limits"]
+        sources = set(limits["source"])
+        origin = (
+            f"every joint's {sources.pop()}"
+            if len(sources) == 1
+            else "; ".join(f"{j}: {s}" for j, s in zip(r["joints"], limits["source"], strict=True))
+        )
         lines.append(
             f"  peak speed / limit {max(limits['peak_velocity_ratio']):.4f}, peak acceleration "
-            f"/ limit {max(limits['peak_acceleration_ratio']):.4f} (limits from: "
-            + "; ".join(f"{j}: {s}" for j, s in zip(r["joints"], limits["source"], strict=True))
-            + ")"
+            f"/ limit {max(limits['peak_acceleration_ratio']):.4f} (limits: {origin})"
         )
     else:
         lines.append("  no joint limits known: the samples are not checked against any")
