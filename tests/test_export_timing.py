@@ -151,6 +151,12 @@ def test_moving_obstacles_keep_the_planners_timing() -> None:
     at_knots = planner_timing(path).curve(path.t, 0)
     np.testing.assert_allclose(at_knots, q, atol=1e-12)
     assert plan.report()["timing"] == "planner"
+    # with limits it is too slow for, the notes say by how much
+    tight = resolve_limits(ARM, np.full(3, 1e-3), np.full(3, 1e-3))
+    notes = time_plan(path, tight, 100.0).notes
+    assert any(
+        note.startswith("the planner's timing exceeds joint1's speed limit") for note in notes
+    )
 
 
 def test_limits_from_flags_by_kind_name_or_joint() -> None:

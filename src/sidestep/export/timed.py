@@ -167,4 +167,15 @@ def time_plan(
             f"{path.source}: the planner's timing, interpolated, collides at "
             f"t = {check.contact_t:.4g} s"
         )
+    if limits is not None:
+        names = path.chain.joint_names
+        for kind, ratios in zip(
+            ("speed", "acceleration"), limit_ratios(samples, limits), strict=True
+        ):
+            worst = int(np.argmax(ratios))
+            if ratios[worst] > 1.0:
+                notes.append(
+                    f"the planner's timing exceeds {names[worst]}'s {kind} limit "
+                    f"{ratios[worst]:.3g} times"
+                )
     return TimedPlan(path, timed, samples, limits, check, tuple(notes))
