@@ -207,8 +207,9 @@ def test_play_streams_the_trajectory_to_the_servos(
     # thread has packets to read and stamp
     samples = _timed(result, PLAY_REQUEST, load_servo_map(servo_map, _chain()).velocity_cap())
     samples = samples.samples
-    assert main(args) == EXIT_OK
-    out = capsys.readouterr().out
+    code = main(args)
+    out, err = capsys.readouterr()
+    assert code == EXIT_OK, err
     assert f"{len(samples.t)} of {len(samples.t)} ticks sent, done" in out
     writes = bus.goal_writes()
     assert bus.bad_checksums == 0
@@ -251,6 +252,36 @@ def test_play_refuses_an_out_of_range_plan_before_any_write(
     assert main(args) == EXIT_BAD_INPUT
     assert "joints.rail: outside the map's range (0.0, 50.0)" in capsys.readouterr().err
     assert bus.packets() == []
+
+
+def test_a_missing_servo_stops_playback_before_any_write(
+    result: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    fake = FakeBus(ids=(1, 2, 3, 4, 5, 6))  # servo 7 is not on the bus
+    try:
+        args = ["play", str(result), "--servo", "ax-18a", "--map", str(_servo_rail_map(tmp_path))]
+        assert main([*args, "--port", fake.port, *PLAY_ACCELERATION]) == EXIT_BAD_INPUT
+        assert "servo 7 does not answer" in capsys.readouterr().err
+        assert {p.instruction for p in fake.packets()} <= {0x01, READ}  # pings only
+    finally:
+        fake.close()
+
+
+def test_play_needs_a_port_or_a_dry_run(result: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["play", str(result), "--servo", "ax-18a", "--map", str(DOCS / "sliding-ax18a.yaml")]
+    assert main(args) == EXIT_BAD_INPUT
+    assert "--port: give the bus's port, or --dry-run" in capsys.readouterr().err
+
+
+def test_from_a_trajectory_in_memory() -> None:
+    """The same timing from a plan in memory, without a result folder."""
+    from sidestep.export import from_trajectory, resolve_limits, time_plan
+
+    problem = load_scenario("paper/sliding-two-holes").problem
+    path = from_trajectory(problem, plan(problem))
+    limits = resolve_limits(path.chain, REQUEST.velocity, REQUEST.acceleration)
+    timed = time_plan(path, limits, 100.0)
+    assert timed.timed.timing == "time-optimal" and timed.check.clear
 
 
 def test_ctrl_c_holds_the_arm_where_it_is(result: Path, tmp_path: Path, bus: FakeBus) -> None:

@@ -390,8 +390,12 @@ def _add_export(commands: Any) -> None:
 
 
 def _export(args: argparse.Namespace) -> int:
+    """`sidestep export` and `sidestep play`; exit 1 for a plan that cannot be timed or that
+    collides once timed."""
     from sidestep.export.limits import parse_limits
     from sidestep.export.run import PlayRequest, TimingRequest, describe, export_result, play_result
+    from sidestep.export.timed import RecheckError
+    from sidestep.export.timing import TimingError
 
     request = TimingRequest(
         args.rate,
@@ -402,16 +406,17 @@ def _export(args: argparse.Namespace) -> int:
         else parse_limits(args.max_acceleration, "--max-acceleration"),
         args.scenario,
     )
-    if args.command == "play":
-        if args.port is None and not args.dry_run:
-            raise ScenarioError(
-                "<command line>", "--port", "give the servo bus's port, or --dry-run"
-            )
-        where = PlayRequest(
-            args.servo, args.map, None if args.dry_run else args.port, args.rail_port, args.settle
-        )
-        return play_result(args.folder, request, where)
-    path, plan = export_result(args.folder, args.format, request, args.out)
+    try:
+        if args.command == "play":
+            if args.port is None and not args.dry_run:
+                raise ScenarioError("<command line>", "--port", "give the bus's port, or --dry-run")
+            port = None if args.dry_run else args.port
+            where = PlayRequest(args.servo, args.map, port, args.rail_port, args.settle)
+            return play_result(args.folder, request, where)
+        path, plan = export_result(args.folder, args.format, request, args.out)
+    except (RecheckError, TimingError) as error:
+        print(f"sidestep: {error}", file=sys.stderr)
+        return EXIT_PLAN_FAILED
     print(describe(plan))
     print(f"  -> {path}")
     return EXIT_OK

@@ -29,6 +29,9 @@ from sidestep.export.timing import EXPORT_EXTRA
 #: Moving speed of the approach to the start, rpm at the servo.
 APPROACH_RPM = 10.0
 
+#: A servo is pinged up to this many times before it counts as absent.
+PING_TRIES = 3
+
 
 def _sdk() -> Any:
     try:
@@ -99,7 +102,8 @@ class DynamixelBus:
             self.port.label = text
 
     def check(self) -> None:
-        """Ping every servo; each must answer with the model's number.
+        """Ping every servo (up to `PING_TRIES` times); each must answer with the model's
+        number.
 
         Raises:
             OutputError: a servo that does not answer or is another model.
@@ -107,7 +111,10 @@ class DynamixelBus:
         if self.dry:
             return
         for servo_id in self.ids:
-            number, result, _ = self.packets.ping(self.port, servo_id)
+            for _ in range(PING_TRIES):  # a status packet lost on the half-duplex bus
+                number, result, _ = self.packets.ping(self.port, servo_id)
+                if result == self.sdk.COMM_SUCCESS:
+                    break
             if result != self.sdk.COMM_SUCCESS:
                 raise OutputError(
                     f"{self.port.getPortName()}: servo {servo_id} does not answer "
