@@ -451,3 +451,16 @@ def test_servo_units_of_the_ax_series() -> None:
     ax = SERVOS["ax-18a"]
     assert ax.units_per_rad == pytest.approx(1023 / math.radians(300))
     assert ax.rated_speed == pytest.approx(97 * 2 * math.pi / 60)
+
+
+def test_the_planners_timing_too_fast_for_a_stepper_is_refused(
+    result: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A speed cap the timing did not see (the planner's timing) is still enforced per tick."""
+    data = yaml.safe_load((DOCS / "sliding-ax18a.yaml").read_text())
+    data["joints"]["rail"]["max_speed"] = 0.01  # mm/s: slower than the plan's 0.5 mm/s
+    path = tmp_path / "servos.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    args = ["play", str(result), "--servo", "ax-18a", "--map", str(path), "--dry-run"]
+    assert main([*args, "--timing", "planner", "--rate", "1"]) == EXIT_BAD_INPUT
+    assert "joints.rail: speed beyond max_speed 0.01" in capsys.readouterr().err

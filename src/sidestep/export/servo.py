@@ -294,7 +294,8 @@ def servo_commands(samples: Samples, servo_map: ServoMap) -> Commands:
 
     Raises:
         ScenarioError: a joint target outside the map's ``range``, a goal outside the servo's
-            0..1023, a speed beyond its rated speed (naming the joint, the time and the value).
+            0..1023, a speed beyond its rated speed or a stepper's ``max_speed`` (naming the
+            joint, the time and the value).
     """
     model, t = servo_map.model, samples.t
     dt = np.diff(t, prepend=t[0] - (t[1] - t[0] if len(t) > 1 else 1.0))
@@ -306,6 +307,12 @@ def servo_commands(samples: Samples, servo_map: ServoMap) -> Commands:
             if outside.any():
                 raise _refuse(servo_map, i, f"outside the map's range {joint.range}", q, outside, t)
         if isinstance(joint, StepperJoint):
+            speed = np.abs(np.diff(q, prepend=q[0])) / dt
+            fast = speed > (joint.max_speed or np.inf) * (1 + 1e-9)
+            if fast.any():
+                raise _refuse(
+                    servo_map, i, f"speed beyond max_speed {joint.max_speed}", speed, fast, t
+                )
             steps.append(np.rint(joint.zero + joint.direction * q / joint.length_per_step))
             continue
         units = joint.zero + joint.direction * q / _servo_rad_to_joint(joint) * model.units_per_rad

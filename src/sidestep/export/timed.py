@@ -113,17 +113,26 @@ def limits_for(
         return None
 
 
+#: The planner's timing is re-checked on at least this many samples per planner step.
+SUBSTEPS = 20
+
+
 def _checked(path: PlannedPath, timed: TimedPath, rate: float) -> tuple[Samples, Recheck]:
+    """The output samples and the re-check of the timing on samples at least as fine: the sweep
+    between two samples follows their straight chord, so the curve between coarse output
+    samples is checked on finer ones (`CHECK_RATE` for a time-optimal timing; `SUBSTEPS` per
+    planner step, at most `CHECK_RATE`, for the planner's, whose steps can last seconds)."""
     samples = sample(timed, rate)
-    # the sweep between output samples is exact for their straight chords; checking on the
-    # finer grid too catches what the curve does between coarse output samples
-    fine = samples if rate >= CHECK_RATE else sample(timed, _check_rate(rate))
+    target = CHECK_RATE
+    if timed.timing == "planner":
+        target = min(CHECK_RATE, SUBSTEPS / float(np.diff(path.t).min()))
+    fine = samples if rate >= target else sample(timed, _check_rate(rate, target))
     return samples, recheck(path, fine.t, fine.q)
 
 
-def _check_rate(rate: float) -> float:
-    """A multiple of ``rate`` of at least `CHECK_RATE`: its samples include the output's."""
-    return rate * math.ceil(CHECK_RATE / rate)
+def _check_rate(rate: float, target: float = CHECK_RATE) -> float:
+    """A multiple of ``rate`` of at least ``target``: its samples include the output's."""
+    return rate * math.ceil(target / rate)
 
 
 def time_plan(
