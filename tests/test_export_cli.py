@@ -446,8 +446,10 @@ def test_unmapped_joint_is_refused(tmp_path: Path) -> None:
 
 
 def test_servo_units_of_the_ax_series() -> None:
+    from sidestep.cli import SERVO_MODELS
     from sidestep.export.servo import SERVOS
 
+    assert tuple(SERVOS) == SERVO_MODELS
     ax = SERVOS["ax-18a"]
     assert ax.units_per_rad == pytest.approx(1023 / math.radians(300))
     assert ax.rated_speed == pytest.approx(97 * 2 * math.pi / 60)

@@ -333,6 +333,11 @@ def _positive_float(text: str) -> float:
     return value
 
 
+#: Servo models of `sidestep play` (`sidestep.export.servo.SERVOS`, kept here so --help imports
+#: nothing).
+SERVO_MODELS = ("ax-18a", "ax-12a")
+
+
 def _add_export(commands: Any) -> None:
     """``sidestep export`` and ``sidestep play``: a result folder timed, then written or played."""
     export = commands.add_parser(
@@ -353,7 +358,7 @@ def _add_export(commands: Any) -> None:
         "sync-write per tick; every target is checked against the servos' and the map's ranges "
         "before anything moves; Ctrl-C holds position. Needs pip install 'sidestep[export]'.",
     )
-    play.add_argument("--servo", required=True, choices=("ax-18a", "ax-12a"))
+    play.add_argument("--servo", required=True, choices=SERVO_MODELS)
     play.add_argument("--map", required=True, type=Path, help="servo map file (YAML)")
     play.add_argument("--port", default=None, help="serial device of the servo bus")
     play.add_argument("--rail-port", default=None, help="serial device of a stepper-driven rail")
