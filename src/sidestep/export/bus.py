@@ -15,6 +15,7 @@ servo's present position is read back and sent as its goal.
 
 from __future__ import annotations
 
+import io
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -86,7 +87,7 @@ class DynamixelBus:
         self.packets = sdk.PacketHandler(1.0)
         self.dry = port is None
         if port is None:
-            self.port: Any = _PacketLog(log if log is not None else _null())
+            self.port: Any = _PacketLog(log if log is not None else io.StringIO())
         else:
             self.port = sdk.PortHandler(port)
             try:
@@ -150,19 +151,22 @@ class DynamixelBus:
             present.append(value if result == self.sdk.COMM_SUCCESS else None)
         known = [(i, p) for i, p in zip(self.ids, present, strict=True) if p is not None]
         speed = _approach_speed(self.model)
-        writer = self.sdk.GroupSyncWrite(
-            self.port, self.packets, self.model.goal_position_address, 4
+        self._sync(
+            self.model.goal_position_address,
+            4,
+            [_words(position, speed) for _, position in known],
+            tuple(i for i, _ in known),
         )
-        for servo_id, position in known:
-            writer.addParam(servo_id, _words(position, speed))
-        if known:
-            writer.txPacket()
 
-    def _sync(self, address: int, length: int, data: list[list[int]]) -> None:
-        if not self.ids:
+    def _sync(
+        self, address: int, length: int, data: list[list[int]], ids: tuple[int, ...] | None = None
+    ) -> None:
+        """One sync-write of ``data[k]`` to servo ``ids[k]`` (default: every servo)."""
+        ids = self.ids if ids is None else ids
+        if not ids:
             return
         writer = self.sdk.GroupSyncWrite(self.port, self.packets, address, length)
-        for servo_id, values in zip(self.ids, data, strict=True):
+        for servo_id, values in zip(ids, data, strict=True):
             writer.addParam(servo_id, values)
         result = writer.txPacket()
         if result != self.sdk.COMM_SUCCESS:
@@ -177,12 +181,6 @@ class DynamixelBus:
 
 def _approach_speed(model: ServoModel) -> int:
     return max(1, round(APPROACH_RPM / model.rpm_per_speed_unit))
-
-
-def _null() -> TextIO:
-    import io
-
-    return io.StringIO()
 
 
 class StepperLine:
