@@ -45,8 +45,9 @@ PLAY_ACCELERATION = ["--max-acceleration", "prismatic=500,revolute=20"]
 PLAY_REQUEST = TimingRequest(50.0, acceleration={"prismatic": 500.0, "revolute": 20.0})
 
 #: Playback timing, stated: every tick reaches the bus within this of its schedule (relative to
-#: the first tick), and the mean period is within 1 % of 1 / rate.
-TICK_TOLERANCE_S = 0.025
+#: the first tick), and the mean period is within 2 % of 1 / rate (wide enough for a loaded
+#: 2-core machine, where a thread can wake tens of ms late; unloaded the latest tick was ~9 ms).
+TICK_TOLERANCE_S = 0.05
 
 
 @pytest.fixture(scope="module")
@@ -226,9 +227,9 @@ def test_play_streams_the_trajectory_to_the_servos(
     assert speeds.min() >= 1 and speeds.max() <= 1023
     arrival = np.array([time for time, _ in ticks])
     lateness = (arrival - arrival[0]) - (samples.t - samples.t[0])
-    assert np.abs(lateness).max() <= TICK_TOLERANCE_S
+    assert np.abs(lateness).max() <= TICK_TOLERANCE_S, f"ticks off schedule by {lateness}"
     periods = np.diff(arrival[:-1])  # the last tick is at the end time, off the 50 Hz grid
-    assert statistics.mean(periods) == pytest.approx(1 / 50, rel=0.01)
+    assert statistics.mean(periods) == pytest.approx(1 / 50, rel=0.02)
 
 
 def _chain():
