@@ -56,7 +56,9 @@ def test_a_joint_near_its_limit_is_pushed_off_through_the_null_space() -> None:
     the limit and the tip does not move (the push lies in the null space)."""
     chain = panda()
     q = np.array([0.0, -0.3, 0.0, -0.12, 0.0, 1.5, 0.7])  # joint 4: upper limit -0.0698
-    controller = Controller(chain, AvoidanceParams(0.2, 0.1, 0.1), period=0.02)
+    # from rest the acceleration limits would clip the push joint by joint, off the null space
+    free = AvoidanceParams(0.2, 0.1, 0.1, acceleration_limits=False)
+    controller = Controller(chain, free, period=0.02)
     qd = controller.velocity(q, np.zeros(3), np.empty((0, 4)))
     assert qd[3] < -1e-3  # away from the upper limit
     arrays = chain.arrays()
