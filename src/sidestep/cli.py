@@ -68,6 +68,9 @@ def _parser() -> argparse.ArgumentParser:
         + "; ".join(f"{m.name}: {m.description}" for m in METHODS.values()),
     )
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    run.add_argument(
+        "--replay", action="store_true", help=f"also write {_REPLAY_FILE}, the HTML replay"
+    )
     run.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     run.add_argument(
         "-j",
@@ -79,7 +82,38 @@ def _parser() -> argparse.ArgumentParser:
     commands.add_parser("scenarios", help="list the built-in scenarios")
     _add_bench(commands)
     _add_suite(commands)
+    _add_view(commands)
     return parser
+
+
+_REPLAY_FILE = "replay.html"  # `sidestep.viz.REPLAY_FILE`, kept here so --help imports nothing
+
+
+def _add_view(commands: Any) -> None:
+    view = commands.add_parser(
+        "view",
+        help="write a result folder's interactive replay (one offline HTML file)",
+        description="Write the HTML replay of a folder `sidestep run` wrote: the arm, the "
+        "obstacles and their zones moving in time, the paths and the clearance plot. One file, "
+        "no network or server needed.",
+    )
+    view.add_argument("folder", type=Path, metavar="FOLDER", help="a result folder, OUT/<name>")
+    view.add_argument(
+        "-o", "--out", type=Path, default=None, help=f"the HTML file (default FOLDER/{_REPLAY_FILE})"
+    )
+    view.add_argument("--open", action="store_true", help="open it in the web browser")
+
+
+def _view(args: argparse.Namespace) -> int:
+    from sidestep.viz import write_replay
+
+    path = write_replay(args.folder, args.out)
+    print(f"replay written to {path}")
+    if args.open:
+        import webbrowser
+
+        webbrowser.open(path.resolve().as_uri())
+    return EXIT_OK
 
 
 #: Kinds of `sidestep suite` (`sidestep.suites.SUITE_KINDS`, kept here so --help imports nothing).
@@ -237,6 +271,10 @@ def _run(args: argparse.Namespace) -> int:
     for k, trajectory in _plans(args, scenarios, methods):
         source, scenario = args.scenarios[k], scenarios[k]
         folder = write_results(scenario.problem, trajectory, args.out, not args.no_figures)
+        if args.replay:
+            from sidestep.viz import write_replay
+
+            write_replay(folder)
         failed += not trajectory.reached
         if not args.quiet:
             _report(source, summarize(scenario.problem, trajectory), folder)
@@ -315,7 +353,7 @@ def _list() -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sidestep`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
-    commands = {"run": _run, "bench": _bench, "suite": _suite}
+    commands = {"run": _run, "bench": _bench, "suite": _suite, "view": _view}
     try:
         return commands[args.command](args) if args.command in commands else _list()
     except (ScenarioError, OutputError, MethodUnavailableError, BenchError) as error:

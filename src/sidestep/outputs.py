@@ -22,6 +22,7 @@ from sidestep.errors import OutputError
 from sidestep.planning.metrics import summarize
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
+from sidestep.viz.record import scene_arrays
 
 
 def trajectory_columns(problem: Problem) -> list[str]:
@@ -120,7 +121,8 @@ def write_results(
     """Write the scenario's folder ``out_root / problem.name`` and return it.
 
     Contents: ``trajectory.csv``, ``summary.json``, ``obstacles.json``, ``trajectory.npz`` (every
-    per-step array of the `Trajectory`) and, with ``figures``,
+    per-step array of the `Trajectory`, and the capsules, nominal path and rail of
+    `sidestep.viz.record.scene_arrays`, which the HTML replay reads) and, with ``figures``,
     the PNG figures of `sidestep.report.figures`. An existing folder of sidestep's results of the
     same name is replaced only once the new one is complete.
 
@@ -153,6 +155,7 @@ def write_results(
             target=trajectory.target,
             limit_scale=trajectory.limit_scale,
             limiting_joint=trajectory.limiting_joint,
+            **scene_arrays(problem, trajectory),
         )
         if figures:
             from sidestep.report.figures import write_figures

@@ -51,13 +51,18 @@ def length_unit(problem: Problem) -> str:
     built-in arms (`sidestep.robots.BUILTIN_ARMS`, on a rail or not) are in metres. Else it is the
     generic "length unit" (the paper's planar cases are dimensionless).
     """
+    return unit_named(problem.description, problem.chain.name)
+
+
+def unit_named(description: str, robot: str) -> str:
+    """`length_unit` from a scenario's description and its robot's name (as a result folder's
+    ``summary.json`` holds them)."""
     from sidestep.robots.models import BUILTIN_ARMS
 
-    found = _UNIT_IN_TEXT.search(problem.description)
+    found = _UNIT_IN_TEXT.search(description)
     if found:
         return found.group(1)
-    builtin = problem.chain.name.removesuffix("-on-rail") in BUILTIN_ARMS
-    if builtin or _METRES_IN_TEXT.search(problem.description):
+    if robot.removesuffix("-on-rail") in BUILTIN_ARMS or _METRES_IN_TEXT.search(description):
         return "m"
     return "length unit"
 

@@ -1,0 +1,437 @@
+// The replay page of one sidestep result folder (sidestep.viz.replay inlines this file).
+// Reads the JSON of sidestep.viz.payload from <script id="scene-data">, draws the scene with
+// three.js, and exposes window.sidestepReplay for tests (state, object counts, frame rate).
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+
+const data = JSON.parse(document.getElementById('scene-data').textContent);
+
+function unpack(text) {
+  const bytes = Uint8Array.from(atob(text), (c) => c.charCodeAt(0));
+  return new Float32Array(bytes.buffer);
+}
+
+const COLORS = {
+  arm: 0x2f6fb0, obstacle: 0xd62728, safety: 0xff9f1c, full: 0xb5179e,
+  nominal: 0x333333, travelled: 0x2ca02c, closest: 0xe600e6, rail: 0x8a8a8a, tip: 0x111111,
+};
+const LINK_COLORS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b',
+  '#e377c2', '#7f7f7f', '#bcbd22', '#17becf'];
+
+const frames = data.frames;
+const times = unpack(data.t);
+const capsuleEnds = unpack(data.capsules.ends); // (F, k, 2, 3)
+const tips = unpack(data.tip); // (F, 3)
+const nCapsules = data.capsules.count;
+const planar = data.meta.planar;
+
+// ---- extent of everything drawn, for the camera and the minimum visible sizes
+const box = new THREE.Box3();
+for (let i = 0; i < capsuleEnds.length; i += 3) {
+  box.expandByPoint(new THREE.Vector3(capsuleEnds[i], capsuleEnds[i + 1], capsuleEnds[i + 2]));
+}
+for (const p of [...data.path, ...data.rail]) box.expandByPoint(new THREE.Vector3(...p));
+const tracks = data.spheres.map((s) => (s.moving ? unpack(s.track) : null));
+data.spheres.forEach((s, k) => {
+  const pad = new THREE.Vector3(s.radius, s.radius, s.radius);
+  const points = tracks[k] ? [0, frames - 1].map((f) => centerAt(k, f)) : [new THREE.Vector3(...s.center)];
+  for (const c of points) { box.expandByPoint(c.clone().add(pad)); box.expandByPoint(c.clone().sub(pad)); }
+});
+const size = box.getSize(new THREE.Vector3());
+const extent = Math.max(size.x, size.y, size.z, 1e-9);
+const thin = 0.006 * extent; // visible radius of a capsule of radius 0 (the paper's line links)
+
+function centerAt(k, f) {
+  const s = data.spheres[k];
+  if (!tracks[k]) return new THREE.Vector3(...s.center);
+  return new THREE.Vector3(tracks[k][3 * f], tracks[k][3 * f + 1], tracks[k][3 * f + 2]);
+}
+
+// ---- renderer, camera, controls
+const view = document.getElementById('view');
+function softwareRenderer() { // WebGL drawn by the CPU (SwiftShader, llvmpipe): no GPU
+  const gl = document.createElement('canvas').getContext('webgl2');
+  const info = gl && gl.getExtension('WEBGL_debug_renderer_info');
+  const name = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
+  if (gl) gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return /swiftshader|llvmpipe|software/i.test(name);
+}
+const software = softwareRenderer();
+let renderer;
+try { // antialiasing costs a CPU renderer about half its frame rate
+  renderer = new THREE.WebGLRenderer({ antialias: !software });
+} catch (error) {
+  view.textContent = 'This browser cannot draw WebGL: ' + error.message;
+  throw error;
+}
+// While playing, the resolution drops (to half at least) if frames take longer than 40 ms;
+// a paused view is drawn at full resolution.
+const fullRatio = window.devicePixelRatio;
+let ratio = fullRatio;
+let frameInterval = 0;
+function setRatio(value) {
+  if (value === ratio) return;
+  ratio = value;
+  renderer.setPixelRatio(ratio);
+  renderer.setSize(view.clientWidth, view.clientHeight);
+}
+renderer.setPixelRatio(ratio);
+view.appendChild(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0xf7f7f7);
+const center = box.getCenter(new THREE.Vector3());
+let camera;
+if (planar) {
+  camera = new THREE.OrthographicCamera(-1, 1, 1, -1, -10 * extent, 10 * extent);
+  camera.position.set(center.x, center.y, center.z + 2 * extent);
+  camera.up.set(0, 1, 0);
+} else {
+  camera = new THREE.PerspectiveCamera(40, 1, extent / 1000, extent * 100);
+  camera.up.set(0, 0, 1);
+  camera.position.copy(center).add(new THREE.Vector3(1.4, -1.9, 1.0).multiplyScalar(extent));
+}
+const controls = new OrbitControls(camera, renderer.domElement);
+controls.target.copy(center);
+controls.enableRotate = !planar;
+controls.screenSpacePanning = true;
+controls.addEventListener('change', () => requestRender());
+scene.add(new THREE.HemisphereLight(0xffffff, 0x888888, 2.0));
+const sun = new THREE.DirectionalLight(0xffffff, 1.5);
+sun.position.set(1, -1, 2).multiplyScalar(extent);
+scene.add(sun);
+if (!planar) {
+  const grid = new THREE.GridHelper(2 * extent, 20, 0xcccccc, 0xe4e4e4);
+  grid.rotation.x = Math.PI / 2;
+  grid.position.set(center.x, center.y, Math.min(0, box.min.z));
+  scene.add(grid);
+}
+
+function material(color, opacity = 1) {
+  return new THREE.MeshStandardMaterial({
+    color, roughness: 0.6, transparent: opacity < 1, opacity, depthWrite: opacity >= 1,
+  });
+}
+function line(points, color, dashed = false) {
+  const geometry = new THREE.BufferGeometry().setFromPoints(points.map((p) => new THREE.Vector3(...p)));
+  const mat = dashed
+    ? new THREE.LineDashedMaterial({ color, dashSize: extent / 60, gapSize: extent / 90 })
+    : new THREE.LineBasicMaterial({ color });
+  const object = new THREE.Line(geometry, mat);
+  if (dashed) object.computeLineDistances();
+  return object;
+}
+function ball(radius, color, opacity = 1) {
+  return new THREE.Mesh(new THREE.SphereGeometry(radius, 32, 16), material(color, opacity));
+}
+
+// ---- the arm: one capsule (cylinder + two end balls) per collision body
+const unitCylinder = new THREE.CylinderGeometry(1, 1, 1, 24, 1, true);
+const capsules = data.capsules.radius.map((r, b) => {
+  const radius = Math.max(r, thin);
+  const group = new THREE.Group();
+  group.userData = { kind: 'capsule', index: b, link: data.capsules.link[b] };
+  const mat = material(COLORS.arm);
+  const body = new THREE.Mesh(unitCylinder, mat);
+  const caps = [0, 1].map(() => new THREE.Mesh(new THREE.SphereGeometry(radius, 20, 12), mat));
+  group.add(body, ...caps);
+  scene.add(group);
+  return { group, body, caps, radius };
+});
+const tipMarker = ball(2 * thin, COLORS.tip);
+tipMarker.userData = { kind: 'tip' };
+scene.add(tipMarker);
+
+const yAxis = new THREE.Vector3(0, 1, 0);
+function placeArm(f) {
+  for (let b = 0; b < nCapsules; b++) {
+    const o = 6 * (f * nCapsules + b);
+    const a = new THREE.Vector3(capsuleEnds[o], capsuleEnds[o + 1], capsuleEnds[o + 2]);
+    const e = new THREE.Vector3(capsuleEnds[o + 3], capsuleEnds[o + 4], capsuleEnds[o + 5]);
+    const c = capsules[b];
+    const axis = e.clone().sub(a);
+    const length = axis.length();
+    c.body.position.copy(a).add(e).multiplyScalar(0.5);
+    c.body.quaternion.setFromUnitVectors(yAxis, length > 0 ? axis.divideScalar(length) : yAxis);
+    c.body.scale.set(c.radius, Math.max(length, 1e-12), c.radius);
+    c.body.visible = length > 0;
+    c.caps[0].position.copy(a);
+    c.caps[1].position.copy(e);
+  }
+  tipMarker.position.set(tips[3 * f], tips[3 * f + 1], tips[3 * f + 2]);
+}
+
+// ---- obstacles with their zones (the zones are toggled from the page)
+const zoneLayers = { safety: [], full: [] };
+function outline(radius, color) { // a zone's edge in the plane of a planar arm
+  const curve = new THREE.EllipseCurve(0, 0, radius, radius).getPoints(96);
+  return new THREE.LineLoop(new THREE.BufferGeometry().setFromPoints(curve),
+    new THREE.LineBasicMaterial({ color }));
+}
+const obstacles = data.spheres.map((s) => {
+  const group = new THREE.Group();
+  group.userData = { kind: 'obstacle', moving: s.moving };
+  group.add(ball(s.radius, COLORS.obstacle, 0.9));
+  for (const [key, radius] of [['safety', s.safety], ['full', s.full]]) {
+    if (!(radius > 0)) continue;
+    const zone = new THREE.Group();
+    if (planar) { // a faint disc with its edge
+      zone.add(ball(radius, COLORS[key], 0.08), outline(radius, COLORS[key]));
+    } else { // a wire sphere: cheap to draw, and it hides nothing
+      zone.add(new THREE.LineSegments(new THREE.WireframeGeometry(new THREE.SphereGeometry(radius, 16, 8)),
+        new THREE.LineBasicMaterial({ color: COLORS[key], transparent: true, opacity: 0.45 })));
+    }
+    zoneLayers[key].push(zone);
+    group.add(zone);
+  }
+  scene.add(group);
+  return group;
+});
+function placeObstacles(f) {
+  obstacles.forEach((group, k) => group.position.copy(centerAt(k, f)));
+}
+data.spheres.forEach((s, k) => { // a moving sphere's track
+  if (!s.moving) return;
+  const points = [];
+  for (let f = 0; f < frames; f++) points.push(centerAt(k, f).toArray());
+  const track = line(points, COLORS.obstacle);
+  track.material.transparent = true;
+  track.material.opacity = 0.5;
+  scene.add(track);
+});
+
+// ---- paths, rail, closest approach
+const nominal = line(data.path, COLORS.nominal, true);
+scene.add(nominal);
+for (const p of data.path.slice(1)) {
+  const w = ball(1.5 * thin, 0x000000);
+  w.position.set(...p);
+  scene.add(w);
+}
+const tipPoints = [];
+for (let f = 0; f < frames; f++) tipPoints.push([tips[3 * f], tips[3 * f + 1], tips[3 * f + 2]]);
+const travelled = line(tipPoints, COLORS.travelled);
+travelled.material.linewidth = 2;
+scene.add(travelled);
+if (data.rail.length === 2) {
+  const [a, e] = data.rail.map((p) => new THREE.Vector3(...p));
+  const rail = new THREE.Mesh(unitCylinder, material(COLORS.rail, 0.7));
+  rail.position.copy(a).add(e).multiplyScalar(0.5);
+  rail.quaternion.setFromUnitVectors(yAxis, e.clone().sub(a).normalize());
+  rail.scale.set(1.2 * thin, a.distanceTo(e), 1.2 * thin);
+  rail.userData = { kind: 'rail' };
+  scene.add(rail);
+}
+let closestMarker = null;
+if (data.closest) {
+  closestMarker = new THREE.Group();
+  const { on_arm: onArm, on_sphere: onSphere } = data.closest;
+  closestMarker.add(line([onArm, onSphere], COLORS.closest));
+  for (const p of [onArm, onSphere]) {
+    const dot = ball(1.6 * thin, COLORS.closest);
+    dot.position.set(...p);
+    closestMarker.add(dot);
+  }
+  scene.add(closestMarker);
+}
+
+// ---- the clearance plot, its cursor synced with the 3-D view
+const plot = document.getElementById('clearance');
+const ctx = plot.getContext('2d');
+const cl = data.clearance;
+const clT = unpack(cl.t);
+const clV = unpack(cl.values);
+const nLinks = cl.links.length;
+const t0 = clT[0];
+const t1 = Math.max(clT[clT.length - 1], t0 + 1e-9);
+let lo = 0;
+let hi = Math.max(0, ...cl.safety_edges);
+for (const v of clV) if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+if (cl.safety_edges.length) hi = Math.min(hi, 3 * Math.max(...cl.safety_edges));
+const pad = 0.06 * (hi - lo || 1);
+lo -= pad; hi += pad;
+const margin = { left: 52, right: 10, top: 10, bottom: 30 };
+const X = (t) => margin.left + ((t - t0) / (t1 - t0)) * (plot.width - margin.left - margin.right);
+const Y = (v) => plot.height - margin.bottom - ((v - lo) / (hi - lo)) * (plot.height - margin.top - margin.bottom);
+let plotBackground = null;
+function drawPlotBackground() {
+  ctx.clearRect(0, 0, plot.width, plot.height);
+  ctx.fillStyle = 'rgba(214,39,40,0.08)';
+  ctx.fillRect(margin.left, Y(0), plot.width - margin.left - margin.right, Y(lo) - Y(0));
+  ctx.strokeStyle = '#000'; ctx.lineWidth = 1.2;
+  hline(0, []);
+  ctx.strokeStyle = '#777';
+  for (const v of cl.safety_edges) hline(v, [6, 4]);
+  ctx.strokeStyle = '#8c8c1e';
+  for (const v of cl.full_edges) hline(v, [2, 3]);
+  ctx.setLineDash([]);
+  for (let j = 0; j < nLinks; j++) {
+    ctx.strokeStyle = LINK_COLORS[j % LINK_COLORS.length];
+    ctx.lineWidth = 1.4;
+    ctx.beginPath();
+    let pen = false;
+    for (let i = 0; i < clT.length; i++) {
+      const v = clV[i * nLinks + j];
+      if (!Number.isFinite(v)) { pen = false; continue; }
+      const y = Y(Math.min(Math.max(v, lo), hi));
+      if (pen) ctx.lineTo(X(clT[i]), y); else ctx.moveTo(X(clT[i]), y);
+      pen = true;
+    }
+    ctx.stroke();
+  }
+  ctx.fillStyle = '#222'; ctx.font = '11px sans-serif';
+  ctx.fillText(`clearance [${data.meta.unit}]`, 4, 12);
+  ctx.fillText(lo.toPrecision(3), 4, Y(lo));
+  ctx.fillText(hi.toPrecision(3), 4, Y(hi) + 10);
+  ctx.fillText(`t = ${t0.toFixed(2)} s`, margin.left, plot.height - 8);
+  ctx.fillText(`${t1.toFixed(2)} s`, plot.width - margin.right - 40, plot.height - 8);
+  plotBackground = ctx.getImageData(0, 0, plot.width, plot.height);
+}
+function hline(v, dash) {
+  ctx.setLineDash(dash);
+  ctx.beginPath(); ctx.moveTo(margin.left, Y(v)); ctx.lineTo(plot.width - margin.right, Y(v)); ctx.stroke();
+}
+function drawCursor(t) {
+  ctx.putImageData(plotBackground, 0, 0);
+  ctx.strokeStyle = '#000'; ctx.lineWidth = 1; ctx.setLineDash([]);
+  ctx.beginPath(); ctx.moveTo(X(t), margin.top); ctx.lineTo(X(t), plot.height - margin.bottom); ctx.stroke();
+}
+document.getElementById('links').innerHTML = cl.links.map((name, j) =>
+  `<span><i style="background:${LINK_COLORS[j % LINK_COLORS.length]}"></i>${name}</span>`).join('');
+
+// ---- time: the slider, play/pause and speed
+const slider = document.getElementById('slider');
+const playButton = document.getElementById('play');
+const speedSelect = document.getElementById('speed');
+const clock = document.getElementById('clock');
+slider.max = String(frames - 1);
+let frame = 0;
+let playing = false;
+let simTime = times[0];
+let lastWall = null;
+let renderedFrames = 0;
+
+function frameAt(t) { // the last shown row at or before t
+  let a = 0; let b = frames - 1;
+  while (a < b) { const m = (a + b + 1) >> 1; if (times[m] <= t) a = m; else b = m - 1; }
+  return a;
+}
+function setFrame(f) {
+  frame = Math.min(Math.max(Math.round(f), 0), frames - 1);
+  simTime = times[frame];
+  slider.value = String(frame);
+  placeArm(frame);
+  placeObstacles(frame);
+  travelled.geometry.setDrawRange(0, frame + 1);
+  clock.textContent = `t = ${times[frame].toFixed(3)} s  (row ${frame + 1} of ${frames})`;
+  drawCursor(times[frame]);
+  requestRender();
+}
+function setPlaying(on) {
+  playing = on;
+  if (on && frame >= frames - 1) setFrame(0);
+  playButton.textContent = on ? 'Pause' : 'Play';
+  lastWall = null;
+  frameInterval = 0;
+  if (!on) setRatio(fullRatio);
+  requestRender();
+}
+slider.addEventListener('input', () => { setPlaying(false); setFrame(Number(slider.value)); });
+playButton.addEventListener('click', () => setPlaying(!playing));
+document.addEventListener('keydown', (event) => {
+  if (event.code === 'Space' && event.target.tagName !== 'SELECT') { event.preventDefault(); setPlaying(!playing); }
+});
+function seekFromPlot(event) {
+  const rect = plot.getBoundingClientRect();
+  const x = (event.clientX - rect.left) * (plot.width / rect.width);
+  const t = t0 + ((x - margin.left) / (plot.width - margin.left - margin.right)) * (t1 - t0);
+  setPlaying(false);
+  setFrame(frameAt(t));
+}
+plot.addEventListener('pointerdown', (event) => { seekFromPlot(event); plot.setPointerCapture(event.pointerId); });
+plot.addEventListener('pointermove', (event) => { if (event.buttons) seekFromPlot(event); });
+for (const key of ['safety', 'full']) {
+  document.getElementById(`show-${key}`).addEventListener('change', (event) => {
+    for (const zone of zoneLayers[key]) zone.visible = event.target.checked;
+    requestRender();
+  });
+}
+for (const [id, object] of [['show-nominal', nominal], ['show-travelled', travelled], ['show-closest', closestMarker]]) {
+  const box = document.getElementById(id);
+  if (!object) { box.parentElement.style.display = 'none'; continue; }
+  box.addEventListener('change', () => { object.visible = box.checked; requestRender(); });
+}
+
+// ---- drawing: continuously while playing, once per change otherwise
+let pending = false;
+function requestRender() {
+  if (!pending) { pending = true; requestAnimationFrame(tick); }
+}
+function tick(now) {
+  pending = false;
+  if (playing) {
+    if (lastWall !== null) {
+      simTime += ((now - lastWall) / 1000) * Number(speedSelect.value);
+      const f = frameAt(simTime);
+      if (f !== frame) { const keep = simTime; setFrame(f); simTime = keep; }
+      if (simTime >= times[frames - 1]) setPlaying(false);
+      frameInterval = frameInterval ? 0.9 * frameInterval + 0.1 * (now - lastWall) : now - lastWall;
+      if (playing && frameInterval > 40 && ratio > 0.5 * fullRatio) {
+        setRatio(Math.max(0.5 * fullRatio, 0.8 * ratio));
+        frameInterval = 0;
+      }
+    }
+    lastWall = now;
+  }
+  controls.update();
+  renderer.render(scene, camera);
+  renderedFrames += 1;
+  if (playing) requestRender();
+}
+function resize() {
+  const w = view.clientWidth; const h = view.clientHeight;
+  renderer.setSize(w, h);
+  if (planar) {
+    const half = 0.62 * extent;
+    const aspect = w / h;
+    camera.left = -half * Math.max(aspect, 1); camera.right = half * Math.max(aspect, 1);
+    camera.top = half / Math.min(aspect, 1); camera.bottom = -half / Math.min(aspect, 1);
+  } else {
+    camera.aspect = w / h;
+  }
+  camera.updateProjectionMatrix();
+  requestRender();
+}
+window.addEventListener('resize', resize);
+
+document.getElementById('title').textContent =
+  `${data.meta.scenario} · ${data.meta.method} · ${data.meta.status}`;
+document.getElementById('reason').textContent = data.meta.reason;
+drawPlotBackground();
+resize();
+setFrame(0);
+
+// ---- for tests and scripts: what the page shows, read back from the drawn objects
+function endsOf(c) { // a capsule's drawn segment ends, from its meshes
+  return [c.caps[0].position.toArray(), c.caps[1].position.toArray()];
+}
+window.sidestepReplay = {
+  frames,
+  times: Array.from(times),
+  setFrame: (f) => { setPlaying(false); setFrame(f); },
+  play: () => setPlaying(true),
+  state: () => ({ frame, t: times[frame], tip: tipMarker.position.toArray(), capsules: capsules.map(endsOf) }),
+  counts: () => {
+    const counts = {};
+    scene.traverse((o) => { if (o.userData.kind) counts[o.userData.kind] = (counts[o.userData.kind] || 0) + 1; });
+    return counts;
+  },
+  renderedFrames: () => renderedFrames,
+  resolution: () => ratio / fullRatio,
+  software,
+  project: (points) => points.map((p) => { // world points -> CSS pixels in the view's canvas
+    const v = new THREE.Vector3(...p).project(camera);
+    const canvas = renderer.domElement;
+    return [((v.x + 1) / 2) * canvas.clientWidth, ((1 - v.y) / 2) * canvas.clientHeight];
+  }),
+  ready: true,
+};

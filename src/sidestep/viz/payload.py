@@ -1,0 +1,150 @@
+"""A result folder as the replay's data: a JSON-ready dict the page's script reads.
+
+Large per-frame arrays travel as base64 of little-endian float32 (about 5.3 characters a number,
+against 8-10 for decimals), decoded in the page into typed arrays. A plan of more than
+`MAX_FRAMES` rows is shown at that many evenly spaced rows, always with its last row and the
+row of its closest approach; the clearance plot keeps every row.
+"""
+
+from __future__ import annotations
+
+import base64
+from typing import Any
+
+import numpy as np
+
+from sidestep.geometry.distance import closest_point_on_segment
+from sidestep.report.style import unit_named
+from sidestep.robots.chain import FloatArray, IntArray
+from sidestep.viz.folder import ResultFolder
+
+#: At most this many rows of a plan are shown in the 3-D view.
+MAX_FRAMES = 1500
+
+
+def packed(values: np.ndarray) -> str:
+    """``values`` flattened (row-major) as base64 of little-endian float32."""
+    return base64.b64encode(np.ascontiguousarray(values, dtype="<f4").tobytes()).decode("ascii")
+
+
+def shown_rows(count: int, closest: int | None, most: int = MAX_FRAMES) -> IntArray:
+    """The rows shown, increasing: all ``count`` if at most ``most``, else ``most`` evenly spaced
+    ones with the first, the last and ``closest`` (the closest approach, if any) among them."""
+    if count <= most:
+        return np.arange(count, dtype=np.int64)
+    rows = np.linspace(0, count - 1, most).round().astype(np.int64)
+    if closest is not None:
+        rows[np.argmin(np.abs(rows[1:-1] - closest)) + 1] = closest
+    return np.unique(rows)
+
+
+def scene_payload(result: ResultFolder) -> dict[str, Any]:
+    """Everything the replay page draws, JSON-ready (see the module docstring for the encoding).
+
+    Keys: ``meta`` (names, status, unit, whether planar), ``t`` (shown rows' times, s),
+    ``capsules`` (radii, links, packed world ends per shown row), ``tip`` (packed, per shown
+    row), ``path`` and ``rail`` (world points), ``spheres`` (radius and zones; a static sphere's
+    centre, a moving one's packed centre per shown row), ``clearance`` (every row's time and
+    per-link clearance, link names, zone edges) and ``closest`` (the closest approach: row, the
+    two surface points, clearance), None when there are no obstacles.
+    """
+    arrays = result.arrays
+    summary = result.summary
+    step = summary.get("min_clearance_step")
+    closest = closest_approach(result) if step is not None else None
+    rows = shown_rows(len(arrays["t"]), step)
+    t = arrays["t"][rows]
+    starts, ends = arrays["capsule_starts"][rows], arrays["capsule_ends"][rows]
+    centers = result.centers_at(t) if result.spheres else np.empty((len(rows), 0, 3))
+    tip = np.pad(arrays["tip"], ((0, 0), (0, 3 - arrays["tip"].shape[1])))[rows]
+    robot = summary["robot"]
+    return {
+        "meta": {
+            "scenario": summary["scenario"],
+            "method": summary["method"],
+            "status": summary["status"],
+            "reason": summary.get("reason", ""),
+            "robot": robot.get("name", ""),
+            "unit": unit_named(summary.get("description", ""), robot.get("name", "")),
+            "planar": result.planar,
+            "rows": len(arrays["t"]),
+        },
+        "t": packed(t),
+        "frames": len(rows),
+        "capsules": {
+            "count": int(starts.shape[1]),
+            "radius": arrays["capsule_radius"].tolist(),
+            "link": arrays["capsule_link"].tolist(),
+            "ends": packed(np.stack([starts, ends], axis=2)),  # (F, k, 2, 3)
+        },
+        "tip": packed(tip),
+        "path": arrays["path_points"].tolist(),
+        "rail": arrays["rail"].tolist(),
+        "spheres": [
+            {
+                "radius": s.radius,
+                "safety": s.safety_radius,
+                "full": s.full_priority_radius,
+                "moving": not s.motion.is_static,
+                "center": s.motion.points[0].tolist(),
+                "track": packed(centers[:, k]) if not s.motion.is_static else None,
+            }
+            for k, s in enumerate(result.spheres)
+        ],
+        "clearance": _clearance(result),
+        "closest": closest,
+    }
+
+
+def _clearance(result: ResultFolder) -> dict[str, Any]:
+    """The clearance plot's data: every row's time and per-link clearance (links that never
+    have one left out), their names, and the zone edges as clearances (distinct d_m - r and
+    d_i - r of the spheres ever nearest to a link)."""
+    arrays = result.arrays
+    values = arrays["link_clearance"]
+    shown = np.flatnonzero(np.isfinite(values).any(axis=0))
+    joints = result.summary["robot"].get("joints", [])
+    names = [joints[i] if i < len(joints) else f"joint{i + 1}" for i in shown]
+    nearest = np.unique(arrays["closest_sphere"])
+    used = [result.spheres[k] for k in nearest if 0 <= k < len(result.spheres)]
+    edges = sorted({(s.safety_radius - s.radius, s.full_priority_radius - s.radius) for s in used})
+    return {
+        "t": packed(arrays["t"]),
+        "values": packed(values[:, shown]),
+        "links": [f"link {i + 1} ({name})" for i, name in zip(shown, names, strict=True)],
+        "safety_edges": sorted({safety for safety, _ in edges}),
+        "full_edges": sorted({full for _, full in edges}),
+    }
+
+
+def closest_approach(result: ResultFolder) -> dict[str, Any] | None:
+    """Where the plan came closest to an obstacle: the row, the capsule's and the sphere's
+    nearest surface points (world frame) and the clearance; None without obstacles."""
+    summary = result.summary
+    step, link = summary.get("min_clearance_step"), summary.get("min_clearance_link")
+    if step is None or link is None or not result.spheres:
+        return None
+    arrays = result.arrays
+    sphere = int(arrays["closest_sphere"][step, link - 1])
+    center = result.centers_at(arrays["t"][step : step + 1])[0, sphere]
+    best: tuple[float, FloatArray, float] | None = None
+    for b in np.flatnonzero(arrays["capsule_link"] == link - 1):
+        a, e = arrays["capsule_starts"][step, b], arrays["capsule_ends"][step, b]
+        point = closest_point_on_segment(a, e, center)
+        gap = float(np.linalg.norm(center - point)) - float(arrays["capsule_radius"][b])
+        if best is None or gap < best[0]:
+            best = (gap, point, float(arrays["capsule_radius"][b]))
+    if best is None:
+        return None
+    _, point, radius = best
+    offset = center - point
+    length = float(np.linalg.norm(offset))
+    unit = offset / length if length > 0 else np.zeros(3)
+    return {
+        "row": int(step),
+        "sphere": sphere,
+        "link": int(link),
+        "on_arm": (point + radius * unit).tolist(),
+        "on_sphere": (center - result.spheres[sphere].radius * unit).tolist(),
+        "clearance": float(arrays["link_clearance"][step, link - 1]),
+    }
