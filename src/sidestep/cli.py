@@ -99,7 +99,11 @@ def _add_view(commands: Any) -> None:
     )
     view.add_argument("folder", type=Path, metavar="FOLDER", help="a result folder, OUT/<name>")
     view.add_argument(
-        "-o", "--out", type=Path, default=None, help=f"the HTML file (default FOLDER/{_REPLAY_FILE})"
+        "-o",
+        "--out",
+        type=Path,
+        default=None,
+        help=f"the HTML file (default FOLDER/{_REPLAY_FILE})",
     )
     view.add_argument("--open", action="store_true", help="open it in the web browser")
 

@@ -7,6 +7,8 @@ folder alone, without the scenario file or the robot model.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from sidestep.planning.problem import Problem
@@ -27,10 +29,11 @@ SCENE_KEYS = (
 )
 
 
-def scene_arrays(problem: Problem, trajectory: Trajectory) -> dict[str, np.ndarray]:
+def scene_arrays(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
     """The arm's capsules at every step, the nominal path and the rail, in the world frame.
 
     Returns:
+        NumPy arrays by name (typed `Any` so that they pass as keywords to `numpy.savez`):
         ``capsule_starts``, ``capsule_ends``: world capsule end points, shape (N, k, 3);
         ``capsule_radius``: shape (k,); ``capsule_link``: link carrying each capsule, shape (k,);
         ``path_points``: the nominal path (start, then the waypoints), shape (w, 3);

@@ -88,7 +88,7 @@ if (planar) {
 } else {
   camera = new THREE.PerspectiveCamera(40, 1, extent / 1000, extent * 100);
   camera.up.set(0, 0, 1);
-  camera.position.copy(center).add(new THREE.Vector3(1.4, -1.9, 1.0).multiplyScalar(extent));
+  camera.position.copy(center).add(new THREE.Vector3(1.1, -1.5, 0.8).multiplyScalar(extent));
 }
 const controls = new OrbitControls(camera, renderer.domElement);
 controls.target.copy(center);
@@ -176,9 +176,12 @@ const obstacles = data.spheres.map((s) => {
     const zone = new THREE.Group();
     if (planar) { // a faint disc with its edge
       zone.add(ball(radius, COLORS[key], 0.08), outline(radius, COLORS[key]));
-    } else { // a wire sphere: cheap to draw, and it hides nothing
-      zone.add(new THREE.LineSegments(new THREE.WireframeGeometry(new THREE.SphereGeometry(radius, 16, 8)),
-        new THREE.LineBasicMaterial({ color: COLORS[key], transparent: true, opacity: 0.45 })));
+    } else { // three great circles: cheap to draw, and they hide nothing
+      for (const turn of [[0, 0], [Math.PI / 2, 0], [0, Math.PI / 2]]) {
+        const ring = outline(radius, COLORS[key]);
+        ring.rotation.set(turn[0], turn[1], 0);
+        zone.add(ring);
+      }
     }
     zoneLayers[key].push(zone);
     group.add(zone);
@@ -427,6 +430,18 @@ window.sidestepReplay = {
   },
   renderedFrames: () => renderedFrames,
   resolution: () => ratio / fullRatio,
+  armBox: (f) => { // the drawn arm's box on screen at shown row f: [x0, y0, x1, y1], CSS pixels
+    setPlaying(false); setFrame(f);
+    const bounds = new THREE.Box3();
+    for (const c of capsules) bounds.expandByObject(c.group);
+    const corners = [];
+    for (const x of [bounds.min.x, bounds.max.x]) for (const y of [bounds.min.y, bounds.max.y])
+      for (const z of [bounds.min.z, bounds.max.z]) corners.push([x, y, z]);
+    const pixels = window.sidestepReplay.project(corners);
+    const xs = pixels.map((p) => p[0]); const ys = pixels.map((p) => p[1]);
+    return [Math.min(...xs), Math.min(...ys), Math.max(...xs), Math.max(...ys)];
+  },
+  zones: () => [...zoneLayers.safety, ...zoneLayers.full],
   software,
   project: (points) => points.map((p) => { // world points -> CSS pixels in the view's canvas
     const v = new THREE.Vector3(...p).project(camera);
