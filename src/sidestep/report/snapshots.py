@@ -8,10 +8,11 @@ plane); any other spatial arm in 3-D by `sidestep.report.snapshots3d`.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from sidestep.geometry.obstacles import Sphere
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments
 from sidestep.planning.trajectory import Trajectory
@@ -28,7 +29,9 @@ from sidestep.robots.chain import FloatArray, IntArray
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
+    from matplotlib.colors import Colormap
     from matplotlib.figure import Figure
+    from matplotlib.patches import Circle
 
 
 def snapshots_figure(problem: Problem, trajectory: Trajectory) -> Figure:
@@ -82,10 +85,14 @@ def _snapshots_figure_2d(problem: Problem, trajectory: Trajectory, positions: Fl
     steps = snapshot_steps(len(trajectory.t))
     times, tones = step_tones(trajectory, steps)
 
+    # with a moving obstacle, the arm and the moving spheres at one instant share its colour
+    moving = problem.obstacles.moving
+    colors = style.instant_colors() if moving else style.shaded(style.ARM_COLORS)
+
     figure = style.new_figure(8.5, 8.0)
     ax = figure.subplots()
-    off_plane = _draw_obstacles(ax, problem, times, tones, view, level)
-    _draw_arm(ax, positions, steps, tones, view)
+    off_plane = _draw_obstacles(ax, problem, times, tones, view, level, colors)
+    _draw_arm(ax, positions, steps, tones, view, colors)
     _draw_paths(ax, problem, trajectory, view)
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
@@ -93,11 +100,11 @@ def _snapshots_figure_2d(problem: Problem, trajectory: Trajectory, positions: Fl
     unit = style.length_unit(problem)
     ax.set_xlabel(f"{style.AXIS_NAMES[a]} [{unit}]")
     ax.set_ylabel(f"{style.AXIS_NAMES[b]} [{unit}]")
-    style.time_colorbar(figure, ax, trajectory, len(steps), shrink=0.7)
+    style.time_colorbar(figure, ax, trajectory, len(steps), colors, shrink=0.7)
     note = None
     if off_plane:
         note = f"sphere off the arm's plane {style.AXIS_NAMES[c]} = {level:.3g} (zone misses it)"
-    _legend(ax, problem, note)
+    _legend(ax, problem, note, colors)
     what = "Arm snapshots" if is_planar(problem) else "Arm snapshots (side view)"
     figure.suptitle(style.title(problem, trajectory, what))
     return figure
@@ -110,15 +117,18 @@ def _draw_obstacles(
     tones: FloatArray,
     view: tuple[int, int, int],
     level: float,
+    instants: Colormap,
 ) -> bool:
     """Draw every sphere as a circle of its radius, with its safety (dashed) and full-priority
     (dotted) zones, at its centre projected on the view plane.
 
     Args:
         times: the drawn times, s, shape (k,): a moving sphere is drawn at each, a static one once.
-        tones: shade of each drawn time in [0, 1] (light to dark), shape (k,).
+        tones: shade of each drawn time in [0, 1] (start to end), shape (k,).
         view: world axes from `_view`.
         level: coordinate of the arm's plane along the viewing axis ``view[2]``, length unit.
+        instants: the colours of the drawn times (the arm's): a moving sphere at a drawn time
+            takes that time's colour; a static one is red.
 
     Returns:
         True if some sphere's safety zone does not reach the arm's plane; those are drawn faint,
@@ -126,7 +136,7 @@ def _draw_obstacles(
     """
     from matplotlib.patches import Circle
 
-    colors = style.shaded(style.OBSTACLE_COLORS)
+    red = style.shaded(style.OBSTACLE_COLORS)(1.0)
     a, b, c = view
     off_plane = False
     for sphere in problem.obstacles.spheres:
@@ -142,19 +152,26 @@ def _draw_obstacles(
                 off_plane = True
                 ax.add_patch(Circle(xy, sphere.radius, fill=False, color="0.8", linewidth=0.6))
                 continue
-            color = colors(float(tone))
-            body = Circle(xy, sphere.radius, facecolor=color, edgecolor=color, alpha=body_alpha)
-            ax.add_patch(body)
-            for radius, dashes in (
-                (sphere.safety_radius, "--"),
-                (sphere.full_priority_radius, ":"),
-            ):
-                ring = Circle(xy, radius, fill=False, color=color, linestyle=dashes, linewidth=0.8)
-                ax.add_patch(ring)
+            for patch in sphere_patches(sphere, xy, red if static else instants(float(tone))):
+                patch.set_alpha(body_alpha if patch.get_fill() else None)
+                ax.add_patch(patch)
         if not static:
             track = np.array([sphere.motion.position(float(t)) for t in times])
             ax.plot(track[:, a], track[:, b], color="tab:red", linewidth=0.8, alpha=0.6)
     return off_plane
+
+
+def sphere_patches(sphere: Sphere, xy: tuple[float, float], color: Any) -> list[Circle]:
+    """A sphere seen in a plane through its centre ``xy``: its body (filled), its safety zone
+    (dashed) and its full-priority zone (dotted), in ``color``; not yet added to any axes."""
+    from matplotlib.patches import Circle
+
+    body = Circle(xy, sphere.radius, facecolor=color, edgecolor=color)
+    rings = [
+        Circle(xy, radius, fill=False, color=color, linestyle=dashes, linewidth=0.8)
+        for radius, dashes in ((sphere.safety_radius, "--"), (sphere.full_priority_radius, ":"))
+    ]
+    return [body, *rings]
 
 
 def _draw_arm(
@@ -163,16 +180,17 @@ def _draw_arm(
     steps: IntArray,
     tones: FloatArray,
     view: tuple[int, int, int],
+    colors: Colormap,
 ) -> None:
     """Draw the arm (links between joint origins, joints as dots) at each of ``steps``.
 
     Args:
         positions: joint origins then tip, world frame, shape (N, n + 1, 3).
         steps: the drawn rows, shape (k,).
-        tones: shade of each in [0, 1] (light to dark), shape (k,).
+        tones: shade of each in [0, 1] (start to end), shape (k,).
         view: world axes from `_view`.
+        colors: the colours of the shades.
     """
-    colors = style.shaded(style.ARM_COLORS)
     a, b, _ = view
     for k, tone in zip(steps, tones, strict=True):
         points = positions[k]
@@ -211,22 +229,30 @@ def _draw_paths(
         )
 
 
-def _legend(ax: Axes, problem: Problem, off_plane: str | None) -> None:
+def _legend(ax: Axes, problem: Problem, off_plane: str | None, colors: Colormap) -> None:
     """Legend of the 2-D snapshot figure, below the plot.
 
     Args:
         off_plane: label of the faint spheres off the drawing plane, None if there are none.
+        colors: the arm's colours of time.
     """
     from matplotlib.artist import Artist
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    arm = style.shaded(style.ARM_COLORS)(1.0)
+    moving = problem.obstacles.moving
+    arm = colors(1.0)
     red = style.shaded(style.OBSTACLE_COLORS)(1.0)
     spheres = problem.obstacles.spheres
     handles: list[Artist] = [
         Line2D(
-            [], [], color=arm, marker="o", markersize=3, linewidth=2, label="arm (light → dark)"
+            [],
+            [],
+            color=arm,
+            marker="o",
+            markersize=3,
+            linewidth=2,
+            label="arm (colour: time)" if moving else "arm (light → dark)",
         ),
         Line2D([], [], color="black", marker="s", linestyle="none", label="base"),
     ]
@@ -234,9 +260,9 @@ def _legend(ax: Axes, problem: Problem, off_plane: str | None) -> None:
         handles.append(
             Patch(facecolor=red, edgecolor=red, alpha=0.5, label="obstacle (radius $r$)")
         )
-    if problem.obstacles.moving:
-        moving = "moving obstacle (radius $r$) at each drawn step (light → dark)"
-        handles.append(Patch(facecolor=red, alpha=0.3, label=moving))
+    if moving:
+        label = "moving obstacle (radius $r$) at the arm's instants, in the arm's colour"
+        handles.append(Patch(facecolor=arm, alpha=0.3, label=label))
         handles.append(Line2D([], [], color="tab:red", linewidth=0.8, label="its track"))
     if spheres:
         handles.append(Line2D([], [], color=red, linestyle="--", label="safety zone ($d_m$)"))

@@ -75,19 +75,34 @@ def shaded(name: str) -> Colormap:
     return ListedColormap(colormaps[name](np.linspace(*_SHADES, 256)), name=f"{name}_shaded")
 
 
+def instant_colors() -> Colormap:
+    """The colours of time when the arm and moving obstacles are drawn at the same instants: the
+    arm and every moving sphere at one instant share a colour (plasma, dark blue at the start to
+    orange at the end; its pale yellow end left out)."""
+    from matplotlib import colormaps
+    from matplotlib.colors import ListedColormap
+
+    return ListedColormap(colormaps["plasma"](np.linspace(0.0, 0.85, 256)), name="instants")
+
+
 def time_colorbar(
-    figure: Figure, ax: Axes, trajectory: Trajectory, drawn: int, **placement: Any
+    figure: Figure,
+    ax: Axes,
+    trajectory: Trajectory,
+    drawn: int,
+    colors: Colormap | None = None,
+    **placement: Any,
 ) -> None:
-    """The colour bar of the arm's shades: time, s, from the plan's start to its end (to 1 for a
-    plan of one instant); ``drawn`` of its steps are drawn; ``placement`` goes to
-    `Figure.colorbar`."""
+    """The colour bar of the arm's shades (``colors``, default the light-to-dark arm colours):
+    time, s, from the plan's start to its end (to 1 for a plan of one instant); ``drawn`` of its
+    steps are drawn; ``placement`` goes to `Figure.colorbar`."""
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
 
     start, end = float(trajectory.t[0]), float(trajectory.t[-1])
     norm = Normalize(start, end if end > start else 1.0)
     figure.colorbar(
-        ScalarMappable(norm, shaded(ARM_COLORS)),
+        ScalarMappable(norm, colors or shaded(ARM_COLORS)),
         ax=ax,
         label=f"t [s] of the drawn steps ({drawn} of {len(trajectory.t)})",
         **placement,
