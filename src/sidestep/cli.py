@@ -71,6 +71,13 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--replay", action="store_true", help=f"also write {_REPLAY_FILE}, the HTML replay"
     )
+    run.add_argument(
+        "--animate",
+        choices=("gif", "mp4"),
+        default=None,
+        help="also write the snapshot figure as an animation, snapshots.gif or snapshots.mp4 "
+        "(MP4 needs ffmpeg)",
+    )
     run.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     run.add_argument(
         "-j",
@@ -271,6 +278,10 @@ def _run(args: argparse.Namespace) -> int:
         check_output_folder(args.out, scenario.name)
     methods = [args.method or scenario.method or DEFAULT_METHOD for scenario in scenarios]
     _check_available(methods)
+    if args.animate:
+        from sidestep.report.animate import check_animation_format
+
+        check_animation_format(args.animate)
     failed = 0
     for k, trajectory in _plans(args, scenarios, methods):
         source, scenario = args.scenarios[k], scenarios[k]
@@ -279,6 +290,10 @@ def _run(args: argparse.Namespace) -> int:
             from sidestep.viz import write_replay
 
             write_replay(folder)
+        if args.animate:
+            from sidestep.report.animate import write_animation
+
+            write_animation(scenario.problem, trajectory, folder, args.animate)
         failed += not trajectory.reached
         if not args.quiet:
             _report(source, summarize(scenario.problem, trajectory), folder)

@@ -38,15 +38,15 @@ def snapshots_figure(problem: Problem, trajectory: Trajectory) -> Figure:
     """The arm at evenly spaced steps with the obstacles and paths, at equal axis scale.
 
     In 2-D for a planar arm and for a spatial arm whose motion keeps to a plane normal to a world
-    axis (`_fixed_axis`), else in 3-D (`sidestep.report.snapshots3d.snapshots_figure_3d`).
+    axis (`fixed_axis`), else in 3-D (`sidestep.report.snapshots3d.snapshots_figure_3d`).
     """
     positions = joint_positions(problem, trajectory)
-    if is_planar(problem) or _fixed_axis(problem, trajectory, positions) is not None:
+    if is_planar(problem) or fixed_axis(problem, trajectory, positions) is not None:
         return _snapshots_figure_2d(problem, trajectory, positions)
     return snapshots_figure_3d(problem, trajectory, positions)
 
 
-def _fixed_axis(problem: Problem, trajectory: Trajectory, positions: FloatArray) -> int | None:
+def fixed_axis(problem: Problem, trajectory: Trajectory, positions: FloatArray) -> int | None:
     """The world axis along which a spatial arm never moves, None if there is none.
 
     The paper's sliding manipulator (a rail along x, revolute axes along y) keeps to the x-z
@@ -61,7 +61,7 @@ def _fixed_axis(problem: Problem, trajectory: Trajectory, positions: FloatArray)
     return int(flat[0]) if len(flat) else None
 
 
-def _view(problem: Problem, positions: FloatArray) -> tuple[int, int, int]:
+def plane_view(problem: Problem, positions: FloatArray) -> tuple[int, int, int]:
     """World axes (a, b, c): draw axis a across, b up; c is the axis looked along.
 
     A planar arm is drawn in its task plane (x-y). A spatial arm in the plane of the two axes
@@ -77,9 +77,9 @@ def _view(problem: Problem, positions: FloatArray) -> tuple[int, int, int]:
 
 
 def _snapshots_figure_2d(problem: Problem, trajectory: Trajectory, positions: FloatArray) -> Figure:
-    """The snapshots in the plane of `_view`: the task plane of a planar arm, the side view of a
-    spatial one; ``positions`` (shape (N, n + 1, 3)) from `joint_positions`."""
-    view = _view(problem, positions)
+    """The snapshots in the plane of `plane_view`: the task plane of a planar arm, the side view
+    of a spatial one; ``positions`` (shape (N, n + 1, 3)) from `joint_positions`."""
+    view = plane_view(problem, positions)
     a, b, c = view
     level = float(positions[..., c].mean())
     steps = snapshot_steps(len(trajectory.t))
@@ -125,7 +125,7 @@ def _draw_obstacles(
     Args:
         times: the drawn times, s, shape (k,): a moving sphere is drawn at each, a static one once.
         tones: shade of each drawn time in [0, 1] (start to end), shape (k,).
-        view: world axes from `_view`.
+        view: world axes from `plane_view`.
         level: coordinate of the arm's plane along the viewing axis ``view[2]``, length unit.
         instants: the colours of the drawn times (the arm's): a moving sphere at a drawn time
             takes that time's colour; a static one is red.
@@ -188,7 +188,7 @@ def _draw_arm(
         positions: joint origins then tip, world frame, shape (N, n + 1, 3).
         steps: the drawn rows, shape (k,).
         tones: shade of each in [0, 1] (start to end), shape (k,).
-        view: world axes from `_view`.
+        view: world axes from `plane_view`.
         colors: the colours of the shades.
     """
     a, b, _ = view
@@ -212,10 +212,16 @@ def _draw_paths(
 ) -> None:
     """Draw the nominal path (dashed, waypoints marked and numbered) and the tip's path taken."""
     a, b, _ = view
-    nominal = to_world(problem, problem.path.points)
     taken = to_world(problem, trajectory.tip)
-    ax.plot(nominal[:, a], nominal[:, b], "--", color="0.2", linewidth=1.2, zorder=4)
     ax.plot(taken[:, a], taken[:, b], color="tab:green", linewidth=1.8, zorder=5)
+    draw_nominal_path(ax, problem, view)
+
+
+def draw_nominal_path(ax: Axes, problem: Problem, view: tuple[int, int, int]) -> None:
+    """Draw the nominal path, dashed, its start dotted and its waypoints marked and numbered."""
+    a, b, _ = view
+    nominal = to_world(problem, problem.path.points)
+    ax.plot(nominal[:, a], nominal[:, b], "--", color="0.2", linewidth=1.2, zorder=4)
     ax.plot(nominal[0, a], nominal[0, b], "o", color="0.2", markersize=6, zorder=6)
     ax.plot(nominal[1:, a], nominal[1:, b], "X", color="black", markersize=8, zorder=6)
     for number, point in enumerate(nominal[1:], start=1):
