@@ -21,7 +21,7 @@ def test_frames_show_arm_and_moving_obstacle_at_one_instant() -> None:
     scenario = load_scenario("paper/dynamic")
     problem = scenario.problem
     trajectory = plan(problem)
-    figure, draw, count = animated_figure(problem, trajectory)
+    _figure, draw, count = animated_figure(problem, trajectory)
     rows = snapshot_steps(len(trajectory.t), FRAMES)
     assert count == len(rows)
     positions = joint_positions(problem, trajectory)
