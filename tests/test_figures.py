@@ -19,7 +19,7 @@ from sidestep.report import poses, scene3d, series, snapshots, style
 from sidestep.report.figures import write_figures
 from sidestep.scenario import Scenario, load_scenario
 
-NAMES = ["joint_angles.png", "joint_velocities.png", "clearance.png", "snapshots.png"]
+NAMES = ["joint_angles.png", "joint_velocities.png", "clearance.png", "snapshots.png", "gains.png"]
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 _plans: dict[str, tuple[Problem, Trajectory]] = {}
@@ -41,7 +41,7 @@ def case1_data(**changes: Any) -> dict[str, Any]:
 
 
 def assert_figures(paths: list[Path], out_dir: Path) -> None:
-    """The four figures, in order, valid non-trivial PNGs, and nothing else in ``out_dir``."""
+    """The five figures, in order, valid non-trivial PNGs, and nothing else in ``out_dir``."""
     from matplotlib.image import imread
 
     assert paths == [out_dir / name for name in NAMES]
@@ -58,7 +58,7 @@ def assert_figures(paths: list[Path], out_dir: Path) -> None:
 @pytest.mark.parametrize(
     "name", ["paper/case1", "paper/sliding-two-holes", "paper/dynamic", "paper/multiple"]
 )
-def test_write_figures_writes_four_valid_pngs(name: str, tmp_path: Path) -> None:
+def test_write_figures_writes_five_valid_pngs(name: str, tmp_path: Path) -> None:
     problem, trajectory = planned(name)
     assert_figures(write_figures(problem, trajectory, tmp_path), tmp_path)
 

@@ -1,6 +1,6 @@
 """PNG figures of a planned trajectory (the kinds of plot of the paper's Fig. 7, 9 and 11).
 
-`write_figures` writes four files into a folder:
+`write_figures` writes five files into a folder:
 
 * ``joint_angles.png``: q_i(t), one stacked panel per unit (rad for revolute joints, the length
   unit for prismatic ones), so that angles and lengths never share an axis;
@@ -14,7 +14,9 @@
   manipulator (a side view in that plane). Any other spatial arm in an orthographic 3-D view at
   equal scale: each drawn step as its collision capsules, the spheres shaded with wireframe
   safety zones, the closest approach of the plan marked, and for a full-pose path the tip's
-  frames.
+  frames;
+* ``gains.png``: the paper's Fig. 5, the escape gain alpha_v and the priority lambda against the
+  distance from an obstacle's centre for the scenario's zones (`sidestep.report.gains`).
 
 The figures are drawn by `sidestep.report.series` (the first three) and
 `sidestep.report.snapshots` (2-D; 3-D in `sidestep.report.snapshots3d`), in the shared look of
@@ -33,6 +35,7 @@ from typing import TYPE_CHECKING
 from sidestep.atomic import atomic_file
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
+from sidestep.report.gains import gains_figure
 from sidestep.report.series import clearance_figure, joint_angles_figure, joint_velocities_figure
 from sidestep.report.snapshots import snapshots_figure
 
@@ -44,14 +47,15 @@ _BUILDERS: tuple[tuple[str, Callable[[Problem, Trajectory], Figure]], ...] = (
     ("joint_velocities.png", joint_velocities_figure),
     ("clearance.png", clearance_figure),
     ("snapshots.png", snapshots_figure),
+    ("gains.png", gains_figure),
 )
 
 
 def write_figures(problem: Problem, trajectory: Trajectory, out_dir: Path) -> list[Path]:
-    """Write the four figures of a plan into ``out_dir`` (which must exist) and return their paths.
+    """Write the five figures of a plan into ``out_dir`` (which must exist) and return their paths.
 
-    Files: ``joint_angles.png``, ``joint_velocities.png``, ``clearance.png`` and
-    ``snapshots.png`` (see the module docstring). Each is written atomically: to a temporary file
+    Files: ``joint_angles.png``, ``joint_velocities.png``, ``clearance.png``, ``snapshots.png``
+    and ``gains.png`` (see the module docstring). Each is written atomically: to a temporary file
     in ``out_dir``, then renamed over the final name.
     """
     out_dir = Path(out_dir)
