@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import io
 import os
-import shutil
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -19,38 +18,32 @@ import pytest
 from sidestep.outputs import write_results
 from sidestep.planning.planner import plan
 from sidestep.planning.sweep import capsule_segments
+from sidestep.robots.chain import PRISMATIC
 from sidestep.scenario import load_scenario
 from sidestep.viz import write_replay
+from sidestep.viz.headless import chromium_path, launch
 
 sync_api = pytest.importorskip("playwright.sync_api", reason="needs the viz-test extra")
-CHROMIUM = os.environ.get("SIDESTEP_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
-if not Path(CHROMIUM).is_file():
-    pytest.skip(f"no chromium at {CHROMIUM} (apt-get install chromium)", allow_module_level=True)
-
-#: Flags for a headless chromium in a container without a GPU (WebGL through SwiftShader).
-FLAGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
+if chromium_path() is None:
+    pytest.skip("no chromium (apt-get install chromium)", allow_module_level=True)
 VIEWPORT = {"width": 1280, "height": 760}
 
 
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
     with sync_api.sync_playwright() as playwright:
-        launched = playwright.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        launched = launch(playwright)
         yield launched
         launched.close()
 
 
-@pytest.fixture(scope="module", params=["paper/case1", "robots/panda-spheres", "paper/dynamic"])
+@pytest.fixture(
+    scope="module",
+    params=["paper/case1", "robots/panda-spheres", "paper/dynamic", "paper/sliding-two-holes"],
+)
 def replay(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> tuple:
-    """(replay file, problem, trajectory) of a planar, a Panda and a moving-obstacle scenario."""
+    """(replay file, problem, trajectory) of a planar arm, the Panda, a moving obstacle and the
+    sliding arm (a rail, rings of spheres)."""
     scenario = load_scenario(request.param)
     trajectory = plan(scenario.problem)
     out = tmp_path_factory.mktemp("browser")
@@ -89,7 +82,7 @@ def test_no_console_errors_and_every_object_drawn(page: tuple, replay: tuple) ->
     counts = browser_page.evaluate("window.sidestepReplay.counts()")
     assert counts["capsule"] == len(problem.chain.collision.radii)
     assert counts.get("obstacle", 0) == len(problem.obstacles)
-    assert counts.get("rail", 0) == 0  # none of these arms is on a rail
+    assert counts.get("rail", 0) == int(problem.chain.joint_types[0] == PRISMATIC)
     browser_page.evaluate("window.sidestepReplay.setFrame(window.sidestepReplay.frames - 1)")
     assert errors == []
 
