@@ -158,3 +158,32 @@ def test_zone_toggles_hide_the_zones(page: tuple, replay: tuple) -> None:
     browser_page.uncheck("#show-full")
     assert browser_page.evaluate(visible) == 0
     assert errors == []
+
+
+def test_comparison_overlays_every_method(browser: Any, tmp_path: Path) -> None:
+    """Two methods of paper/dynamic in one page: both arms drawn, each at its own last pose at
+    the end (pinv collides early and stays where it stopped)."""
+    problem = load_scenario("paper/dynamic").problem
+    plans = {method: plan(problem, method) for method in ("gp-wadv", "pinv")}
+    folders = [write_results(problem, t, tmp_path / m, figures=False) for m, t in plans.items()]
+    page = browser.new_page(viewport=VIEWPORT)
+    errors: list[str] = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(write_replay(folders, tmp_path / "compare.html").resolve().as_uri())
+    page.wait_for_function("window.sidestepReplay && window.sidestepReplay.ready")
+    assert page.evaluate("window.sidestepReplay.methods") == list(plans)
+    counts = page.evaluate("window.sidestepReplay.counts()")
+    assert counts["capsule"] == 2 * len(problem.chain.collision.radii)
+    assert counts["obstacle"] == len(problem.obstacles)
+    page.evaluate("window.sidestepReplay.setTime(1e9)")
+    for state, trajectory in zip(
+        page.evaluate("window.sidestepReplay.states()"), plans.values(), strict=True
+    ):
+        starts, ends = capsule_segments(problem.chain, trajectory.q[-1])
+        drawn = np.array(state["capsules"])
+        np.testing.assert_allclose(drawn[:, 0], starts, atol=1e-6)
+        np.testing.assert_allclose(drawn[:, 1], ends, atol=1e-6)
+        assert state["t"] == pytest.approx(trajectory.t[-1], rel=1e-6)
+    page.close()
+    assert errors == []

@@ -99,19 +99,32 @@ def test_closest_approach_points_are_the_clearance_apart(case1: tuple) -> None:
 
 def test_payload_is_strict_json_with_every_frame(case1: tuple) -> None:
     folder, scenario, trajectory = case1
-    payload = scene_payload(read_folder(folder))
+    payload = scene_payload([read_folder(folder)])
     json.dumps(payload, allow_nan=False)
-    frames = payload["frames"]
-    assert frames == len(trajectory.t)
-    ends = np.frombuffer(base64.b64decode(payload["capsules"]["ends"]), dtype="<f4")
-    assert ends.shape == (frames * scenario.problem.chain.n_joints * 2 * 3,)
+    (run,) = payload["runs"]
+    assert payload["frames"] == run["frames"] == len(trajectory.t)
+    ends = np.frombuffer(base64.b64decode(run["capsules"]["ends"]), dtype="<f4")
+    assert ends.shape == (len(trajectory.t) * scenario.problem.chain.n_joints * 2 * 3,)
     assert payload["meta"]["planar"] is True
     assert len(payload["spheres"]) == len(scenario.problem.obstacles)
 
 
+def test_comparison_needs_one_scenario(case1: tuple, tmp_path: Path) -> None:
+    folder, _, _ = case1
+    other = write_results(
+        load_scenario("paper/case2").problem,
+        plan(load_scenario("paper/case2").problem),
+        tmp_path,
+        figures=False,
+    )
+    with pytest.raises(ScenarioError) as caught:
+        write_replay([folder, other])
+    assert caught.value.field == "scenario" and str(other) in caught.value.source
+
+
 def test_page_is_self_contained(case1: tuple) -> None:
     folder, _, _ = case1
-    page = replay_html(folder)
+    page = replay_html([folder])
     assert not re.search(r"<(script|link|img)[^>]+(src|href)=", page)
     importmap = json.loads(page.split('<script type="importmap">')[1].split("</script>")[0])
     assert set(importmap["imports"]) == {"three", "three/addons/controls/OrbitControls.js"}
@@ -168,3 +181,20 @@ def test_bad_sphere_record_is_named(case1: tuple, tmp_path: Path) -> None:
     with pytest.raises(ScenarioError) as caught:
         read_folder(bad)
     assert caught.value.field == "spheres[0]"
+
+
+def test_bench_replays_overlay_the_methods(tmp_path: Path) -> None:
+    out = tmp_path / "bench"
+    args = ["bench", "paper/case1", "--methods", "gp-wadv,pinv", "-o", str(out)]
+    assert main([*args, "--no-figures", "-q", "--replays"]) == 0
+    page = out / "replays" / "paper" / "paper-case1.html"
+    payload = json.loads(
+        page.read_text().split('id="scene-data">')[1].split("</script>")[0].replace("<\\/", "</")
+    )
+    assert [run["method"] for run in payload["runs"]] == ["gp-wadv", "pinv"]
+    records = {
+        r["method"]: r for r in map(json.loads, (out / "runs.jsonl").read_text().splitlines())
+    }
+    for run in payload["runs"]:  # the same plans as the benchmark's
+        assert run["status"] == records[run["method"]]["status"]
+        assert run["rows"] == records[run["method"]]["steps"] + 1

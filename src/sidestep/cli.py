@@ -93,7 +93,9 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-_REPLAY_FILE = "replay.html"  # `sidestep.viz.REPLAY_FILE`, kept here so --help imports nothing
+# `sidestep.viz.REPLAY_FILE` and `COMPARE_FILE`, kept here so --help imports nothing
+_REPLAY_FILE = "replay.html"
+_COMPARE_FILE = "compare.html"
 
 
 def _add_view(commands: Any) -> None:
@@ -101,16 +103,20 @@ def _add_view(commands: Any) -> None:
         "view",
         help="write a result folder's interactive replay (one offline HTML file)",
         description="Write the HTML replay of a folder `sidestep run` wrote: the arm, the "
-        "obstacles and their zones moving in time, the paths and the clearance plot. One file, "
-        "no network or server needed.",
+        "obstacles and their zones moving in time, the paths and the clearance plot. Several "
+        "folders of one scenario (other methods) are overlaid in one view. One file, no network "
+        "or server needed.",
     )
-    view.add_argument("folder", type=Path, metavar="FOLDER", help="a result folder, OUT/<name>")
+    view.add_argument(
+        "folders", nargs="+", type=Path, metavar="FOLDER", help="a result folder, OUT/<name>"
+    )
     view.add_argument(
         "-o",
         "--out",
         type=Path,
         default=None,
-        help=f"the HTML file (default FOLDER/{_REPLAY_FILE})",
+        help=f"HTML file (default FOLDER/{_REPLAY_FILE}; for several, {_COMPARE_FILE} beside "
+        "the first)",
     )
     view.add_argument("--open", action="store_true", help="open it in the web browser")
 
@@ -118,7 +124,7 @@ def _add_view(commands: Any) -> None:
 def _view(args: argparse.Namespace) -> int:
     from sidestep.viz import write_replay
 
-    path = write_replay(args.folder, args.out)
+    path = write_replay(args.folders, args.out)
     print(f"replay written to {path}")
     if args.open:
         import webbrowser
@@ -181,6 +187,13 @@ def _add_bench(commands: Any) -> None:
         help="run on this Dask scheduler's workers instead (they need sidestep installed)",
     )
     bench.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    bench.add_argument(
+        "--replays",
+        action="store_true",
+        help="also write each scenario's methods overlaid in one HTML replay, "
+        "OUT/replays/<suite>/<scenario>.html (plans every run again, locally: for a few "
+        "scenarios)",
+    )
     bench.add_argument("-q", "--quiet", action="store_true", help="no progress bar or table")
 
 
@@ -339,6 +352,12 @@ def _bench(args: argparse.Namespace) -> int:
         if bar is not None:
             bar.close()
     write_report(records, args.out, figures=not args.no_figures)
+    if args.replays:
+        from sidestep.viz.bench import write_bench_replays
+
+        pages = write_bench_replays(tasks, args.out, args.jobs)
+        if not args.quiet:
+            print(f"{len(pages)} replays in {args.out}/replays/")
     if not args.quiet:
         print(markdown(records))
         print(f"results in {args.out}/: results.csv, summary.csv, summary.md, figures")

@@ -9,10 +9,12 @@ row of its closest approach; the clearance plot keeps every row.
 from __future__ import annotations
 
 import base64
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
+from sidestep.errors import ScenarioError
 from sidestep.geometry.distance import closest_point_on_segment
 from sidestep.report.style import unit_named
 from sidestep.robots.chain import FloatArray, IntArray
@@ -38,48 +40,43 @@ def shown_rows(count: int, closest: int | None, most: int = MAX_FRAMES) -> IntAr
     return np.unique(rows)
 
 
-def scene_payload(result: ResultFolder) -> dict[str, Any]:
-    """Everything the replay page draws, JSON-ready (see the module docstring for the encoding).
+def scene_payload(results: Sequence[ResultFolder]) -> dict[str, Any]:
+    """Everything the replay page draws, JSON-ready (see the module docstring for the encoding):
+    one result folder, or several of one scenario (methods compared, overlaid).
 
-    Keys: ``meta`` (names, status, unit, whether planar), ``t`` (shown rows' times, s),
-    ``capsules`` (radii, links, packed world ends per shown row), ``tip`` (packed, per shown
-    row), ``path`` and ``rail`` (world points), ``spheres`` (radius and zones; a static sphere's
-    centre, a moving one's packed centre per shown row), ``clearance`` (every row's time and
-    per-link clearance, link names, zone edges) and ``closest`` (the closest approach: row, the
-    two surface points, clearance), None when there are no obstacles.
+    Keys: ``meta`` (scenario, unit, whether planar), ``t`` (the times the obstacles are drawn
+    at, s: the shown rows of the longest run), ``path`` and ``rail`` (world points), ``spheres``
+    (radius and zones; a static sphere's centre, a moving one's packed centre at each of ``t``)
+    and ``runs``, one per folder (see `run_payload`). The scene (obstacles, path, rail) is the
+    first folder's.
+
+    Raises:
+        ScenarioError: the folders hold different scenarios.
     """
-    arrays = result.arrays
-    summary = result.summary
-    step = summary.get("min_clearance_step")
-    closest = closest_approach(result) if step is not None else None
-    rows = shown_rows(len(arrays["t"]), step)
-    t = arrays["t"][rows]
-    starts, ends = arrays["capsule_starts"][rows], arrays["capsule_ends"][rows]
-    centers = result.centers_at(t) if result.spheres else np.empty((len(rows), 0, 3))
-    tip = np.pad(arrays["tip"], ((0, 0), (0, 3 - arrays["tip"].shape[1])))[rows]
-    robot = summary["robot"]
+    first = results[0]
+    for other in results[1:]:
+        if other.summary["scenario"] != first.summary["scenario"]:
+            raise ScenarioError(
+                str(other.path / "summary.json"),
+                "scenario",
+                f"is {other.summary['scenario']!r}, not {first.summary['scenario']!r} as in "
+                f"{first.path}: only plans of one scenario are compared",
+            )
+    runs = [run_payload(result) for result in results]
+    longest = max(results, key=lambda result: float(result.arrays["t"][-1]))
+    t = longest.arrays["t"][shown_rows(len(longest.arrays["t"]), None)]
+    centers = first.centers_at(t) if first.spheres else np.empty((len(t), 0, 3))
+    robot = first.summary["robot"]
     return {
         "meta": {
-            "scenario": summary["scenario"],
-            "method": summary["method"],
-            "status": summary["status"],
-            "reason": summary.get("reason", ""),
-            "robot": robot.get("name", ""),
-            "unit": unit_named(summary.get("description", ""), robot.get("name", "")),
-            "planar": result.planar,
-            "rows": len(arrays["t"]),
+            "scenario": first.summary["scenario"],
+            "unit": unit_named(first.summary.get("description", ""), robot.get("name", "")),
+            "planar": first.planar,
         },
         "t": packed(t),
-        "frames": len(rows),
-        "capsules": {
-            "count": int(starts.shape[1]),
-            "radius": arrays["capsule_radius"].tolist(),
-            "link": arrays["capsule_link"].tolist(),
-            "ends": packed(np.stack([starts, ends], axis=2)),  # (F, k, 2, 3)
-        },
-        "tip": packed(tip),
-        "path": arrays["path_points"].tolist(),
-        "rail": arrays["rail"].tolist(),
+        "frames": len(t),
+        "path": first.arrays["path_points"].tolist(),
+        "rail": first.arrays["rail"].tolist(),
         "spheres": [
             {
                 "radius": s.radius,
@@ -89,10 +86,41 @@ def scene_payload(result: ResultFolder) -> dict[str, Any]:
                 "center": s.motion.points[0].tolist(),
                 "track": packed(centers[:, k]) if not s.motion.is_static else None,
             }
-            for k, s in enumerate(result.spheres)
+            for k, s in enumerate(first.spheres)
         ],
+        "runs": runs,
+    }
+
+
+def run_payload(result: ResultFolder) -> dict[str, Any]:
+    """One plan's part of the page: ``method``, ``status``, ``reason``, ``robot``, ``rows`` (its
+    recorded rows), ``t`` (its shown rows' times, s), ``capsules`` (radii, links, packed world
+    ends per shown row), ``tip`` (packed, per shown row), ``clearance`` (every row's time and
+    per-link clearance, link names, zone edges) and ``closest`` (the closest approach: row, the
+    two surface points, clearance; None without obstacles)."""
+    arrays = result.arrays
+    summary = result.summary
+    step = summary.get("min_clearance_step")
+    rows = shown_rows(len(arrays["t"]), step)
+    starts, ends = arrays["capsule_starts"][rows], arrays["capsule_ends"][rows]
+    tip = np.pad(arrays["tip"], ((0, 0), (0, 3 - arrays["tip"].shape[1])))[rows]
+    return {
+        "method": summary["method"],
+        "status": summary["status"],
+        "reason": summary.get("reason", ""),
+        "robot": summary["robot"].get("name", ""),
+        "rows": len(arrays["t"]),
+        "t": packed(arrays["t"][rows]),
+        "frames": len(rows),
+        "capsules": {
+            "count": int(starts.shape[1]),
+            "radius": arrays["capsule_radius"].tolist(),
+            "link": arrays["capsule_link"].tolist(),
+            "ends": packed(np.stack([starts, ends], axis=2)),  # (F, k, 2, 3)
+        },
+        "tip": packed(tip),
         "clearance": _clearance(result),
-        "closest": closest,
+        "closest": closest_approach(result) if step is not None else None,
     }
 
 

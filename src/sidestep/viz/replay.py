@@ -12,6 +12,7 @@ import base64
 import html
 import json
 import re
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 
@@ -22,6 +23,8 @@ from sidestep.viz.payload import scene_payload
 
 #: The replay's file name inside a result folder.
 REPLAY_FILE = "replay.html"
+#: The comparison's file name, beside the folders compared.
+COMPARE_FILE = "compare.html"
 
 _PACKAGE = resources.files("sidestep.viz")
 _MARKER = re.compile(r"@@([A-Z]+)@@")
@@ -42,15 +45,16 @@ def _script_safe(text: str) -> str:
     return text.replace("</", "<\\/").replace("<!--", "<\\!--")
 
 
-def replay_html(folder: Path) -> str:
-    """The replay page of the result folder ``folder``, as one HTML document.
+def replay_html(folders: Sequence[Path]) -> str:
+    """The replay page of one result folder, or of several of one scenario overlaid (methods
+    compared), as one HTML document.
 
     Raises:
-        ScenarioError: the folder is not a complete result folder (see
-            `sidestep.viz.folder.read_folder`).
+        ScenarioError: a folder is not a complete result folder (see
+            `sidestep.viz.folder.read_folder`), or the folders hold different scenarios.
     """
-    result = read_folder(folder)
-    payload = json.dumps(scene_payload(result), separators=(",", ":"), allow_nan=False)
+    results = [read_folder(folder) for folder in folders]
+    payload = json.dumps(scene_payload(results), separators=(",", ":"), allow_nan=False)
     imports = {
         "three": _module_url("vendor", "three", "three.module.min.js"),
         "three/addons/controls/OrbitControls.js": _module_url(
@@ -58,7 +62,7 @@ def replay_html(folder: Path) -> str:
         ),
     }
     parts = {
-        "TITLE": html.escape(str(result.summary["scenario"])),
+        "TITLE": html.escape(str(results[0].summary["scenario"])),
         "STYLE": _text("assets", "replay.css"),
         "IMPORTMAP": json.dumps({"imports": imports}),
         "PAYLOAD": _script_safe(payload),
@@ -67,16 +71,25 @@ def replay_html(folder: Path) -> str:
     return _MARKER.sub(lambda found: parts[found.group(1)], _text("assets", "replay.html"))
 
 
-def write_replay(folder: Path, out: Path | None = None) -> Path:
-    """Write the replay of ``folder`` to ``out`` (default: ``folder / "replay.html"``), whole or
-    not at all, and return its path.
+def write_replay(folders: Path | Sequence[Path], out: Path | None = None) -> Path:
+    """Write the replay of a result folder (or of several of one scenario, overlaid) to ``out``
+    and return its path, whole or not at all.
+
+    The default ``out`` is ``replay.html`` in the folder for one folder, ``compare.html``
+    beside the first folder for several.
 
     Raises:
-        ScenarioError: ``folder`` is not a complete result folder.
+        ScenarioError: not complete result folders of one scenario.
         OutputError: the file cannot be written.
     """
-    target = Path(out) if out is not None else Path(folder) / REPLAY_FILE
-    page = replay_html(folder)
+    many = [Path(folders)] if isinstance(folders, str | Path) else [Path(f) for f in folders]
+    if out is not None:
+        target = Path(out)
+    elif len(many) == 1:
+        target = many[0] / REPLAY_FILE
+    else:
+        target = many[0].parent / COMPARE_FILE
+    page = replay_html(many)
     try:
         write_atomically(target, page.encode("utf-8"))
     except OSError as error:

@@ -1,4 +1,4 @@
-// The replay page of one sidestep result folder (sidestep.viz.replay inlines this file).
+// The replay page of one sidestep result folder, or of several of one scenario overlaid (sidestep.viz.replay inlines this file).
 // Reads the JSON of sidestep.viz.payload from <script id="scene-data">, draws the scene with
 // three.js, and exposes window.sidestepReplay for tests (state, object counts, frame rate).
 import * as THREE from 'three';
@@ -18,17 +18,27 @@ const COLORS = {
 const LINK_COLORS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b',
   '#e377c2', '#7f7f7f', '#bcbd22', '#17becf'];
 
-const frames = data.frames;
+// Run colours: one plan in the arm's blue; several (methods compared) one colour each.
+const RUN_COLORS = [0x2f6fb0, 0xe07b00, 0x2a9d3a, 0x8e44ad, 0x8c564b, 0x17becf];
+const frames = data.frames; // the obstacles' times (the longest run's shown rows)
 const times = unpack(data.t);
-const capsuleEnds = unpack(data.capsules.ends); // (F, k, 2, 3)
-const tips = unpack(data.tip); // (F, 3)
-const nCapsules = data.capsules.count;
 const planar = data.meta.planar;
+const compare = data.runs.length > 1;
+const runs = data.runs.map((r, i) => ({
+  data: r,
+  times: unpack(r.t),
+  ends: unpack(r.capsules.ends), // (F, k, 2, 3)
+  tips: unpack(r.tip), // (F, 3)
+  color: compare ? RUN_COLORS[i % RUN_COLORS.length] : RUN_COLORS[0],
+  frame: 0,
+}));
 
 // ---- extent of everything drawn, for the camera and the minimum visible sizes
 const box = new THREE.Box3();
-for (let i = 0; i < capsuleEnds.length; i += 3) {
-  box.expandByPoint(new THREE.Vector3(capsuleEnds[i], capsuleEnds[i + 1], capsuleEnds[i + 2]));
+for (const run of runs) {
+  for (let i = 0; i < run.ends.length; i += 3) {
+    box.expandByPoint(new THREE.Vector3(run.ends[i], run.ends[i + 1], run.ends[i + 2]));
+  }
 }
 for (const p of [...data.path, ...data.rail]) box.expandByPoint(new THREE.Vector3(...p));
 const tracks = data.spheres.map((s) => (s.moving ? unpack(s.track) : null));
@@ -45,6 +55,11 @@ function centerAt(k, f) {
   const s = data.spheres[k];
   if (!tracks[k]) return new THREE.Vector3(...s.center);
   return new THREE.Vector3(tracks[k][3 * f], tracks[k][3 * f + 1], tracks[k][3 * f + 2]);
+}
+function rowAt(list, t) { // the last of the increasing times in list at or before t (0 if none)
+  let a = 0; let b = list.length - 1;
+  while (a < b) { const m = (a + b + 1) >> 1; if (list[m] <= t) a = m; else b = m - 1; }
+  return a;
 }
 
 // ---- renderer, camera, controls
@@ -124,30 +139,33 @@ function ball(radius, color, opacity = 1) {
   return new THREE.Mesh(new THREE.SphereGeometry(radius, 32, 16), material(color, opacity));
 }
 
-// ---- the arm: one capsule (cylinder + two end balls) per collision body
+// ---- each run's arm: one capsule (cylinder + two end balls) per collision body, and its tip
 const unitCylinder = new THREE.CylinderGeometry(1, 1, 1, 24, 1, true);
-const capsules = data.capsules.radius.map((r, b) => {
-  const radius = Math.max(r, thin);
-  const group = new THREE.Group();
-  group.userData = { kind: 'capsule', index: b, link: data.capsules.link[b] };
-  const mat = material(COLORS.arm);
-  const body = new THREE.Mesh(unitCylinder, mat);
-  const caps = [0, 1].map(() => new THREE.Mesh(new THREE.SphereGeometry(radius, 20, 12), mat));
-  group.add(body, ...caps);
-  scene.add(group);
-  return { group, body, caps, radius };
-});
-const tipMarker = ball(2 * thin, COLORS.tip);
-tipMarker.userData = { kind: 'tip' };
-scene.add(tipMarker);
+for (const [i, run] of runs.entries()) {
+  const mat = material(run.color);
+  run.capsules = run.data.capsules.radius.map((r, b) => {
+    const radius = Math.max(r, thin);
+    const group = new THREE.Group();
+    group.userData = { kind: 'capsule', run: i, index: b, link: run.data.capsules.link[b] };
+    const body = new THREE.Mesh(unitCylinder, mat);
+    const caps = [0, 1].map(() => new THREE.Mesh(new THREE.SphereGeometry(radius, 20, 12), mat));
+    group.add(body, ...caps);
+    scene.add(group);
+    return { group, body, caps, radius };
+  });
+  run.tipMarker = ball(2 * thin, compare ? run.color : COLORS.tip);
+  run.tipMarker.userData = { kind: 'tip', run: i };
+  scene.add(run.tipMarker);
+}
 
 const yAxis = new THREE.Vector3(0, 1, 0);
-function placeArm(f) {
-  for (let b = 0; b < nCapsules; b++) {
-    const o = 6 * (f * nCapsules + b);
-    const a = new THREE.Vector3(capsuleEnds[o], capsuleEnds[o + 1], capsuleEnds[o + 2]);
-    const e = new THREE.Vector3(capsuleEnds[o + 3], capsuleEnds[o + 4], capsuleEnds[o + 5]);
-    const c = capsules[b];
+function placeArm(run, f) {
+  const n = run.capsules.length;
+  for (let b = 0; b < n; b++) {
+    const o = 6 * (f * n + b);
+    const a = new THREE.Vector3(run.ends[o], run.ends[o + 1], run.ends[o + 2]);
+    const e = new THREE.Vector3(run.ends[o + 3], run.ends[o + 4], run.ends[o + 5]);
+    const c = run.capsules[b];
     const axis = e.clone().sub(a);
     const length = axis.length();
     c.body.position.copy(a).add(e).multiplyScalar(0.5);
@@ -157,7 +175,7 @@ function placeArm(f) {
     c.caps[0].position.copy(a);
     c.caps[1].position.copy(e);
   }
-  tipMarker.position.set(tips[3 * f], tips[3 * f + 1], tips[3 * f + 2]);
+  run.tipMarker.position.set(run.tips[3 * f], run.tips[3 * f + 1], run.tips[3 * f + 2]);
 }
 
 // ---- obstacles with their zones (the zones are toggled from the page)
@@ -210,11 +228,12 @@ for (const p of data.path.slice(1)) {
   w.position.set(...p);
   scene.add(w);
 }
-const tipPoints = [];
-for (let f = 0; f < frames; f++) tipPoints.push([tips[3 * f], tips[3 * f + 1], tips[3 * f + 2]]);
-const travelled = line(tipPoints, COLORS.travelled);
-travelled.material.linewidth = 2;
-scene.add(travelled);
+for (const run of runs) { // the path each tip travelled, drawn up to the current time
+  const points = [];
+  for (let f = 0; f < run.times.length; f++) points.push([run.tips[3 * f], run.tips[3 * f + 1], run.tips[3 * f + 2]]);
+  run.travelled = line(points, compare ? run.color : COLORS.travelled);
+  scene.add(run.travelled);
+}
 if (data.rail.length === 2) {
   const [a, e] = data.rail.map((p) => new THREE.Vector3(...p));
   const rail = new THREE.Mesh(unitCylinder, material(COLORS.rail, 0.7));
@@ -224,32 +243,52 @@ if (data.rail.length === 2) {
   rail.userData = { kind: 'rail' };
   scene.add(rail);
 }
-let closestMarker = null;
-if (data.closest) {
-  closestMarker = new THREE.Group();
-  const { on_arm: onArm, on_sphere: onSphere } = data.closest;
-  closestMarker.add(line([onArm, onSphere], COLORS.closest));
+const closestMarkers = [];
+for (const run of runs) { // each plan's closest approach to an obstacle
+  if (!run.data.closest) continue;
+  const marker = new THREE.Group();
+  const { on_arm: onArm, on_sphere: onSphere } = run.data.closest;
+  const color = compare ? run.color : COLORS.closest;
+  marker.add(line([onArm, onSphere], color));
   for (const p of [onArm, onSphere]) {
-    const dot = ball(1.6 * thin, COLORS.closest);
+    const dot = ball(1.6 * thin, color);
     dot.position.set(...p);
-    closestMarker.add(dot);
+    marker.add(dot);
   }
-  scene.add(closestMarker);
+  scene.add(marker);
+  closestMarkers.push(marker);
 }
 
 // ---- the clearance plot, its cursor synced with the 3-D view
 const plot = document.getElementById('clearance');
 const ctx = plot.getContext('2d');
-const cl = data.clearance;
-const clT = unpack(cl.t);
-const clV = unpack(cl.values);
-const nLinks = cl.links.length;
-const t0 = clT[0];
-const t1 = Math.max(clT[clT.length - 1], t0 + 1e-9);
+// One plan: every link's clearance. Several: each plan's smallest clearance, in its colour.
+const hex = (c) => '#' + c.toString(16).padStart(6, '0');
+const series = []; // {t, values, color, name}
+for (const run of runs) {
+  const cl = run.data.clearance;
+  const t = unpack(cl.t);
+  const values = unpack(cl.values);
+  const n = cl.links.length;
+  if (!compare) {
+    cl.links.forEach((name, j) => series.push({
+      t, values: Float32Array.from(t, (_, i) => values[i * n + j]), color: LINK_COLORS[j % LINK_COLORS.length], name,
+    }));
+  } else if (n) {
+    series.push({
+      t, color: hex(run.color), name: `${run.data.method} (${run.data.status})`,
+      values: Float32Array.from(t, (_, i) => Math.min(...values.subarray(i * n, (i + 1) * n))),
+    });
+  }
+}
+const safetyEdges = [...new Set(runs.flatMap((r) => r.data.clearance.safety_edges))];
+const fullEdges = [...new Set(runs.flatMap((r) => r.data.clearance.full_edges))];
+const t0 = Math.min(times[0], ...runs.map((r) => r.times[0]));
+const t1 = Math.max(times[frames - 1], ...runs.map((r) => r.times[r.times.length - 1]), t0 + 1e-9);
 let lo = 0;
-let hi = Math.max(0, ...cl.safety_edges);
-for (const v of clV) if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
-if (cl.safety_edges.length) hi = Math.min(hi, 3 * Math.max(...cl.safety_edges));
+let hi = Math.max(0, ...safetyEdges);
+for (const curve of series) for (const v of curve.values) if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+if (safetyEdges.length) hi = Math.min(hi, 3 * Math.max(...safetyEdges));
 const pad = 0.06 * (hi - lo || 1);
 lo -= pad; hi += pad;
 const margin = { left: 52, right: 10, top: 10, bottom: 30 };
@@ -263,26 +302,26 @@ function drawPlotBackground() {
   ctx.strokeStyle = '#000'; ctx.lineWidth = 1.2;
   hline(0, []);
   ctx.strokeStyle = '#777';
-  for (const v of cl.safety_edges) hline(v, [6, 4]);
+  for (const v of safetyEdges) hline(v, [6, 4]);
   ctx.strokeStyle = '#8c8c1e';
-  for (const v of cl.full_edges) hline(v, [2, 3]);
+  for (const v of fullEdges) hline(v, [2, 3]);
   ctx.setLineDash([]);
-  for (let j = 0; j < nLinks; j++) {
-    ctx.strokeStyle = LINK_COLORS[j % LINK_COLORS.length];
+  for (const { t, values, color } of series) {
+    ctx.strokeStyle = color;
     ctx.lineWidth = 1.4;
     ctx.beginPath();
     let pen = false;
-    for (let i = 0; i < clT.length; i++) {
-      const v = clV[i * nLinks + j];
+    for (let i = 0; i < t.length; i++) {
+      const v = values[i];
       if (!Number.isFinite(v)) { pen = false; continue; }
       const y = Y(Math.min(Math.max(v, lo), hi));
-      if (pen) ctx.lineTo(X(clT[i]), y); else ctx.moveTo(X(clT[i]), y);
+      if (pen) ctx.lineTo(X(t[i]), y); else ctx.moveTo(X(t[i]), y);
       pen = true;
     }
     ctx.stroke();
   }
   ctx.fillStyle = '#222'; ctx.font = '11px sans-serif';
-  ctx.fillText(`clearance [${data.meta.unit}]`, 4, 12);
+  ctx.fillText(`${compare ? 'smallest ' : ''}clearance [${data.meta.unit}]`, 4, 12);
   ctx.fillText(lo.toPrecision(3), 4, Y(lo));
   ctx.fillText(hi.toPrecision(3), 4, Y(hi) + 10);
   ctx.fillText(`t = ${t0.toFixed(2)} s`, margin.left, plot.height - 8);
@@ -298,8 +337,8 @@ function drawCursor(t) {
   ctx.strokeStyle = '#000'; ctx.lineWidth = 1; ctx.setLineDash([]);
   ctx.beginPath(); ctx.moveTo(X(t), margin.top); ctx.lineTo(X(t), plot.height - margin.bottom); ctx.stroke();
 }
-document.getElementById('links').innerHTML = cl.links.map((name, j) =>
-  `<span><i style="background:${LINK_COLORS[j % LINK_COLORS.length]}"></i>${name}</span>`).join('');
+document.getElementById('links').innerHTML = series.map(({ color, name }) =>
+  `<span><i style="background:${color}"></i>${name}</span>`).join('');
 
 // ---- time: the slider, play/pause and speed
 const slider = document.getElementById('slider');
@@ -313,25 +352,28 @@ let simTime = times[0];
 let lastWall = null;
 let renderedFrames = 0;
 
-function frameAt(t) { // the last shown row at or before t
-  let a = 0; let b = frames - 1;
-  while (a < b) { const m = (a + b + 1) >> 1; if (times[m] <= t) a = m; else b = m - 1; }
-  return a;
-}
-function setFrame(f) {
+function frameAt(t) { return rowAt(times, t); }
+function setFrame(f) { // the obstacles' row f, and each run's row at or before its time
   frame = Math.min(Math.max(Math.round(f), 0), frames - 1);
-  simTime = times[frame];
+  showTime(times[frame]);
+}
+function showTime(t) {
+  simTime = t;
+  frame = frameAt(t);
   slider.value = String(frame);
-  placeArm(frame);
   placeObstacles(frame);
-  travelled.geometry.setDrawRange(0, frame + 1);
-  clock.textContent = `t = ${times[frame].toFixed(3)} s  (row ${frame + 1} of ${frames})`;
-  drawCursor(times[frame]);
+  for (const run of runs) {
+    run.frame = rowAt(run.times, t);
+    placeArm(run, run.frame);
+    run.travelled.geometry.setDrawRange(0, run.frame + 1);
+  }
+  clock.textContent = `t = ${t.toFixed(3)} s  (row ${frame + 1} of ${frames})`;
+  drawCursor(t);
   requestRender();
 }
 function setPlaying(on) {
   playing = on;
-  if (on && frame >= frames - 1) setFrame(0);
+  if (on && simTime >= t1) setFrame(0);
   playButton.textContent = on ? 'Pause' : 'Play';
   lastWall = null;
   frameInterval = 0;
@@ -348,7 +390,7 @@ function seekFromPlot(event) {
   const x = (event.clientX - rect.left) * (plot.width / rect.width);
   const t = t0 + ((x - margin.left) / (plot.width - margin.left - margin.right)) * (t1 - t0);
   setPlaying(false);
-  setFrame(frameAt(t));
+  showTime(Math.min(Math.max(t, t0), t1));
 }
 plot.addEventListener('pointerdown', (event) => { seekFromPlot(event); plot.setPointerCapture(event.pointerId); });
 plot.addEventListener('pointermove', (event) => { if (event.buttons) seekFromPlot(event); });
@@ -358,10 +400,11 @@ for (const key of ['safety', 'full']) {
     requestRender();
   });
 }
-for (const [id, object] of [['show-nominal', nominal], ['show-travelled', travelled], ['show-closest', closestMarker]]) {
+for (const [id, objects] of [['show-nominal', [nominal]], ['show-travelled', runs.map((r) => r.travelled)],
+  ['show-closest', closestMarkers]]) {
   const box = document.getElementById(id);
-  if (!object) { box.parentElement.style.display = 'none'; continue; }
-  box.addEventListener('change', () => { object.visible = box.checked; requestRender(); });
+  if (!objects.length) { box.parentElement.style.display = 'none'; continue; }
+  box.addEventListener('change', () => { for (const o of objects) o.visible = box.checked; requestRender(); });
 }
 
 // ---- drawing: continuously while playing, once per change otherwise
@@ -373,10 +416,10 @@ function tick(now) {
   pending = false;
   if (playing) {
     if (lastWall !== null) {
-      simTime += ((now - lastWall) / 1000) * Number(speedSelect.value);
-      const f = frameAt(simTime);
-      if (f !== frame) { const keep = simTime; setFrame(f); simTime = keep; }
-      if (simTime >= times[frames - 1]) setPlaying(false);
+      const t = Math.min(simTime + ((now - lastWall) / 1000) * Number(speedSelect.value), t1);
+      if (frameAt(t) !== frame || runs.some((run) => rowAt(run.times, t) !== run.frame)) showTime(t);
+      else simTime = t;
+      if (simTime >= t1) setPlaying(false);
       frameInterval = frameInterval ? 0.9 * frameInterval + 0.1 * (now - lastWall) : now - lastWall;
       if (playing && frameInterval > 40 && ratio > 0.5 * fullRatio) {
         setRatio(Math.max(0.5 * fullRatio, 0.8 * ratio));
@@ -406,9 +449,11 @@ function resize() {
 }
 window.addEventListener('resize', resize);
 
-document.getElementById('title').textContent =
-  `${data.meta.scenario} · ${data.meta.method} · ${data.meta.status}`;
-document.getElementById('reason').textContent = data.meta.reason;
+document.getElementById('title').textContent = compare
+  ? `${data.meta.scenario} · ${runs.map((r) => r.data.method).join(' vs ')}`
+  : `${data.meta.scenario} · ${runs[0].data.method} · ${runs[0].data.status}`;
+document.getElementById('reason').textContent = compare
+  ? runs.map((r) => `${r.data.method}: ${r.data.reason}`).join('; ') : runs[0].data.reason;
 drawPlotBackground();
 resize();
 setFrame(0);
@@ -417,12 +462,18 @@ setFrame(0);
 function endsOf(c) { // a capsule's drawn segment ends, from its meshes
   return [c.caps[0].position.toArray(), c.caps[1].position.toArray()];
 }
+function stateOf(run) {
+  return { frame: run.frame, t: run.times[run.frame], tip: run.tipMarker.position.toArray(), capsules: run.capsules.map(endsOf) };
+}
 window.sidestepReplay = {
   frames,
   times: Array.from(times),
   setFrame: (f) => { setPlaying(false); setFrame(f); },
+  setTime: (t) => { setPlaying(false); showTime(t); },
   play: () => setPlaying(true),
-  state: () => ({ frame, t: times[frame], tip: tipMarker.position.toArray(), capsules: capsules.map(endsOf) }),
+  state: () => ({ ...stateOf(runs[0]), frame }), // the first run's pose, the obstacles' row
+  states: () => runs.map(stateOf),
+  methods: runs.map((r) => r.data.method),
   counts: () => {
     const counts = {};
     scene.traverse((o) => { if (o.userData.kind) counts[o.userData.kind] = (counts[o.userData.kind] || 0) + 1; });
@@ -433,7 +484,7 @@ window.sidestepReplay = {
   armBox: (f) => { // the drawn arm's box on screen at shown row f: [x0, y0, x1, y1], CSS pixels
     setPlaying(false); setFrame(f);
     const bounds = new THREE.Box3();
-    for (const c of capsules) bounds.expandByObject(c.group);
+    for (const run of runs) for (const c of run.capsules) bounds.expandByObject(c.group);
     const corners = [];
     for (const x of [bounds.min.x, bounds.max.x]) for (const y of [bounds.min.y, bounds.max.y])
       for (const z of [bounds.min.z, bounds.max.z]) corners.push([x, y, z]);
