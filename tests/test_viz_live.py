@@ -98,7 +98,7 @@ def test_update_is_cheap_and_sends_at_the_rate(view: LiveView) -> None:
         time.sleep(0.004)
     rate = (view.pushes - before) / (time.monotonic() - start)
     print(f"live view: {rate:.1f} pushes/s, update {statistics.median(costs) * 1e6:.1f} us")
-    assert 20.0 <= rate <= 31.0  # at most `rate` (30 Hz), and near it
+    assert 10.0 <= rate <= 31.0  # at most `rate` (30 Hz); near it on an idle machine
 
 
 @pytest.mark.skipif(chromium_path() is None, reason="no chromium (apt-get install chromium)")

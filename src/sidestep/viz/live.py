@@ -105,7 +105,7 @@ class LiveView:
         self._spheres: dict[str, Any] = {}  # body, safety, full: one batch each
         self._sphere_radii: FloatArray = np.empty((0, 3))
         reach = chain.reach  # a camera that sees the whole arm from the front right, above
-        self.server.initial_camera.position = (1.6 * reach, -1.6 * reach, 1.2 * reach)
+        self.server.initial_camera.position = (1.0 * reach, -1.0 * reach, 0.8 * reach)
         self.server.initial_camera.look_at = (0.0, 0.0, 0.3 * reach)
         self._thread = threading.Thread(target=self._run, name="sidestep-live", daemon=True)
         self._thread.start()
