@@ -198,3 +198,20 @@ def test_bench_replays_overlay_the_methods(tmp_path: Path) -> None:
     for run in payload["runs"]:  # the same plans as the benchmark's
         assert run["status"] == records[run["method"]]["status"]
         assert run["rows"] == records[run["method"]]["steps"] + 1
+
+
+def test_scene_without_obstacles(tmp_path: Path) -> None:
+    from importlib import resources
+
+    import yaml
+
+    from sidestep.scenario import Scenario
+
+    text = (resources.files("sidestep") / "scenarios" / "paper" / "case1.yaml").read_text()
+    document = {**yaml.safe_load(text), "obstacles": [], "name": "free"}
+    problem = Scenario.from_dict(document, "<dict>", tmp_path).problem
+    folder = write_results(problem, plan(problem), tmp_path, figures=False)
+    payload = scene_payload([read_folder(folder)])
+    json.dumps(payload, allow_nan=False)
+    assert payload["spheres"] == [] and payload["runs"][0]["closest"] is None
+    assert payload["runs"][0]["clearance"]["links"] == []

@@ -12,7 +12,7 @@ function unpack(text) {
 }
 
 const COLORS = {
-  arm: 0x2f6fb0, obstacle: 0xd62728, safety: 0xff9f1c, full: 0xb5179e,
+  obstacle: 0xd62728, safety: 0xff9f1c, full: 0xb5179e,
   nominal: 0x333333, travelled: 0x2ca02c, closest: 0xe600e6, rail: 0x8a8a8a, tip: 0x111111,
 };
 const LINK_COLORS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b',
