@@ -139,42 +139,50 @@ function ball(radius, color, opacity = 1) {
   return new THREE.Mesh(new THREE.SphereGeometry(radius, 32, 16), material(color, opacity));
 }
 
-// ---- each run's arm: one capsule (cylinder + two end balls) per collision body, and its tip
+// ---- each run's arm: its collision capsules as two instanced meshes (two draw calls however
+// many capsules: a CPU renderer pays per draw call), unit cylinders scaled to each capsule's
+// radius and length and unit balls at both ends of each, and its tip
 const unitCylinder = new THREE.CylinderGeometry(1, 1, 1, 24, 1, true);
+const unitBall = new THREE.SphereGeometry(1, 20, 12);
 for (const [i, run] of runs.entries()) {
   const mat = material(run.color);
-  run.capsules = run.data.capsules.radius.map((r, b) => {
-    const radius = Math.max(r, thin);
-    const group = new THREE.Group();
-    group.userData = { kind: 'capsule', run: i, index: b, link: run.data.capsules.link[b] };
-    const body = new THREE.Mesh(unitCylinder, mat);
-    const caps = [0, 1].map(() => new THREE.Mesh(new THREE.SphereGeometry(radius, 20, 12), mat));
-    group.add(body, ...caps);
-    scene.add(group);
-    return { group, body, caps, radius };
-  });
+  const k = run.data.capsules.radius.length;
+  run.radii = run.data.capsules.radius.map((r) => Math.max(r, thin));
+  run.cylinders = new THREE.InstancedMesh(unitCylinder, mat, k);
+  run.balls = new THREE.InstancedMesh(unitBall, mat, 2 * k);
+  for (const mesh of [run.cylinders, run.balls]) {
+    mesh.frustumCulled = false; // the instances move: no fixed bounds to cull by
+    mesh.userData = { kind: 'capsule', run: i, count: mesh === run.cylinders ? k : 0 };
+    scene.add(mesh);
+  }
   run.tipMarker = ball(2 * thin, compare ? run.color : COLORS.tip);
   run.tipMarker.userData = { kind: 'tip', run: i };
   scene.add(run.tipMarker);
 }
 
 const yAxis = new THREE.Vector3(0, 1, 0);
+const pose = new THREE.Matrix4();
+const turn = new THREE.Quaternion();
+const identity = new THREE.Quaternion();
+const stretch = new THREE.Vector3();
 function placeArm(run, f) {
-  const n = run.capsules.length;
+  const n = run.radii.length;
   for (let b = 0; b < n; b++) {
     const o = 6 * (f * n + b);
     const a = new THREE.Vector3(run.ends[o], run.ends[o + 1], run.ends[o + 2]);
     const e = new THREE.Vector3(run.ends[o + 3], run.ends[o + 4], run.ends[o + 5]);
-    const c = run.capsules[b];
+    const r = run.radii[b];
     const axis = e.clone().sub(a);
     const length = axis.length();
-    c.body.position.copy(a).add(e).multiplyScalar(0.5);
-    c.body.quaternion.setFromUnitVectors(yAxis, length > 0 ? axis.divideScalar(length) : yAxis);
-    c.body.scale.set(c.radius, Math.max(length, 1e-12), c.radius);
-    c.body.visible = length > 0;
-    c.caps[0].position.copy(a);
-    c.caps[1].position.copy(e);
+    turn.setFromUnitVectors(yAxis, length > 0 ? axis.divideScalar(length) : yAxis);
+    stretch.set(r, Math.max(length, 1e-12), r);
+    run.cylinders.setMatrixAt(b, pose.compose(a.clone().add(e).multiplyScalar(0.5), turn, stretch));
+    stretch.set(r, r, r);
+    run.balls.setMatrixAt(b, pose.compose(a, identity, stretch));
+    run.balls.setMatrixAt(n + b, pose.compose(e, identity, stretch));
   }
+  run.cylinders.instanceMatrix.needsUpdate = true;
+  run.balls.instanceMatrix.needsUpdate = true;
   run.tipMarker.position.set(run.tips[3 * f], run.tips[3 * f + 1], run.tips[3 * f + 2]);
 }
 
@@ -459,11 +467,13 @@ resize();
 setFrame(0);
 
 // ---- for tests and scripts: what the page shows, read back from the drawn objects
-function endsOf(c) { // a capsule's drawn segment ends, from its meshes
-  return [c.caps[0].position.toArray(), c.caps[1].position.toArray()];
+function endsOf(run) { // every capsule's drawn segment ends, read back from its balls' poses
+  const n = run.radii.length;
+  const at = (i) => { run.balls.getMatrixAt(i, pose); return new THREE.Vector3().setFromMatrixPosition(pose).toArray(); };
+  return run.radii.map((_, b) => [at(b), at(n + b)]);
 }
 function stateOf(run) {
-  return { frame: run.frame, t: run.times[run.frame], tip: run.tipMarker.position.toArray(), capsules: run.capsules.map(endsOf) };
+  return { frame: run.frame, t: run.times[run.frame], tip: run.tipMarker.position.toArray(), capsules: endsOf(run) };
 }
 window.sidestepReplay = {
   frames,
@@ -476,7 +486,10 @@ window.sidestepReplay = {
   methods: runs.map((r) => r.data.method),
   counts: () => {
     const counts = {};
-    scene.traverse((o) => { if (o.userData.kind) counts[o.userData.kind] = (counts[o.userData.kind] || 0) + 1; });
+    scene.traverse((o) => { // an instanced mesh counts its instances (userData.count)
+      const kind = o.userData.kind;
+      if (kind) counts[kind] = (counts[kind] || 0) + (o.userData.count ?? 1);
+    });
     return counts;
   },
   renderedFrames: () => renderedFrames,
@@ -484,7 +497,9 @@ window.sidestepReplay = {
   armBox: (f) => { // the drawn arm's box on screen at shown row f: [x0, y0, x1, y1], CSS pixels
     setPlaying(false); setFrame(f);
     const bounds = new THREE.Box3();
-    for (const run of runs) for (const c of run.capsules) bounds.expandByObject(c.group);
+    for (const run of runs) {
+      for (const mesh of [run.cylinders, run.balls]) { mesh.computeBoundingBox(); bounds.union(mesh.boundingBox); }
+    }
     const corners = [];
     for (const x of [bounds.min.x, bounds.max.x]) for (const y of [bounds.min.y, bounds.max.y])
       for (const z of [bounds.min.z, bounds.max.z]) corners.push([x, y, z]);
