@@ -150,10 +150,14 @@ def test_zone_toggles_hide_the_zones(page: tuple, replay: tuple) -> None:
     _, problem, _ = replay
     visible = """() => { let n = 0; window.sidestepReplay.zones().forEach(z => { n += z.visible; });
         return n; }"""
-    shown = browser_page.evaluate(visible)
-    assert shown == sum(
+    zones = sum(
         (s.safety_radius > 0) + (s.full_priority_radius > 0) for s in problem.obstacles.spheres
     )
+    # shown at first unless there are many spheres (more than 8: the rings of a hole)
+    assert browser_page.evaluate(visible) == (zones if len(problem.obstacles) <= 8 else 0)
+    browser_page.check("#show-safety")
+    browser_page.check("#show-full")
+    assert browser_page.evaluate(visible) == zones
     browser_page.uncheck("#show-safety")
     browser_page.uncheck("#show-full")
     assert browser_page.evaluate(visible) == 0

@@ -402,11 +402,14 @@ function seekFromPlot(event) {
 }
 plot.addEventListener('pointerdown', (event) => { seekFromPlot(event); plot.setPointerCapture(event.pointerId); });
 plot.addEventListener('pointermove', (event) => { if (event.buttons) seekFromPlot(event); });
+// With many spheres (the rings of a hole) the zones hide the arm: they start hidden.
+const ZONES_SHOWN_UP_TO = 8;
 for (const key of ['safety', 'full']) {
-  document.getElementById(`show-${key}`).addEventListener('change', (event) => {
-    for (const zone of zoneLayers[key]) zone.visible = event.target.checked;
-    requestRender();
-  });
+  const box = document.getElementById(`show-${key}`);
+  const show = (on) => { for (const zone of zoneLayers[key]) zone.visible = on; };
+  box.checked = data.spheres.length <= ZONES_SHOWN_UP_TO;
+  show(box.checked);
+  box.addEventListener('change', () => { show(box.checked); requestRender(); });
 }
 for (const [id, objects] of [['show-nominal', [nominal]], ['show-travelled', runs.map((r) => r.travelled)],
   ['show-closest', closestMarkers]]) {
