@@ -10,12 +10,21 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+import warnings
 from collections.abc import Iterator, Sequence
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
 from sidestep.control.methods import DEFAULT_METHOD, METHODS
-from sidestep.errors import BenchError, MethodUnavailableError, OutputError, ScenarioError
+from sidestep.errors import (
+    BenchError,
+    ExtraUnavailableError,
+    MethodUnavailableError,
+    OutputError,
+    OutputWarning,
+    ScenarioError,
+)
 
 if TYPE_CHECKING:
     from sidestep.planning.trajectory import Trajectory
@@ -89,6 +98,7 @@ def _parser() -> argparse.ArgumentParser:
     commands.add_parser("scenarios", help="list the built-in scenarios")
     _add_bench(commands)
     _add_suite(commands)
+    _add_export(commands)
     _add_view(commands)
     return parser
 
@@ -160,6 +170,15 @@ def _method_list(text: str) -> list[str]:
     return list(dict.fromkeys(names))
 
 
+def _scheduler_address(text: str) -> str:
+    from sidestep.bench.address import scheduler_address
+
+    try:
+        return scheduler_address(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
 def _add_bench(commands: Any) -> None:
     bench = commands.add_parser(
         "bench",
@@ -182,6 +201,7 @@ def _add_bench(commands: Any) -> None:
     bench.add_argument("-j", "--jobs", type=_positive_int, default=1, help="local processes")
     bench.add_argument(
         "--scheduler",
+        type=_scheduler_address,
         default=None,
         metavar="tcp://HOST:PORT",
         help="run on this Dask scheduler's workers instead (they need sidestep installed)",
@@ -273,7 +293,8 @@ def _report(source: str, s: dict[str, Any], folder: Path) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from sidestep.outputs import check_output_folder, write_results
+    from sidestep.folders import check_output_folder
+    from sidestep.outputs import write_results
     from sidestep.planning.metrics import summarize
     from sidestep.scenario import load_scenario
 
@@ -298,15 +319,14 @@ def _run(args: argparse.Namespace) -> int:
     failed = 0
     for k, trajectory in _plans(args, scenarios, methods):
         source, scenario = args.scenarios[k], scenarios[k]
-        folder = write_results(scenario.problem, trajectory, args.out, not args.no_figures)
-        if args.replay:
-            from sidestep.viz import write_replay
-
-            write_replay(folder)
-        if args.animate:
-            from sidestep.report.animate import write_animation
-
-            write_animation(scenario.problem, trajectory, folder, args.animate)
+        folder = write_results(
+            scenario.problem,
+            trajectory,
+            args.out,
+            not args.no_figures,
+            replay=args.replay,
+            animate=args.animate,
+        )
         failed += not trajectory.reached
         if not args.quiet:
             _report(source, summarize(scenario.problem, trajectory), folder)
@@ -378,6 +398,110 @@ def _suite(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"{value} is not a finite number > 0")
+    return value
+
+
+#: Servo models of `sidestep play` (`sidestep.export.servo.SERVOS`, kept here so --help imports
+#: nothing).
+SERVO_MODELS = ("ax-18a", "ax-12a")
+
+
+def _add_export(commands: Any) -> None:
+    """``sidestep export`` and ``sidestep play``: a result folder timed, then written or played."""
+    export = commands.add_parser(
+        "export",
+        help="a plan timed within the joint limits, as CSV, JointTrajectory JSON/YAML or a rosbag2",
+        description="Re-time a plan (time-optimal for a static scene, the planner's timing with "
+        "moving obstacles), re-check it collision-free and write it sampled at --rate. Needs "
+        "pip install 'sidestep[export]'.",
+    )
+    export.add_argument(
+        "--format", required=True, choices=("csv", "json-trajectory", "yaml-trajectory", "rosbag2")
+    )
+    export.add_argument("-o", "--out", type=Path, default=None, help="file (a folder for rosbag2)")
+    play = commands.add_parser(
+        "play",
+        help="play a plan on Dynamixel servos (protocol 1.0), or print the packets",
+        description="Time a plan as `export` does and stream it to AX-series servos, one "
+        "sync-write per tick; every target is checked against the servos' and the map's ranges "
+        "before anything moves; Ctrl-C holds position. Needs pip install 'sidestep[export]'.",
+    )
+    play.add_argument("--servo", required=True, choices=SERVO_MODELS)
+    play.add_argument("--map", required=True, type=Path, help="servo map file (YAML)")
+    play.add_argument("--port", default=None, help="serial device of the servo bus")
+    play.add_argument("--rail-port", default=None, help="serial device of a stepper-driven rail")
+    play.add_argument("--dry-run", action="store_true", help="print the packets, move nothing")
+    play.add_argument("--settle", type=float, default=2.0, help="s at the start pose (default 2)")
+    for command, rate in ((export, 1000.0), (play, 50.0)):
+        command.add_argument("folder", type=Path, metavar="OUT/NAME", help="a result folder")
+        command.add_argument("--rate", type=_positive_float, default=rate, help=f"Hz ({rate:g})")
+        command.add_argument(
+            "--timing",
+            choices=("auto", "optimal", "planner"),
+            default="auto",
+            help="auto (default): time-optimal for a static scene, the planner's with moving "
+            "obstacles",
+        )
+        command.add_argument(
+            "--max-velocity",
+            default=None,
+            metavar="V[,V...]",
+            help="speed limits for joints without one (one per joint, or one "
+            "for all of one kind), rad/s or length/s",
+        )
+        command.add_argument(
+            "--max-acceleration",
+            default=None,
+            metavar="A[,A...]",
+            help="acceleration limits likewise, rad/s² or length/s²",
+        )
+        command.add_argument(
+            "--scenario",
+            default=None,
+            help="the scenario planned (default: the built-in of its name)",
+        )
+
+
+def _export(args: argparse.Namespace) -> int:
+    """`sidestep export` and `sidestep play`; exit 1 for a plan that cannot be timed or that
+    collides once timed."""
+    from sidestep.export.limits import parse_limits
+    from sidestep.export.run import PlayRequest, TimingRequest, describe, export_result, play_result
+    from sidestep.export.timed import RecheckError
+    from sidestep.export.timing import TimingError
+
+    request = TimingRequest(
+        args.rate,
+        args.timing,
+        None if args.max_velocity is None else parse_limits(args.max_velocity, "--max-velocity"),
+        None
+        if args.max_acceleration is None
+        else parse_limits(args.max_acceleration, "--max-acceleration"),
+        args.scenario,
+    )
+    try:
+        if args.command == "play":
+            if args.port is None and not args.dry_run:
+                raise ScenarioError("<command line>", "--port", "give the bus's port, or --dry-run")
+            port = None if args.dry_run else args.port
+            where = PlayRequest(args.servo, args.map, port, args.rail_port, args.settle)
+            return play_result(args.folder, request, where)
+        path, plan = export_result(args.folder, args.format, request, args.out)
+    except (RecheckError, TimingError) as error:
+        print(f"sidestep: {error}", file=sys.stderr)
+        return EXIT_PLAN_FAILED
+    print(describe(plan))
+    print(f"  -> {path}")
+    return EXIT_OK
+
+
 def _list() -> int:
     from sidestep.scenario import builtin_scenarios
 
@@ -388,18 +512,52 @@ def _list() -> int:
     return EXIT_OK
 
 
+def _show_warning(message: Warning | str, category: type[Warning], *args: Any, **kw: Any) -> None:
+    """sidestep's own warnings as one line, ``sidestep: warning: ...``; others as Python's."""
+    if issubclass(category, OutputWarning):
+        print(f"sidestep: warning: {message}", file=sys.stderr)
+    else:
+        _python_show_warning(message, category, *args, **kw)
+
+
+_python_show_warning = warnings.showwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sidestep`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
-    commands = {"run": _run, "bench": _bench, "suite": _suite, "view": _view}
-    try:
-        return commands[args.command](args) if args.command in commands else _list()
-    except (ScenarioError, OutputError, MethodUnavailableError, BenchError) as error:
-        print(f"sidestep: error: {error}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("sidestep: interrupted", file=sys.stderr)
-        return 130
+    commands = {
+        "run": _run,
+        "bench": _bench,
+        "suite": _suite,
+        "export": _export,
+        "play": _export,
+        "view": _view,
+    }
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        warnings.simplefilter("always", OutputWarning)
+        try:
+            return commands[args.command](args) if args.command in commands else _list()
+        except (
+            ScenarioError,
+            OutputError,
+            MethodUnavailableError,
+            BenchError,
+            ExtraUnavailableError,
+        ) as error:
+            print(f"sidestep: error: {error}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        except BrokenProcessPool:
+            print(
+                "sidestep: error: a worker process died (killed, or out of memory); what "
+                "finished is kept: run the same command again",
+                file=sys.stderr,
+            )
+            return EXIT_BAD_INPUT
+        except KeyboardInterrupt:
+            print("sidestep: interrupted", file=sys.stderr)
+            return 130
 
 
 if __name__ == "__main__":

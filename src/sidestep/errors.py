@@ -8,6 +8,9 @@ on the `Trajectory`.
 
 from __future__ import annotations
 
+import errno
+import reprlib
+
 
 class SidestepError(Exception):
     """Base class of every error sidestep raises on purpose."""
@@ -45,8 +48,26 @@ class RobotModelError(SidestepError, ValueError):
         super().__init__(f"{field}: {reason}")
 
 
+class ControllerInputError(SidestepError, ValueError):
+    """A value the online `Controller` cannot use (NaN or inf, a radius <= 0, a period < 0),
+    named with its argument and row."""
+
+
 class OutputError(SidestepError):
     """An output folder that cannot be written, or that holds something sidestep did not write."""
+
+    @classmethod
+    def writing(cls, path: object, error: OSError) -> OutputError:
+        """The error for an `OSError` raised while writing ``path``: "no space left writing
+        PATH" for a full disk or quota, else "PATH: cannot be written (REASON)"."""
+        if error.errno in (errno.ENOSPC, errno.EDQUOT):
+            return cls(f"no space left writing {path}")
+        return cls(f"{path}: cannot be written ({error.strerror or error})")
+
+
+class OutputWarning(UserWarning):
+    """Something about outputs the user should know that does not stop the run (a folder kept
+    because it holds files sidestep did not write, a benchmark record skipped)."""
 
 
 class MethodUnavailableError(SidestepError):
@@ -70,3 +91,46 @@ class MethodUnavailableError(SidestepError):
 class BenchError(SidestepError):
     """A benchmark that cannot run: its output folder cannot be written, or its cluster cannot
     be reached."""
+
+
+def _short_repr() -> reprlib.Repr:
+    short = reprlib.Repr()
+    short.maxstring = short.maxother = 40
+    short.maxlist = short.maxtuple = short.maxset = 6
+    short.maxdict = 4
+    short.maxlevel = 3
+    return short
+
+
+_SHORT = _short_repr()
+
+
+def brief(value: object, limit: int = 60) -> str:
+    """``value`` for an error message, never longer than about ``limit`` characters: a string as
+    it is, anything else as its ``repr``; cut with ``...`` (input is echoed, and input may be
+    huge, or an alias bomb whose full ``repr`` would not fit in memory)."""
+    text = value if isinstance(value, str) else _SHORT.repr(value)
+    return text if len(text) <= limit else text[: max(limit - 3, 1)] + "..."
+
+
+def brief_repr(value: object, limit: int = 100) -> str:
+    """``repr(value)`` cut as `brief` cuts, for quoting input (``'abc'``, ``[1, 2, ...]``)."""
+    return brief(_SHORT.repr(value), limit)
+
+
+class ExtraUnavailableError(SidestepError):
+    """A feature whose optional extra is not installed (exports, servo playback).
+
+    Attributes:
+        feature: what needs it, e.g. ``"time-optimal timing"``.
+        reason: the import error.
+        install: the pip requirement that provides it.
+    """
+
+    def __init__(self, feature: str, reason: str, install: str) -> None:
+        self.feature = feature
+        self.reason = reason
+        self.install = install
+        super().__init__(
+            f"{feature} needs a library that is missing ({reason}): pip install '{install}'"
+        )

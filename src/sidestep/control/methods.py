@@ -26,32 +26,37 @@ method's velocity is scaled down where it would pass a joint's speed or position
 from __future__ import annotations
 
 import importlib
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal, Protocol
 
 import numpy as np
 
+from sidestep.control.checks import PROBLEMS, SPHERE_PROBLEMS, first_bad_input
 from sidestep.control.law import (
+    ACCELERATION_LIMIT,
     CLOSEST_PAIR,
     GRADIENT,
     NO_LIMIT,
     POSITION_LIMIT,
     VELOCITY_LIMIT,
     LawParams,
-    initial_slide_state,
+    initial_law_state,
     joint_velocity_from_tuples,
 )
-from sidestep.errors import MethodUnavailableError
+from sidestep.errors import ControllerInputError, MethodUnavailableError
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import PRISMATIC, Chain, FloatArray, IntArray
 
 NullspaceForm = Literal["derived", "literal"]
-LimitKind = Literal["", "position", "velocity"]
-_LIMIT_KINDS: dict[int, LimitKind] = {
+LimitKind = Literal["", "position", "velocity", "acceleration"]
+#: The names of the law's limit kinds (`sidestep.control.law.NO_LIMIT`, ...).
+LIMIT_KINDS: dict[int, LimitKind] = {
     NO_LIMIT: "",
     POSITION_LIMIT: "position",
     VELOCITY_LIMIT: "velocity",
+    ACCELERATION_LIMIT: "acceleration",
 }
 
 
@@ -80,6 +85,10 @@ class AvoidanceParams:
         joint_weights: the joint metric, one positive weight per joint (cost w_j qd_j^2); None
             gives the physical default of `joint_scales` (1 per revolute joint, 1 / reach^2 per
             prismatic joint), so a plan does not depend on the length unit.
+        acceleration_limits: keep each joint within the robot's acceleration limits
+            (`Chain.acceleration_limits`, where it has them) from one control period to the
+            next, from rest, in the safety filter; a damper that could not otherwise be met
+            overrides them (`sidestep.control.law.ACCEL_YIELD`).
         recovery: when a plan stalls, search the self-motion for a configuration from which
             progress resumes (the paper's Remark 1, `sidestep.planning.recovery`; only methods
             whose registry entry ``recovers``).
@@ -104,6 +113,7 @@ class AvoidanceParams:
     directional_blend: bool = True
     joint_weights: tuple[float, ...] | None = None
     recovery: bool = True
+    acceleration_limits: bool = True
 
     def __post_init__(self) -> None:
         positive = {
@@ -262,6 +272,11 @@ def _gp_wadv(chain: Chain, p: AvoidanceParams, period: float) -> LawParams:
         directional_blend=p.directional_blend,
         tip_weight=TIP_WEIGHT / chain.reach**2,
         joint_scales=joint_scales(chain, p.joint_weights),
+        acceleration_limits=(
+            np.array(chain.acceleration_limits, dtype=float)
+            if p.acceleration_limits
+            else np.full(chain.n_joints, np.inf)
+        ),
     )
 
 
@@ -284,6 +299,7 @@ def _paper_literal(chain: Chain, p: AvoidanceParams, period: float) -> LawParams
         limit_time=p.limit_time,
         period=period,
         joint_scales=np.ones(chain.n_joints),  # the Moore-Penrose metric, as printed
+        acceleration_limits=np.full(chain.n_joints, np.inf),
     )
 
 
@@ -394,11 +410,19 @@ class Controller:
         controller = Controller(planar([1.0] * 7), AvoidanceParams(1.5, 1.0, 0.5))
         qd = controller.velocity(q, xd_ee, spheres=[[2.0, 2.0, 1.0]])
 
+    Every number it is given is checked (q, the tip velocity, the spheres' centres,
+    velocities and radii, the waypoint, the period): NaN, inf, a radius <= 0 or zones out of
+    order raise `ControllerInputError` naming the argument and the row, never a NaN velocity.
+
+    One controller serves one motion: it keeps the way the tip goes round a safety zone between
+    cycles, so two arms, or two motions planned at once, each need their own (or `reset`
+    between them).
+
     Args:
         chain: the robot.
         params: the method's parameters.
         method: a name in `METHODS`.
-        period: the control period, s (the planner's time step); with
+        period: the control period, s (the planner's time step), finite and >= 0; with
             ``params.lookahead_steps`` it sets how far ahead moving spheres are anticipated.
     """
 
@@ -409,6 +433,10 @@ class Controller:
         method: str = DEFAULT_METHOD,
         period: float = 0.0,
     ) -> None:
+        if isinstance(period, str | bool) or not self._finite_at_least_zero(period):
+            raise ControllerInputError(
+                f"period must be a finite number of seconds >= 0, got {period!r}"
+            )
         self.chain = chain
         self.params = params
         self.method = get_method(method)
@@ -418,12 +446,22 @@ class Controller:
         self._law = self.method.configure(chain, params, period)
         self._arrays_tuple = tuple(self._arrays)
         self._law_tuple = tuple(self._law)
-        self._slide_state = initial_slide_state()
+        self._law_state = initial_law_state(chain.n_joints)
         self._no_bias = np.zeros(chain.n_joints)
 
+    @staticmethod
+    def _finite_at_least_zero(value: object) -> bool:
+        try:
+            number = float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            return False
+        return math.isfinite(number) and number >= 0
+
     def reset(self) -> None:
-        """Forget the way round the obstacles the tip was taking (state kept between cycles)."""
-        self._slide_state[:] = initial_slide_state()
+        """Forget the state kept between cycles: the way round the obstacles the tip was taking,
+        and the last velocity (the acceleration limits' reference: the arm is taken to be at
+        rest, as at the first cycle)."""
+        self._law_state[:] = initial_law_state(self.chain.n_joints)
 
     def spheres(
         self, spheres: FloatArray | list[list[float]], velocities: FloatArray | None = None
@@ -470,7 +508,9 @@ class Controller:
         space), keeps the safety zones from holding the tip off it; None if not known.
 
         The controller remembers which way the tip goes round the safety zones it is in, until it
-        leaves them (`reset` forgets it).
+        leaves them, and the velocity it last commanded: where the robot has acceleration limits
+        (and ``period`` > 0), each joint's next velocity stays within limit * period of it, from
+        rest at the first call (`reset` forgets both).
         """
         q = np.ascontiguousarray(q, dtype=float)
         xd_ee = np.ascontiguousarray(xd_ee, dtype=float)
@@ -488,15 +528,22 @@ class Controller:
             or any(a.shape != (s,) for a in spheres[2:])
         ):
             raise ValueError("spheres: centers and velocities need shape (s, 3), radii (s,)")
+        arrays = tuple(np.ascontiguousarray(a, dtype=float) for a in spheres)
+        point = self._waypoint(waypoint)
+        centers, velocities, radii, safety, full = arrays
+        code, where = first_bad_input(q, xd_ee, centers, velocities, radii, safety, full, point)
+        if code:
+            item = "sphere" if code in SPHERE_PROBLEMS else "element"
+            raise ControllerInputError(f"{PROBLEMS[code]} ({item} {where})")
         out = joint_velocity_from_tuples(
             self._arrays_tuple,
             q,
             xd_ee,
-            tuple(spheres),
+            arrays,
             self._law_tuple,
-            self._slide_state,
+            self._law_state,
             self._no_bias,
-            self._waypoint(waypoint),
+            point,
         )
         qd, clearance, closest, total_priority, n_active, tip_in_zone, scale, joint, kind = out
         return VelocityCommand(
@@ -508,7 +555,7 @@ class Controller:
             tip_in_zone,
             scale,
             joint,
-            _LIMIT_KINDS[kind],
+            LIMIT_KINDS[kind],
         )
 
     def _waypoint(self, waypoint: FloatArray | None) -> FloatArray:

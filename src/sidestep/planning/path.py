@@ -14,11 +14,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, cast
 
+import numba
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
+from sidestep.frozen import KeepsArraysReadOnly
 from sidestep.robots.chain import FloatArray
 
 
@@ -34,7 +36,15 @@ def _fma_intrinsic(typingctx: Any, a: Any, b: Any, c: Any) -> tuple[Any, Any]:
     return signature, codegen
 
 
-_fma = cast(Callable[[float, float, float], float], intrinsic(_fma_intrinsic))
+def _fma_python(a: float, b: float, c: float) -> float:
+    """a b + c for ``NUMBA_DISABLE_JIT=1`` (an intrinsic cannot run as Python; rounded twice)."""
+    return a * b + c
+
+
+_fma = cast(
+    Callable[[float, float, float], float],
+    _fma_python if getattr(numba.config, "DISABLE_JIT", False) else intrinsic(_fma_intrinsic),
+)
 
 
 @njit(cache=True)
@@ -109,7 +119,7 @@ def position_remaining(points: FloatArray, rest: FloatArray, tip: FloatArray, ta
 
 
 @dataclass(frozen=True, eq=False)
-class TipPath:
+class TipPath(KeepsArraysReadOnly):
     """A polyline from the start position through the waypoints.
 
     Attributes:

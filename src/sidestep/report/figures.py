@@ -50,6 +50,9 @@ _BUILDERS: tuple[tuple[str, Callable[[Problem, Trajectory], Figure]], ...] = (
     ("gains.png", gains_figure),
 )
 
+#: The files `write_figures` writes.
+FIGURE_FILES = tuple(name for name, _ in _BUILDERS)
+
 
 def write_figures(problem: Problem, trajectory: Trajectory, out_dir: Path) -> list[Path]:
     """Write the five figures of a plan into ``out_dir`` (which must exist) and return their paths.
