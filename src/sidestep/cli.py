@@ -77,6 +77,16 @@ def _parser() -> argparse.ArgumentParser:
         + "; ".join(f"{m.name}: {m.description}" for m in METHODS.values()),
     )
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    run.add_argument(
+        "--replay", action="store_true", help=f"also write {_REPLAY_FILE}, the HTML replay"
+    )
+    run.add_argument(
+        "--animate",
+        choices=("gif", "mp4"),
+        default=None,
+        help="also write the snapshot figure as an animation, snapshots.gif or snapshots.mp4 "
+        "(MP4 needs ffmpeg)",
+    )
     run.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     run.add_argument(
         "-j",
@@ -89,7 +99,48 @@ def _parser() -> argparse.ArgumentParser:
     _add_bench(commands)
     _add_suite(commands)
     _add_export(commands)
+    _add_view(commands)
     return parser
+
+
+# `sidestep.viz.REPLAY_FILE` and `COMPARE_FILE`, kept here so --help imports nothing
+_REPLAY_FILE = "replay.html"
+_COMPARE_FILE = "compare.html"
+
+
+def _add_view(commands: Any) -> None:
+    view = commands.add_parser(
+        "view",
+        help="write a result folder's interactive replay (one offline HTML file)",
+        description="Write the HTML replay of a folder `sidestep run` wrote: the arm, the "
+        "obstacles and their zones moving in time, the paths and the clearance plot. Several "
+        "folders of one scenario (other methods) are overlaid in one view. One file, no network "
+        "or server needed.",
+    )
+    view.add_argument(
+        "folders", nargs="+", type=Path, metavar="FOLDER", help="a result folder, OUT/<name>"
+    )
+    view.add_argument(
+        "-o",
+        "--out",
+        type=Path,
+        default=None,
+        help=f"HTML file (default FOLDER/{_REPLAY_FILE}; for several, {_COMPARE_FILE} beside "
+        "the first)",
+    )
+    view.add_argument("--open", action="store_true", help="open it in the web browser")
+
+
+def _view(args: argparse.Namespace) -> int:
+    from sidestep.viz import write_replay
+
+    path = write_replay(args.folders, args.out)
+    print(f"replay written to {path}")
+    if args.open:
+        import webbrowser
+
+        webbrowser.open(path.resolve().as_uri())
+    return EXIT_OK
 
 
 #: Kinds of `sidestep suite` (`sidestep.suites.SUITE_KINDS`, kept here so --help imports nothing).
@@ -156,6 +207,13 @@ def _add_bench(commands: Any) -> None:
         help="run on this Dask scheduler's workers instead (they need sidestep installed)",
     )
     bench.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    bench.add_argument(
+        "--replays",
+        action="store_true",
+        help="also write each scenario's methods overlaid in one HTML replay, "
+        "OUT/replays/<suite>/<scenario>.html (plans every run again, locally: for a few "
+        "scenarios)",
+    )
     bench.add_argument("-q", "--quiet", action="store_true", help="no progress bar or table")
 
 
@@ -254,10 +312,21 @@ def _run(args: argparse.Namespace) -> int:
         check_output_folder(args.out, scenario.name)
     methods = [args.method or scenario.method or DEFAULT_METHOD for scenario in scenarios]
     _check_available(methods)
+    if args.animate:
+        from sidestep.report.animate import check_animation_format
+
+        check_animation_format(args.animate)
     failed = 0
     for k, trajectory in _plans(args, scenarios, methods):
         source, scenario = args.scenarios[k], scenarios[k]
-        folder = write_results(scenario.problem, trajectory, args.out, not args.no_figures)
+        folder = write_results(
+            scenario.problem,
+            trajectory,
+            args.out,
+            not args.no_figures,
+            replay=args.replay,
+            animate=args.animate,
+        )
         failed += not trajectory.reached
         if not args.quiet:
             _report(source, summarize(scenario.problem, trajectory), folder)
@@ -303,6 +372,12 @@ def _bench(args: argparse.Namespace) -> int:
         if bar is not None:
             bar.close()
     write_report(records, args.out, figures=not args.no_figures)
+    if args.replays:
+        from sidestep.viz.bench import write_bench_replays
+
+        pages = write_bench_replays(tasks, args.out, args.jobs)
+        if not args.quiet:
+            print(f"{len(pages)} replays in {args.out}/replays/")
     if not args.quiet:
         print(markdown(records))
         print(f"results in {args.out}/: results.csv, summary.csv, summary.md, figures")
@@ -451,7 +526,14 @@ _python_show_warning = warnings.showwarning
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sidestep`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
-    commands = {"run": _run, "bench": _bench, "suite": _suite, "export": _export, "play": _export}
+    commands = {
+        "run": _run,
+        "bench": _bench,
+        "suite": _suite,
+        "export": _export,
+        "play": _export,
+        "view": _view,
+    }
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning
         warnings.simplefilter("always", OutputWarning)

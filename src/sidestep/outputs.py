@@ -11,7 +11,7 @@ from __future__ import annotations
 import csv
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,6 +20,10 @@ from sidestep.folders import StagingFolder, check_output_folder
 from sidestep.planning.metrics import summarize
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
+from sidestep.viz.record import scene_arrays
+
+if TYPE_CHECKING:
+    from sidestep.report.animate import AnimationFormat
 
 
 def trajectory_columns(problem: Problem) -> list[str]:
@@ -88,13 +92,21 @@ def _write_json(data: dict[str, Any], path: Path) -> None:
 
 
 def write_results(
-    problem: Problem, trajectory: Trajectory, out_root: Path, figures: bool = True
+    problem: Problem,
+    trajectory: Trajectory,
+    out_root: Path,
+    figures: bool = True,
+    replay: bool = False,
+    animate: AnimationFormat | None = None,
 ) -> Path:
     """Write the scenario's folder ``out_root / problem.name`` and return it.
 
     Contents: ``trajectory.csv``, ``summary.json``, ``obstacles.json``, ``trajectory.npz`` (every
-    per-step array of the `Trajectory`), with ``figures`` the PNG figures of
-    `sidestep.report.figures`, and the marker `sidestep.folders.MARKER` listing them. An
+    per-step array of the `Trajectory`, and the capsules, nominal path and rail of
+    `sidestep.viz.record.scene_arrays`, which the HTML replay reads), with ``figures`` the PNG
+    figures of `sidestep.report.figures`, with ``replay`` the HTML replay ``replay.html``
+    (`sidestep.viz`), with ``animate`` the animation ``snapshots.gif`` or ``.mp4``
+    (`sidestep.report.animate`), and the marker `sidestep.folders.MARKER` listing them. An
     existing folder of sidestep's results of the same name is replaced only once the new one is
     complete (files in it that sidestep did not write are kept, `sidestep.folders`).
 
@@ -120,13 +132,25 @@ def write_results(
         writing = final / obstacles_path.name
         _write_json(obstacles_record(problem), obstacles_path)
         writing = final / npz_path.name
-        _write_npz(trajectory, npz_path)
+        _write_npz(problem, trajectory, npz_path)
         if figures:
             from sidestep.report.figures import FIGURE_FILES, write_figures
 
             staging.add(*FIGURE_FILES)
             writing = final
             write_figures(problem, trajectory, staging.path)
+        if replay:
+            from sidestep.viz.replay import REPLAY_FILE, write_replay
+
+            (replay_path,) = staging.add(REPLAY_FILE)
+            writing = final / REPLAY_FILE
+            write_replay(staging.path, replay_path)
+        if animate is not None:
+            from sidestep.report.animate import write_animation
+
+            (animation_path,) = staging.add(f"snapshots.{animate}")
+            writing = final / animation_path.name
+            write_animation(problem, trajectory, staging.path, animate)
         writing = final
         return staging.commit()
     except OSError as error:
@@ -137,7 +161,7 @@ def write_results(
         raise
 
 
-def _write_npz(trajectory: Trajectory, path: Path) -> None:
+def _write_npz(problem: Problem, trajectory: Trajectory, path: Path) -> None:
     np.savez_compressed(
         path,
         t=trajectory.t,
@@ -153,4 +177,5 @@ def _write_npz(trajectory: Trajectory, path: Path) -> None:
         target=trajectory.target,
         limit_scale=trajectory.limit_scale,
         limiting_joint=trajectory.limiting_joint,
+        **scene_arrays(problem, trajectory),
     )

@@ -8,10 +8,11 @@ plane); any other spatial arm in 3-D by `sidestep.report.snapshots3d`.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from sidestep.geometry.obstacles import Sphere
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments
 from sidestep.planning.trajectory import Trajectory
@@ -28,22 +29,24 @@ from sidestep.robots.chain import FloatArray, IntArray
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
+    from matplotlib.colors import Colormap
     from matplotlib.figure import Figure
+    from matplotlib.patches import Circle
 
 
 def snapshots_figure(problem: Problem, trajectory: Trajectory) -> Figure:
     """The arm at evenly spaced steps with the obstacles and paths, at equal axis scale.
 
     In 2-D for a planar arm and for a spatial arm whose motion keeps to a plane normal to a world
-    axis (`_fixed_axis`), else in 3-D (`sidestep.report.snapshots3d.snapshots_figure_3d`).
+    axis (`fixed_axis`), else in 3-D (`sidestep.report.snapshots3d.snapshots_figure_3d`).
     """
     positions = joint_positions(problem, trajectory)
-    if is_planar(problem) or _fixed_axis(problem, trajectory, positions) is not None:
+    if is_planar(problem) or fixed_axis(problem, trajectory, positions) is not None:
         return _snapshots_figure_2d(problem, trajectory, positions)
     return snapshots_figure_3d(problem, trajectory, positions)
 
 
-def _fixed_axis(problem: Problem, trajectory: Trajectory, positions: FloatArray) -> int | None:
+def fixed_axis(problem: Problem, trajectory: Trajectory, positions: FloatArray) -> int | None:
     """The world axis along which a spatial arm never moves, None if there is none.
 
     The paper's sliding manipulator (a rail along x, revolute axes along y) keeps to the x-z
@@ -58,7 +61,7 @@ def _fixed_axis(problem: Problem, trajectory: Trajectory, positions: FloatArray)
     return int(flat[0]) if len(flat) else None
 
 
-def _view(problem: Problem, positions: FloatArray) -> tuple[int, int, int]:
+def plane_view(problem: Problem, positions: FloatArray) -> tuple[int, int, int]:
     """World axes (a, b, c): draw axis a across, b up; c is the axis looked along.
 
     A planar arm is drawn in its task plane (x-y). A spatial arm in the plane of the two axes
@@ -74,18 +77,22 @@ def _view(problem: Problem, positions: FloatArray) -> tuple[int, int, int]:
 
 
 def _snapshots_figure_2d(problem: Problem, trajectory: Trajectory, positions: FloatArray) -> Figure:
-    """The snapshots in the plane of `_view`: the task plane of a planar arm, the side view of a
-    spatial one; ``positions`` (shape (N, n + 1, 3)) from `joint_positions`."""
-    view = _view(problem, positions)
+    """The snapshots in the plane of `plane_view`: the task plane of a planar arm, the side view
+    of a spatial one; ``positions`` (shape (N, n + 1, 3)) from `joint_positions`."""
+    view = plane_view(problem, positions)
     a, b, c = view
     level = float(positions[..., c].mean())
     steps = snapshot_steps(len(trajectory.t))
     times, tones = step_tones(trajectory, steps)
 
+    # with a moving obstacle, the arm and the moving spheres at one instant share its colour
+    moving = problem.obstacles.moving
+    colors = style.instant_colors() if moving else style.shaded(style.ARM_COLORS)
+
     figure = style.new_figure(8.5, 8.0)
     ax = figure.subplots()
-    off_plane = _draw_obstacles(ax, problem, times, tones, view, level)
-    _draw_arm(ax, positions, steps, tones, view)
+    off_plane = _draw_obstacles(ax, problem, times, tones, view, level, colors)
+    _draw_arm(ax, positions, steps, tones, view, colors)
     _draw_paths(ax, problem, trajectory, view)
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
@@ -93,11 +100,11 @@ def _snapshots_figure_2d(problem: Problem, trajectory: Trajectory, positions: Fl
     unit = style.length_unit(problem)
     ax.set_xlabel(f"{style.AXIS_NAMES[a]} [{unit}]")
     ax.set_ylabel(f"{style.AXIS_NAMES[b]} [{unit}]")
-    style.time_colorbar(figure, ax, trajectory, len(steps), shrink=0.7)
+    style.time_colorbar(figure, ax, trajectory, len(steps), colors, shrink=0.7)
     note = None
     if off_plane:
         note = f"sphere off the arm's plane {style.AXIS_NAMES[c]} = {level:.3g} (zone misses it)"
-    _legend(ax, problem, note)
+    _legend(ax, problem, note, colors)
     what = "Arm snapshots" if is_planar(problem) else "Arm snapshots (side view)"
     figure.suptitle(style.title(problem, trajectory, what))
     return figure
@@ -110,15 +117,18 @@ def _draw_obstacles(
     tones: FloatArray,
     view: tuple[int, int, int],
     level: float,
+    instants: Colormap,
 ) -> bool:
     """Draw every sphere as a circle of its radius, with its safety (dashed) and full-priority
     (dotted) zones, at its centre projected on the view plane.
 
     Args:
         times: the drawn times, s, shape (k,): a moving sphere is drawn at each, a static one once.
-        tones: shade of each drawn time in [0, 1] (light to dark), shape (k,).
-        view: world axes from `_view`.
+        tones: shade of each drawn time in [0, 1] (start to end), shape (k,).
+        view: world axes from `plane_view`.
         level: coordinate of the arm's plane along the viewing axis ``view[2]``, length unit.
+        instants: the colours of the drawn times (the arm's): a moving sphere at a drawn time
+            takes that time's colour; a static one is red.
 
     Returns:
         True if some sphere's safety zone does not reach the arm's plane; those are drawn faint,
@@ -126,7 +136,7 @@ def _draw_obstacles(
     """
     from matplotlib.patches import Circle
 
-    colors = style.shaded(style.OBSTACLE_COLORS)
+    red = style.shaded(style.OBSTACLE_COLORS)(1.0)
     a, b, c = view
     off_plane = False
     for sphere in problem.obstacles.spheres:
@@ -142,19 +152,26 @@ def _draw_obstacles(
                 off_plane = True
                 ax.add_patch(Circle(xy, sphere.radius, fill=False, color="0.8", linewidth=0.6))
                 continue
-            color = colors(float(tone))
-            body = Circle(xy, sphere.radius, facecolor=color, edgecolor=color, alpha=body_alpha)
-            ax.add_patch(body)
-            for radius, dashes in (
-                (sphere.safety_radius, "--"),
-                (sphere.full_priority_radius, ":"),
-            ):
-                ring = Circle(xy, radius, fill=False, color=color, linestyle=dashes, linewidth=0.8)
-                ax.add_patch(ring)
+            for patch in sphere_patches(sphere, xy, red if static else instants(float(tone))):
+                patch.set_alpha(body_alpha if patch.get_fill() else None)
+                ax.add_patch(patch)
         if not static:
             track = np.array([sphere.motion.position(float(t)) for t in times])
             ax.plot(track[:, a], track[:, b], color="tab:red", linewidth=0.8, alpha=0.6)
     return off_plane
+
+
+def sphere_patches(sphere: Sphere, xy: tuple[float, float], color: Any) -> list[Circle]:
+    """A sphere seen in a plane through its centre ``xy``: its body (filled), its safety zone
+    (dashed) and its full-priority zone (dotted), in ``color``; not yet added to any axes."""
+    from matplotlib.patches import Circle
+
+    body = Circle(xy, sphere.radius, facecolor=color, edgecolor=color)
+    rings = [
+        Circle(xy, radius, fill=False, color=color, linestyle=dashes, linewidth=0.8)
+        for radius, dashes in ((sphere.safety_radius, "--"), (sphere.full_priority_radius, ":"))
+    ]
+    return [body, *rings]
 
 
 def _draw_arm(
@@ -163,16 +180,17 @@ def _draw_arm(
     steps: IntArray,
     tones: FloatArray,
     view: tuple[int, int, int],
+    colors: Colormap,
 ) -> None:
     """Draw the arm (links between joint origins, joints as dots) at each of ``steps``.
 
     Args:
         positions: joint origins then tip, world frame, shape (N, n + 1, 3).
         steps: the drawn rows, shape (k,).
-        tones: shade of each in [0, 1] (light to dark), shape (k,).
-        view: world axes from `_view`.
+        tones: shade of each in [0, 1] (start to end), shape (k,).
+        view: world axes from `plane_view`.
+        colors: the colours of the shades.
     """
-    colors = style.shaded(style.ARM_COLORS)
     a, b, _ = view
     for k, tone in zip(steps, tones, strict=True):
         points = positions[k]
@@ -194,10 +212,16 @@ def _draw_paths(
 ) -> None:
     """Draw the nominal path (dashed, waypoints marked and numbered) and the tip's path taken."""
     a, b, _ = view
-    nominal = to_world(problem, problem.path.points)
     taken = to_world(problem, trajectory.tip)
-    ax.plot(nominal[:, a], nominal[:, b], "--", color="0.2", linewidth=1.2, zorder=4)
     ax.plot(taken[:, a], taken[:, b], color="tab:green", linewidth=1.8, zorder=5)
+    draw_nominal_path(ax, problem, view)
+
+
+def draw_nominal_path(ax: Axes, problem: Problem, view: tuple[int, int, int]) -> None:
+    """Draw the nominal path, dashed, its start dotted and its waypoints marked and numbered."""
+    a, b, _ = view
+    nominal = to_world(problem, problem.path.points)
+    ax.plot(nominal[:, a], nominal[:, b], "--", color="0.2", linewidth=1.2, zorder=4)
     ax.plot(nominal[0, a], nominal[0, b], "o", color="0.2", markersize=6, zorder=6)
     ax.plot(nominal[1:, a], nominal[1:, b], "X", color="black", markersize=8, zorder=6)
     for number, point in enumerate(nominal[1:], start=1):
@@ -211,22 +235,30 @@ def _draw_paths(
         )
 
 
-def _legend(ax: Axes, problem: Problem, off_plane: str | None) -> None:
+def _legend(ax: Axes, problem: Problem, off_plane: str | None, colors: Colormap) -> None:
     """Legend of the 2-D snapshot figure, below the plot.
 
     Args:
         off_plane: label of the faint spheres off the drawing plane, None if there are none.
+        colors: the arm's colours of time.
     """
     from matplotlib.artist import Artist
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    arm = style.shaded(style.ARM_COLORS)(1.0)
+    moving = problem.obstacles.moving
+    arm = colors(1.0)
     red = style.shaded(style.OBSTACLE_COLORS)(1.0)
     spheres = problem.obstacles.spheres
     handles: list[Artist] = [
         Line2D(
-            [], [], color=arm, marker="o", markersize=3, linewidth=2, label="arm (light → dark)"
+            [],
+            [],
+            color=arm,
+            marker="o",
+            markersize=3,
+            linewidth=2,
+            label="arm (colour: time)" if moving else "arm (light → dark)",
         ),
         Line2D([], [], color="black", marker="s", linestyle="none", label="base"),
     ]
@@ -234,9 +266,9 @@ def _legend(ax: Axes, problem: Problem, off_plane: str | None) -> None:
         handles.append(
             Patch(facecolor=red, edgecolor=red, alpha=0.5, label="obstacle (radius $r$)")
         )
-    if problem.obstacles.moving:
-        moving = "moving obstacle (radius $r$) at each drawn step (light → dark)"
-        handles.append(Patch(facecolor=red, alpha=0.3, label=moving))
+    if moving:
+        label = "moving obstacle (radius $r$) at the arm's instants, in the arm's colour"
+        handles.append(Patch(facecolor=arm, alpha=0.3, label=label))
         handles.append(Line2D([], [], color="tab:red", linewidth=0.8, label="its track"))
     if spheres:
         handles.append(Line2D([], [], color=red, linestyle="--", label="safety zone ($d_m$)"))
