@@ -4,7 +4,8 @@
 `sidestep.cli.main`); `harness.check` asserts the outcome is sane (exit 0/1 with a finite
 summary, or exit 2 with one line naming the file and field; no traceback, no numpy warning,
 within a time and memory bound). ``SIDESTEP_FUZZ_EXAMPLES`` sets the number of cases (default
-`EXAMPLES`, about 2-3 minutes on a 2-core machine; CI runs the default).
+`EXAMPLES`, about 2-3 minutes on a 2-core machine; CI runs the default), and
+``SIDESTEP_FUZZ_RANDOM=1`` draws new ones (otherwise the same cases are drawn every run).
 
 The corpus (``corpus/*.yaml``, with a ``.urdf`` beside those that name one) holds the cases found
 so far, each replayed as an ordinary test, a few of them in a fresh process with its address
@@ -50,6 +51,9 @@ def _write(case: Case, folder: Path) -> Path:
     max_examples=int(os.environ.get("SIDESTEP_FUZZ_EXAMPLES", EXAMPLES)),
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    # the same cases on every run unless SIDESTEP_FUZZ_RANDOM is set: CI checks a known set (a
+    # random run in CI found the two denormal cases now in the corpus); explore with it set
+    derandomize=not os.environ.get("SIDESTEP_FUZZ_RANDOM"),
 )
 @given(data=st.data())
 def test_fuzzed_scenarios(data: st.DataObject) -> None:

@@ -477,9 +477,10 @@ def limit_step(
         if speed * scale > chain.velocity_limits[j]:
             scale = chain.velocity_limits[j] / speed
             joint, kind = j, VELOCITY_LIMIT
-        if period > 0.0 and speed > 0.0:
+        travel = speed * period  # 0 where a denormal speed underflows
+        if travel > 0.0:
             room = chain.upper[j] - q[j] if qd[j] > 0.0 else q[j] - chain.lower[j]
-            allowed = max(0.0, room) / (speed * period)
+            allowed = max(0.0, room) / travel
             if allowed < scale:
                 scale = allowed
                 joint, kind = j, POSITION_LIMIT

@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from sidestep.control.law import GOING_ROUND
+from sidestep.limits import MAX_STEPS
 from sidestep.planning.loop import (
     BEST_REMAINING,
     LAST_PROGRESS,
@@ -92,7 +93,9 @@ class RecoveryPlan:
         self-motion of `MOTION_DISTANCE` at a speed that moves a point one reach out at twice
         the escape speed; progress of one step's length."""
         bias_speed = 2.0 * escape_speed / reach
-        motion_steps = max(1, int(np.ceil(MOTION_DISTANCE / (bias_speed * dt))))
+        rate = bias_speed * dt  # rad per step; 0 where a denormal step underflows
+        steps = np.ceil(MOTION_DISTANCE / rate) if rate > 0.0 else np.inf
+        motion_steps = max(1, int(min(steps, MAX_STEPS)))
         return cls(max(20, stall_steps // 4), motion_steps, bias_speed, scales, step)
 
 
