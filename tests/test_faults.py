@@ -15,7 +15,6 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
@@ -26,21 +25,11 @@ import sidestep.outputs as outputs
 from sidestep.bench.run import RUNS_FILE
 from sidestep.cli import EXIT_BAD_INPUT, EXIT_OK, main
 from sidestep.folders import MARKER, listed_files
+from test_bench import SMALL
 
 SIDESTEP = [sys.executable, "-m", "sidestep.cli"]
 RUN = ["run", "paper/case2", "-q"]
 NAMES = ("paper-case2",)
-
-#: A small planar scene for the benchmark (3 links, a circle beside the path).
-SMALL: dict[str, Any] = {
-    "name": "small",
-    "robot": {"type": "planar", "link_lengths": [1.0, 1.0, 1.0]},
-    "q0": [0.3, 0.4, 0.4],
-    "path": {"waypoints": [[1.6, 1.6]], "step": 0.05},
-    "obstacles": [{"center": [2.3, 0.6], "radius": 0.3}],
-    "avoidance": {"safety_radius": 0.8, "full_priority_radius": 0.5, "escape_speed": 0.5},
-    "max_steps": 200,
-}
 
 
 def _suite(folder: Path, count: int) -> Path:

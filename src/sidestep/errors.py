@@ -70,24 +70,6 @@ class OutputWarning(UserWarning):
     because it holds files sidestep did not write, a benchmark record skipped)."""
 
 
-class MethodUnavailableError(SidestepError):
-    """A registered method whose library is not installed.
-
-    Attributes:
-        method: the method's name.
-        reason: the import error.
-        install: the pip requirement that provides it.
-    """
-
-    def __init__(self, method: str, reason: str, install: str) -> None:
-        self.method = method
-        self.reason = reason
-        self.install = install
-        super().__init__(
-            f"method {method!r} needs a library that is missing ({reason}): pip install '{install}'"
-        )
-
-
 class BenchError(SidestepError):
     """A benchmark that cannot run: its output folder cannot be written, or its cluster cannot
     be reached."""
@@ -134,3 +116,17 @@ class ExtraUnavailableError(SidestepError):
         super().__init__(
             f"{feature} needs a library that is missing ({reason}): pip install '{install}'"
         )
+
+
+class MethodUnavailableError(ExtraUnavailableError):
+    """A registered method whose library is not installed.
+
+    Attributes:
+        method: the method's name.
+        reason: the import error.
+        install: the pip requirement that provides it.
+    """
+
+    def __init__(self, method: str, reason: str, install: str) -> None:
+        self.method = method
+        super().__init__(f"method {method!r}", reason, install)

@@ -42,9 +42,9 @@ LoopArguments = tuple[Any, Any, Any, Any, Any, Any, Any, Any]
 
 
 class Records(NamedTuple):
-    """Everything recorded, one row per recorded state (preallocated: at most max_steps + 2 rows,
-    the last for a collision found between steps); fields as `Trajectory`'s, ``limit_kind`` as
-    the kernel's code (`sidestep.control.law.NO_LIMIT` ...)."""
+    """Everything recorded, one row per recorded state (grown in chunks by the planner: at most
+    max_steps + 2 rows, the last for a collision found between steps); fields as `Trajectory`'s,
+    ``limit_kind`` as the kernel's code (`sidestep.control.law.NO_LIMIT` ...)."""
 
     t: FloatArray
     q: FloatArray

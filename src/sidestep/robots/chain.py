@@ -128,9 +128,9 @@ class Chain(KeepsArraysReadOnly):
         lower, upper: joint position limits, shape (n,); left out (or empty): none (-inf, inf).
         velocity_limits: joint speed limits, shape (n,); left out (or empty): none (inf).
         acceleration_limits: the robot's joint acceleration scale, shape (n,), rad/s² or
-            length/s², > 0; left out (or empty), or inf for a joint: unknown. Only the summary
-            reads it (`sidestep.planning.metrics`: peak interior acceleration against it); the
-            kernels do not, so it is not part of `ChainArrays`.
+            length/s², > 0; left out (or empty), or inf for a joint: unknown. The summary reads
+            it (`sidestep.planning.metrics`: peak interior acceleration against it) and gp-wadv
+            takes it as `LawParams.acceleration_limits`; it is not part of `ChainArrays`.
         bodies: the collision capsules; None for the default link segments (`link_segments`).
     """
 
