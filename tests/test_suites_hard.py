@@ -18,7 +18,7 @@ from sidestep.suites import SUITE_KINDS, generate_suite
 
 SEED = 5
 COUNT = 4
-CLASSES = ("start-near", "wrist-cluster", "elbow-crossing", "beside-path")
+CLASSES = ("start-near", "wrist-cluster", "elbow-crossing", "beside-path", "cluttered")
 ARMS = ("planar", "panda")
 HARD = tuple(f"{arm}-{c}" for arm in ARMS for c in CLASSES)
 
@@ -124,7 +124,7 @@ def test_a_hard_suite_is_reproducible_and_each_scenario_depends_on_its_index_alo
 @pytest.mark.parametrize("kind", HARD)
 def test_hard_scenarios_are_well_posed(suites: dict[str, list[Document]], kind: str) -> None:
     """Start not in collision (moving spheres outside their zones), and no zone, along a
-    sphere's whole motion, reaches the start tip, the target or the base anchor; spheres above
+    sphere's whole motion, reaches the start tip, a waypoint or the base anchor; spheres above
     the floor."""
     arm = _arm(kind)
     for document in suites[kind]:
@@ -132,7 +132,7 @@ def test_hard_scenarios_are_well_posed(suites: dict[str, list[Document]], kind: 
         everything = tuple(range(problem.chain.n_joints))
         clearance = _clearance(problem, problem.q0, 0.0, everything)
         assert clearance.min() > 0.0, document["name"]
-        points = np.zeros((2, 3))
+        points = np.zeros((len(problem.path.points), 3))
         points[:, problem.chain.position_rows] = problem.path.points
         keep_off = [*points, np.array(arm["anchor"])]
         for k, sphere in enumerate(problem.obstacles.spheres):
@@ -259,3 +259,35 @@ def test_hard_kinds_share_the_ordinary_kinds_parameters(
             gap = _arm(kind)["safety_gap"]
             for spec in document["obstacles"]:
                 assert spec["safety_radius"] == pytest.approx(spec["radius"] + gap)
+
+
+@pytest.mark.parametrize("arm", ARMS)
+def test_cluttered_puts_many_spheres_along_a_path_that_turns(
+    suites: dict[str, list[Document]], nominal: dict[str, Trajectory], arm: str
+) -> None:
+    promise = PROMISES[arm]
+    for document in suites[f"{arm}-cluttered"]:
+        problem = _problem(document)
+        spheres = problem.obstacles.spheres
+        assert 3 <= len(spheres) <= 6, document["name"]
+        assert sum(not s.motion.is_static for s in spheres) <= 1
+        points = problem.path.points
+        assert 3 <= len(points) <= 4, document["name"]  # the start tip and 2-3 waypoints
+        legs = np.diff(points, axis=0)
+        cosines = np.sum(legs[1:] * legs[:-1], axis=1) / np.prod(
+            np.linalg.norm([legs[1:], legs[:-1]], axis=2), axis=0
+        )
+        assert np.all(cosines < 1.0 - 1e-6)  # every waypoint is a corner
+        free = nominal[document["name"]]
+        # every sphere meets the plain motion: some capsule enters its safety zone at some state
+        links = tuple(range(problem.chain.n_joints))
+        least = np.min(
+            [
+                _clearance(problem, q, t, links).min(axis=0)
+                for t, q in zip(free.t, free.q, strict=True)
+            ],
+            axis=0,
+        )
+        gap = np.array([s.safety_radius - s.radius for s in spheres])
+        assert np.any(least < gap), document["name"]
+        assert promise["safety_gap"] == pytest.approx(float(gap.max()), abs=1e-5)

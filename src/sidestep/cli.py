@@ -154,7 +154,7 @@ SUITE_KINDS = (
     *(
         f"{arm}-{hard}"
         for arm in ("planar", "panda")
-        for hard in ("start-near", "wrist-cluster", "elbow-crossing", "beside-path")
+        for hard in ("start-near", "wrist-cluster", "elbow-crossing", "beside-path", "cluttered")
     ),
 )
 
@@ -255,7 +255,8 @@ def _add_suite(commands: Any) -> None:
         "where the plain pseudo-inverse passes. The hard kinds, per arm, place them where "
         "avoiding was seen to fail: ARM-start-near (next to a link at the start), "
         "ARM-wrist-cluster (a group beside the wrist), ARM-elbow-crossing (moving across the "
-        "elbow or forearm), ARM-beside-path (zones over the tip's straight path).",
+        "elbow or forearm), ARM-beside-path (zones over the tip's straight path), "
+        "ARM-cluttered (3-6 spheres along the motion, a path of 2-3 segments).",
     )
     suite.add_argument(
         "kind", choices=SUITE_KINDS, metavar="KIND", help="one of: " + ", ".join(SUITE_KINDS)

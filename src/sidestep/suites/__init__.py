@@ -9,7 +9,7 @@ Kinds: ``planar`` (the paper's 7R arm among circles, `sidestep.suites.planar`) a
 Franka Emika Panda among spheres, `sidestep.suites.panda`), obstacles where the plain motion
 passes; and the hard kinds of each arm, obstacles where avoiding was seen to fail
 (`sidestep.suites.hard`): ``<arm>-start-near``, ``<arm>-wrist-cluster``,
-``<arm>-elbow-crossing`` and ``<arm>-beside-path``.
+``<arm>-elbow-crossing``, ``<arm>-beside-path`` and ``<arm>-cluttered``.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ _KINDS: dict[str, SuiteKind] = {
 }
 
 #: The kinds of suite: ``planar``, ``panda``, then the hard kinds of each arm
-#: (``planar-start-near`` ... ``panda-beside-path``, `sidestep.suites.hard`).
+#: (``planar-start-near`` ... ``panda-cluttered``, `sidestep.suites.hard`).
 SUITE_KINDS = tuple(_KINDS)
 
 __all__ = ["SUITE_KINDS", "generate_suite", "load", "meets_zone", "write_suite"]

@@ -79,8 +79,10 @@ class SuiteKind:
             zone away from start and target, as in the paper's case 2).
         digits: decimals every number is rounded to in the document.
         draw_start: a start q0, shape (n,), or None to redraw.
-        draw_target: a target for the tip at the start (shape (m,)), shape (m,), or None to
-            redraw.
+        draw_target: a target for the tip at a point (shape (m,)), shape (m,), or None to
+            redraw; drawn from the start tip, then from each target for the next leg.
+        legs: (low, high) of the number of straight segments the tip path has (the waypoints
+            after the start).
     """
 
     name: str
@@ -106,6 +108,7 @@ class SuiteKind:
     digits: int
     draw_start: Callable[[np.random.Generator], FloatArray | None]
     draw_target: Callable[[np.random.Generator, FloatArray], FloatArray | None]
+    legs: tuple[int, int] = (1, 1)
 
     def zones(self, radius: float) -> tuple[float, float]:
         """safety_radius and full_priority_radius of a sphere of ``radius``, as written."""

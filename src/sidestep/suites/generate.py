@@ -2,9 +2,9 @@
 
 A scenario is drawn in stages from its own random stream, each redrawn until it passes:
 
-1. a start q0 (`SuiteKind.draw_start`) and a target (`SuiteKind.draw_target`) that the plain
-   pseudo-inverse (method ``pinv``) follows to the end when there are no obstacles (planned, not
-   assumed);
+1. a start q0 (`SuiteKind.draw_start`) and one target per leg of the path
+   (`SuiteKind.draw_target`, `SuiteKind.legs`) that the plain pseudo-inverse (method ``pinv``)
+   follows to the end when there are no obstacles (planned, not assumed);
 2. the spheres, placed against that plain motion by the kind's `PlacementStrategy`
    (`sidestep.suites.placement`, `sidestep.suites.hard`);
 3. the whole scenario: its plain motion enters a safety zone (`meets_zone`).
@@ -59,11 +59,10 @@ def _attempt(kind: SuiteKind, rng: np.random.Generator, seed: int, index: int) -
     if q0 is None:
         return None
     q0 = np.round(q0, kind.digits)
-    tip = tip_position(kind.chain(), q0)
-    target = kind.draw_target(rng, tip)
-    if target is None:
+    targets = _targets(kind, rng, tip_position(kind.chain(), q0))
+    if targets is None:
         return None
-    document = _bare(kind, scenario_name(kind.name, index), q0, np.round(target, kind.digits))
+    document = _bare(kind, scenario_name(kind.name, index), q0, targets)
     bare = load(document)
     free = plan(bare, "pinv")
     if free.status != "reached":
@@ -77,14 +76,34 @@ def _attempt(kind: SuiteKind, rng: np.random.Generator, seed: int, index: int) -
     return document if meets_zone(load(document), free) else None
 
 
-def _bare(kind: SuiteKind, name: str, q0: FloatArray, target: FloatArray) -> Document:
-    """The scenario document without obstacles (q0 shape (n,), target shape (m,))."""
+def _targets(kind: SuiteKind, rng: np.random.Generator, tip: FloatArray) -> FloatArray | None:
+    """The path's waypoints after the start tip ``tip`` (shape (m,)), rounded, shape (k, m):
+    one per leg (a number in ``kind.legs``, drawn only when the range holds more than one), each
+    drawn from the one before; None when a draw fails."""
+    low, high = kind.legs
+    count = low if low == high else int(rng.integers(low, high + 1))
+    targets = []
+    point = tip
+    for _ in range(count):
+        target = kind.draw_target(rng, point)
+        if target is None:
+            return None
+        point = np.round(target, kind.digits)
+        targets.append(point)
+    return np.array(targets)
+
+
+def _bare(kind: SuiteKind, name: str, q0: FloatArray, targets: FloatArray) -> Document:
+    """The scenario document without obstacles (q0 shape (n,), targets shape (k, m))."""
     return {
         "name": name,
         "description": "",
         "robot": copy.deepcopy(kind.robot),
         "q0": [float(v) for v in q0],
-        "path": {"waypoints": [[float(v) for v in target]], **copy.deepcopy(kind.path)},
+        "path": {
+            "waypoints": [[float(v) for v in target] for target in targets],
+            **copy.deepcopy(kind.path),
+        },
         "obstacles": [],
         "avoidance": copy.deepcopy(kind.avoidance),
         "max_steps": kind.max_steps,
@@ -95,13 +114,15 @@ def _bare(kind: SuiteKind, name: str, q0: FloatArray, target: FloatArray) -> Doc
 def _description(
     kind: SuiteKind, seed: int, index: int, placements: list[Placement], points: FloatArray
 ) -> str:
-    """One line on what was generated (``points``: start tip and target, shape (2, m))."""
+    """One line on what was generated (``points``: start tip and waypoints, shape (k + 1, m))."""
     count = len(placements)
     moving = sum(p.moving for p in placements)
     nouns = kind.noun if count == 1 else f"{kind.noun}s"
-    travel = float(np.linalg.norm(points[-1] - points[0]))
+    travel = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+    legs = len(points) - 1
+    route = "in a straight line" if legs == 1 else f"along {legs} straight segments"
     return (
         f"Generated {kind.name} suite, seed {seed}, scenario {index}: {count} {nouns} "
         f"({moving} moving) placed {kind.placement.phrase}; the tip "
-        f"travels {travel:.3g} in a straight line."
+        f"travels {travel:.3g} {route}."
     )

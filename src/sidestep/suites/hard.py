@@ -22,8 +22,12 @@ succeeds: some scenarios may have no solution at all.
 4. `BesidePath` (``-beside-path``): 1-2 static spheres beside the tip's straight path, their
    surface off the tip's envelope by 0-90 % of the safety band, so their zones cover the path
    (away from the start tip and the target): the tip must leave the path, or the arm bend round.
+5. Cluttered (``-cluttered``): 3-6 spheres placed as the ordinary kind places them (against the
+   capsules along the plain motion, the first moving in the same share of scenarios), on a tip
+   path of 2-3 straight segments with corners: several constraints at once, and a path that
+   turns while the arm is among them.
 
-`hard_kinds` makes the four kinds of one arm from its ordinary kind.
+`hard_kinds` makes the five kinds of one arm from its ordinary kind.
 """
 
 from __future__ import annotations
@@ -39,13 +43,27 @@ from sidestep.planning.sweep import capsule_segments
 from sidestep.planning.trajectory import Trajectory
 from sidestep.robots.chain import Chain, FloatArray, IntArray
 from sidestep.suites.common import SuiteKind, task_points_3d
-from sidestep.suites.placement import MAX_PLACEMENTS, Placement, acceptable, random_normal
+from sidestep.suites.placement import (
+    MAX_PLACEMENTS,
+    AlongMotion,
+    Placement,
+    acceptable,
+    random_normal,
+)
 
 #: Attempts at a whole wrist cluster (a state and a side) before the scenario is redrawn.
 MAX_CLUSTERS = 20
 
 #: Class names, the suffix of a hard kind's name (``panda-start-near``).
-CLASSES = ("start-near", "wrist-cluster", "elbow-crossing", "beside-path")
+CLASSES = ("start-near", "wrist-cluster", "elbow-crossing", "beside-path", "cluttered")
+
+#: Class 5's placement: more spheres than the ordinary kinds, along the same plain motion.
+CLUTTER = AlongMotion(
+    phrase="where the plain pseudo-inverse motion passes, among many", count=(3, 6)
+)
+
+#: Class 5's path: this many straight segments (low, high).
+CLUTTER_LEGS = (2, 3)
 
 
 def _bodies(chain: Chain, links: tuple[int, ...]) -> IntArray:
@@ -289,8 +307,9 @@ def hard_kinds(
     elbow_links: tuple[int, ...],
     crossing_speed: tuple[float, float],
 ) -> tuple[SuiteKind, ...]:
-    """The four hard kinds of ``base``'s arm, named ``<base>-<class>`` (`CLASSES`): everything
-    as ``base`` but the placement, the links it uses and, for the crossing, the speed. The
+    """The five hard kinds of ``base``'s arm, named ``<base>-<class>`` (`CLASSES`): everything
+    as ``base`` but the placement, the links it uses, for the crossing the speed and for the
+    clutter the path's legs. The
     wrist cluster and the path's neighbours may reach the tip's envelope (``tip_clear`` False:
     the wrist is next to the tip, and the path is the point of class 4)."""
     return (
@@ -324,4 +343,5 @@ def hard_kinds(
             moving_share=0.0,
             tip_clear=False,
         ),
+        replace(base, name=f"{base.name}-cluttered", placement=CLUTTER, legs=CLUTTER_LEGS),
     )

@@ -4,8 +4,8 @@ Each sphere (a circle for a planar arm) is centred on or next to a collision cap
 at a random state of the obstacle-free plain motion, so that motion meets it; a moving sphere
 travels in a straight line across that spot and is there just when the arm is. Then, with
 sidestep's own geometry: the start is clear of it by a margin (a moving sphere starts outside its
-safety zone), and its safety zone, along its whole motion, reaches neither the start tip, the
-target nor the arm's fixed base, so the target stays reachable by a method that avoids.
+safety zone), and its safety zone, along its whole motion, reaches neither the start tip, a
+waypoint nor the arm's fixed base, so the target stays reachable by a method that avoids.
 """
 
 from __future__ import annotations
@@ -100,24 +100,34 @@ class Placement:
 
 @dataclass(frozen=True)
 class AlongMotion:
-    """The `PlacementStrategy` of the ``planar`` and ``panda`` kinds: `place_all`."""
+    """The `PlacementStrategy` of the ``planar`` and ``panda`` kinds (1 to `MAX_SPHERES`
+    spheres) and of the ``-cluttered`` kinds (more of them): `place_all`.
+
+    Attributes:
+        count: (low, high) of the number of spheres.
+    """
 
     phrase: str = "where the plain pseudo-inverse motion passes"
+    count: tuple[int, int] = (1, MAX_SPHERES)
 
     def place(
         self, kind: SuiteKind, rng: np.random.Generator, problem: Problem, free: Trajectory
     ) -> list[Placement] | None:
-        """`place_all`."""
-        return place_all(kind, rng, problem, free)
+        """`place_all` with `count`."""
+        return place_all(kind, rng, problem, free, self.count)
 
 
 def place_all(
-    kind: SuiteKind, rng: np.random.Generator, problem: Problem, free: Trajectory
+    kind: SuiteKind,
+    rng: np.random.Generator,
+    problem: Problem,
+    free: Trajectory,
+    count_range: tuple[int, int] = (1, MAX_SPHERES),
 ) -> list[Placement] | None:
-    """1 to `MAX_SPHERES` spheres against the obstacle-free plain motion ``free`` of
-    ``problem`` (the first one moving in a ``kind.moving_share`` of the scenarios), or None when
-    one cannot be placed."""
-    count = int(rng.integers(1, MAX_SPHERES + 1))
+    """``count_range[0]`` to ``count_range[1]`` spheres against the obstacle-free plain motion
+    ``free`` of ``problem`` (the first one moving in a ``kind.moving_share`` of the scenarios),
+    or None when one cannot be placed."""
+    count = int(rng.integers(count_range[0], count_range[1] + 1))
     moving = bool(rng.random() < kind.moving_share)
     out: list[Placement] = []
     for k in range(count):
