@@ -86,7 +86,7 @@ def test_a_stall_the_global_planner_cannot_leave_stays_a_stall(
     monkeypatch.setattr(
         fallback,
         "plan_global",
-        lambda rest, method, start_time: dataclasses.replace(
+        lambda rest, method, start_time, start_velocity: dataclasses.replace(
             stalled, status="no_plan", reason="no chain at this resolution (…)"
         ),
     )

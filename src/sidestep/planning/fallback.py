@@ -4,11 +4,13 @@ gp-wadv plans (with its own recovery, the paper's Remark 1); if it ends ``stalle
 cut back to the state that had made the most progress along the path, and the global planner
 (`sidestep.planning.global_plan`) plans the rest from there: from that tip position (gp-wadv may
 have left the path inside a safety zone) straight to the waypoint it was pursuing, then through
-the remaining ones, the spheres on their schedule from that instant. Where a stall is a trap the
-rest cannot be planned from, it tries again from halfway back, then from the start (`RETREATS`:
-from the start it is the global plan of the whole path). The two parts form one `Trajectory`
-whose ``segments`` say which rows came from which method. A stall the global planner cannot get
-out of stays a stall, its reason saying why.
+the remaining ones, the spheres on their schedule from that instant, its first motion within the
+acceleration limits of gp-wadv's last velocity (the handover) and the whole within the steps
+gp-wadv left (``max_steps``). Where a stall is a trap the rest cannot be planned from, it tries
+again from halfway back, then from the start (`RETREATS`: from the start it is the global plan
+of the whole path). The two parts form one `Trajectory` whose ``segments`` say which rows came
+from which method. A stall the global planner cannot get out of stays a stall, its reason saying
+why.
 """
 
 from __future__ import annotations
@@ -38,7 +40,8 @@ def plan_with_fallback(problem: Problem, method: str = "gp-wadv+global") -> Traj
     best = _most_progress(problem.path, local)
     for row in dict.fromkeys(int(share * best) for share in RETREATS):
         rest = _rest_of_problem(problem, local, row)
-        ahead = plan_global(rest, GLOBAL, start_time=float(local.t[row]))
+        handover = local.qd[row - 1] if row > 0 else None
+        ahead = plan_global(rest, GLOBAL, float(local.t[row]), handover)
         if ahead.reached:
             return _joined(problem, method, local, row, ahead)
     reason = f"{local.reason}; the global planner from step {row}: {ahead.reason}"
@@ -59,7 +62,7 @@ def _most_progress(path: TipPath, trajectory: Trajectory) -> int:
 
 def _rest_of_problem(problem: Problem, local: Trajectory, row: int) -> Problem:
     """The problem from row ``row`` of ``local`` on: its joint positions, its tip to the waypoint
-    it pursued, then the remaining waypoints."""
+    it pursued, then the remaining waypoints, within the steps ``local`` left."""
     path = problem.path
     target = int(local.target[row])
     points = np.vstack([local.tip[row], path.points[target:]])
@@ -67,7 +70,8 @@ def _rest_of_problem(problem: Problem, local: Trajectory, row: int) -> Problem:
     if path.rotations is not None:
         rotations = np.concatenate([local.tip_rotation[row][None], path.rotations[target:]])
     rest = dataclasses.replace(path, points=points, rotations=rotations)
-    return dataclasses.replace(problem, q0=local.q[row].copy(), path=rest)
+    steps = problem.max_steps - row
+    return dataclasses.replace(problem, q0=local.q[row].copy(), path=rest, max_steps=steps)
 
 
 def _joined(

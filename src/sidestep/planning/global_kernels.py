@@ -222,32 +222,67 @@ def _cheapest_parent(
     for a in range(k):
         if _within_speed(previous[a], q, max_step):
             costs[a] = previous_cost[a] + _metric_distance_sq(previous[a], q, scales)
-    offsets, reach = levers
     for a in np.argsort(costs)[:CONNECT_TRIES]:
         if not np.isfinite(costs[a]):
             break
-        if radii.shape[0] == 0:
-            return a, costs[a]
-        near, near_radii, near_clearance = nearby_spheres(
-            chain, offsets, reach, motions, radii, previous[a], q, times[0], times[1]
-        )
-        if near_radii.shape[0] == 0:
-            return a, costs[a]
-        _, t_hit, _ = sweep_step(
-            chain,
-            offsets,
-            reach,
-            near,
-            near_radii,
-            previous[a],
-            q,
-            times[0],
-            times[1],
-            near_clearance,
-        )
-        if np.isnan(t_hit):
+        if motion_clear(chain, levers, motions, radii, previous[a], q, times):
             return a, costs[a]
     return -1, np.inf
+
+
+@njit(cache=True)
+def motion_clear(
+    chain: ChainArrays,
+    levers: tuple[FloatArray, float],
+    motions: MotionArrays,
+    radii: FloatArray,
+    q0: FloatArray,
+    q1: FloatArray,
+    times: tuple[float, float],
+) -> bool:
+    """Whether the sweep (`sweep_step`, against the spheres that can reach the arm within the
+    step, `nearby_spheres`) proves the straight joint motion q0 -> q1 (each shape (n,)) over
+    ``times`` clear of every sphere; q0 itself is taken to be clear."""
+    if radii.shape[0] == 0:
+        return True
+    offsets, reach = levers
+    near, near_radii, near_clearance = nearby_spheres(
+        chain, offsets, reach, motions, radii, q0, q1, times[0], times[1]
+    )
+    if near_radii.shape[0] == 0:
+        return True
+    _, t_hit, _ = sweep_step(
+        chain, offsets, reach, near, near_radii, q0, q1, times[0], times[1], near_clearance
+    )
+    return bool(np.isnan(t_hit))
+
+
+@njit(cache=True)
+def first_blocked_row(
+    chain_fields: tuple,  # type: ignore[type-arg]
+    levers: tuple[FloatArray, float],
+    motion_fields: tuple[FloatArray, FloatArray, IntArray],
+    radii: FloatArray,
+    q: FloatArray,
+    times: FloatArray,
+) -> int:
+    """The first row of a plan (``q`` shape (N, n) at ``times`` shape (N,)) that is not clear
+    of every sphere, or whose motion to the next row the sweep (`motion_clear`) does not prove
+    clear; -1 if there is none."""
+    chain = ChainArrays(*chain_fields)
+    motions = MotionArrays(*motion_fields)
+    s = radii.shape[0]
+    centers = np.empty((s, 3))
+    velocities = np.empty((s, 3))
+    for k in range(q.shape[0]):
+        spheres_at(motions.times, motions.points, motions.first, times[k], centers, velocities)
+        if min_clearance(chain, q[k], centers, radii) <= 0:
+            return k
+        if k + 1 < q.shape[0] and not motion_clear(
+            chain, levers, motions, radii, q[k], q[k + 1], (times[k], times[k + 1])
+        ):
+            return k
+    return -1
 
 
 @njit(cache=True)

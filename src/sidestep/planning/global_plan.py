@@ -25,6 +25,7 @@ a proof that none exists.
 from __future__ import annotations
 
 import time
+from typing import NamedTuple
 
 import numpy as np
 
@@ -37,9 +38,11 @@ from sidestep.planning.global_kernels import (
     NO_CONNECTION,
     NO_SOLUTION,
     LayerSearch,
+    first_blocked_row,
     search_layers,
 )
 from sidestep.planning.problem import Problem
+from sidestep.planning.retime import point_on_chain, retime_chain
 from sidestep.planning.sweep import levers
 from sidestep.planning.trajectory import Status, Trajectory
 from sidestep.robots.chain import PRISMATIC, FloatArray, IntArray
@@ -74,6 +77,16 @@ SEED = 0
 #: How the reason of a task shown infeasible whatever the resolution begins.
 PROVABLY_INFEASIBLE = "provably infeasible"
 
+#: Why a chain's rows stop short (`TimedRows.why`).
+STEP_LIMIT = "step limit"
+NO_TIMING = "no timing of the chain within the acceleration limits"
+NO_TIMING_FROM_START = (
+    "no timing of the chain within the acceleration limits from the velocity at its start"
+)
+SLOWED_INTO_A_SPHERE = (
+    "slowed to keep the acceleration limits, the chain is no longer proved clear of the spheres"
+)
+
 _WHY = {
     NO_SOLUTION: "no inverse-kinematics solution within the joint limits",
     NO_CLEAR_SAMPLE: "no sample clear of the spheres",
@@ -81,27 +94,105 @@ _WHY = {
 }
 
 
-def plan_global(problem: Problem, method: str = "global", start_time: float = 0.0) -> Trajectory:
+def plan_global(
+    problem: Problem,
+    method: str = "global",
+    start_time: float = 0.0,
+    start_velocity: FloatArray | None = None,
+) -> Trajectory:
     """The cheapest collision-free chain of samples along the problem's path (module docstring),
-    a position path or a full pose.
+    a position path or a full pose, timed within the acceleration limits (`timed_rows`) and
+    cut at the problem's ``max_steps`` (status ``step_limit``, as for the local loop).
 
     Args:
         start_time: s, the time of q0 (the spheres' schedule is read from there on: the rest
             of a plan another method began).
+        start_velocity: the joint velocity the arm has at q0 (the handover from another
+            method), shape (n,): the plan's first motion keeps the acceleration limits from it;
+            None: a start from rest, not an interior step.
     """
     chain, path = problem.chain, problem.path
     targets, pursued = path.nominal_points()
     times = start_time + np.arange(len(targets), dtype=float) * path.dt
-    arguments = _search_arguments(problem, targets, times)
+    searched = min(len(targets), problem.max_steps + 1)
+    arguments = _search_arguments(problem, targets[:searched], times[:searched])
     diagnostics = Diagnostics(chain, problem.params, path.dt)
     # compile (or load) the kernels before timing, so wall_time_s is planning time
-    search_layers(*_first_layers(arguments))
+    _compile(problem, arguments)
     diagnostics.command(np.zeros(chain.n_joints), problem.q0, problem.obstacles.at(start_time))
     started = time.perf_counter()
     found = search_layers(*arguments)
-    q = _cheapest_chain(found)
+    timed = timed_rows(problem, _cheapest_chain(found), start_time, start_velocity)
     blocked = tip_envelope_blocked(problem, targets, times)
-    return _trajectory(problem, method, found, q, (times, pursued), diagnostics, blocked, started)
+    return _trajectory(
+        problem, method, (found, timed), (times, pursued), diagnostics, blocked, started
+    )
+
+
+class TimedRows(NamedTuple):
+    """A chain placed along its joint path one row per dt (`timed_rows`).
+
+    Fields:
+        q: the rows' joint positions, shape (N, n).
+        progress: each row's place along the chain (sample k at k), shape (N,).
+        complete: whether the rows reach the chain's last sample (False: cut at max_steps, or
+            no timing found, or a row not clear).
+        why: "" when complete, else why not.
+    """
+
+    q: FloatArray
+    progress: FloatArray
+    complete: bool
+    why: str
+
+
+def timed_rows(
+    problem: Problem,
+    samples: FloatArray,
+    start_time: float,
+    start_velocity: FloatArray | None,
+) -> TimedRows:
+    """The chain ``samples`` (shape (L, n), one per path point at the nominal times) timed
+    within the chain's acceleration limits by `sidestep.planning.retime.retime_chain` (the joint
+    path kept, the tip slowed along it where a motion would change a joint's speed by more
+    than its limit over dt), at most ``max_steps + 1`` rows; where the rows leave the nominal
+    schedule they are checked again against the spheres on their own times
+    (`first_blocked_row`), and cut before the first that is not clear. A chain that already
+    keeps the limits is its own rows."""
+    chain, dt = problem.chain, problem.path.dt
+    limits = np.asarray(chain.acceleration_limits, dtype=float)
+    rows = problem.max_steps + 1
+    whole = np.arange(len(samples), dtype=float)
+    if not np.isfinite(limits).any():
+        cut = min(rows, len(samples))
+        why = "" if cut == len(samples) else STEP_LIMIT
+        return TimedRows(samples[:cut], whole[:cut], not why, why)
+    tied = start_velocity is not None
+    start = np.zeros(chain.n_joints) if start_velocity is None else start_velocity * dt
+    progress, complete = retime_chain(samples, limits * dt * dt, start, tied, rows)
+    if not len(progress):
+        why = NO_TIMING_FROM_START if tied else NO_TIMING
+        return TimedRows(samples[:1], whole[:1], False, why)
+    q = np.empty((len(progress), chain.n_joints))
+    for i, s in enumerate(progress):
+        point_on_chain(samples, float(s), q[i])
+    why = "" if complete else STEP_LIMIT
+    if len(progress) != len(samples) or not np.array_equal(progress, whole[: len(progress)]):
+        t = start_time + np.arange(len(q), dtype=float) * dt
+        obstacles = problem.obstacles
+        motions = obstacles.motion_arrays()
+        row = first_blocked_row(
+            tuple(chain.arrays()),
+            levers(chain),
+            (motions.times, motions.points, motions.first),
+            obstacles.at(start_time).radii,
+            q,
+            t,
+        )
+        if row >= 0:
+            q, progress, complete = q[: max(row, 1)], progress[: max(row, 1)], False
+            why = f"{SLOWED_INTO_A_SPHERE} at t = {t[row]:.6g} s"
+    return TimedRows(q, progress, complete, why)
 
 
 def tip_envelope_blocked(
@@ -198,6 +289,22 @@ def _first_layers(arguments: tuple) -> tuple:  # type: ignore[type-arg]
     return tuple(cut)
 
 
+def _compile(problem: Problem, arguments: tuple) -> None:  # type: ignore[type-arg]
+    """Compile (or load) every kernel of a plan on a tiny one."""
+    search_layers(*_first_layers(arguments))
+    chain, q0 = problem.chain, np.array(problem.q0, dtype=float)
+    retime_chain(np.stack([q0, q0]), np.ones(chain.n_joints), q0, True, 2)
+    motions = problem.obstacles.motion_arrays()
+    first_blocked_row(
+        tuple(chain.arrays()),
+        levers(chain),
+        (motions.times, motions.points, motions.first),
+        problem.obstacles.at(0.0).radii,
+        np.stack([q0, q0]),
+        np.zeros(2),
+    )
+
+
 def joint_speeds(problem: Problem) -> FloatArray:
     """The joint speeds a global plan keeps to, shape (n,): the chain's speed limits, and
     `UNLIMITED_SPEED` for a joint without one."""
@@ -230,21 +337,24 @@ def _cheapest_chain(found: LayerSearch) -> FloatArray:
 def _trajectory(
     problem: Problem,
     method: str,
-    found: LayerSearch,
-    q: FloatArray,
+    plan: tuple[LayerSearch, TimedRows],
     schedule: tuple[FloatArray, IntArray],
     diagnostics: Diagnostics,
     blocked: tuple[int, int, int] | None,
     started: float,
 ) -> Trajectory:
-    """The chain as a `Trajectory`: row k at path point k's time (``schedule``: the times and
-    the waypoints pursued), its velocity the motion to row k + 1 over dt, the clearances and
-    active pairs from sidestep's own diagnostics."""
+    """The timed chain as a `Trajectory` (``plan``: what the search found and its rows): row i
+    at the nominal time of row i (``schedule``: the path points' times and the waypoints they
+    pursue), its velocity the motion to row i + 1 over dt, the clearances and active pairs from
+    sidestep's own diagnostics; ``limit_scale`` the share of a nominal step the row advances
+    along the chain, ``limit_kind`` "acceleration" where it is below 1."""
+    found, timed = plan
     chain, path, obstacles = problem.chain, problem.path, problem.obstacles
+    q = timed.q
     rows, n = q.shape
     dt = path.dt
     times, pursued = schedule
-    t = times[:rows].copy()
+    t = times[0] + np.arange(rows, dtype=float) * dt
     qd = np.zeros_like(q)
     qd[:-1] = np.diff(q, axis=0) / dt
     tip = np.empty((rows, len(chain.position_rows)))
@@ -261,12 +371,20 @@ def _trajectory(
             command.closest_sphere,
             command.n_active,
         )
-    waypoint_rows = np.searchsorted(pursued, np.arange(1, path.n_waypoints + 1), "right") - 1
+    waypoint_points = np.searchsorted(pursued, np.arange(1, path.n_waypoints + 1), "right") - 1
+    scale = np.ones(rows)
+    scale[:-1] = np.minimum(1.0, np.diff(timed.progress))
+    slowed = scale < 1.0
     samples = problem.params.global_samples
     status: Status = "no_plan"
-    if found.failure == FOUND:
+    if timed.why == STEP_LIMIT or (found.failure == FOUND and found.depth < len(pursued)):
+        status, reason = "step_limit", f"step limit of {problem.max_steps} reached"
+    elif found.failure == FOUND and timed.complete:
         status, reason = "reached", f"reached all waypoints ({path.n_waypoints})"
-        reason += f" (global plan, {samples} samples per layer)"
+        reason += f" (global plan, {samples} samples per layer"
+        reason += f", slowed on {int(slowed.sum())} steps)" if slowed.any() else ")"
+    elif found.failure == FOUND:
+        reason = f"a chain was found ({samples} samples per layer), but {timed.why}"
     else:
         reason = (
             f"no chain at this resolution ({samples} samples per layer): path point "
@@ -284,7 +402,7 @@ def _trajectory(
         method=method,
         status=status,
         reason=reason,
-        waypoints_reached=int(np.sum(waypoint_rows < rows)),
+        waypoints_reached=int(np.sum(waypoint_points <= timed.progress[-1])),
         t=t,
         q=q,
         qd=qd,
@@ -295,9 +413,19 @@ def _trajectory(
         priority=np.zeros(rows),
         n_active=active,
         tip_in_zone=np.zeros(rows, dtype=np.int64),
-        target=pursued[:rows].copy(),
-        limit_scale=np.ones(rows),
-        limiting_joint=np.full(rows, -1, dtype=np.int64),
-        limit_kind=("",) * rows,
+        target=pursued[np.ceil(timed.progress).astype(np.int64)],
+        limit_scale=scale,
+        limiting_joint=np.where(slowed, _hardest_joint(problem, q), -1),
+        limit_kind=tuple("acceleration" if flag else "" for flag in slowed),
         wall_time_s=time.perf_counter() - started,
     )
+
+
+def _hardest_joint(problem: Problem, q: FloatArray) -> IntArray:
+    """At every row of ``q`` (shape (N, n)), the joint whose velocity change from the motion
+    before to the motion after is largest against its acceleration limit, shape (N,) (0 where
+    the row has no motion before or after)."""
+    limits = np.asarray(problem.chain.acceleration_limits, dtype=float)
+    change = np.zeros_like(q)
+    change[1:-1] = np.abs(np.diff(q, n=2, axis=0)) / limits
+    return np.argmax(change, axis=1)
