@@ -13,7 +13,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from sidestep import Controller, Scenario, load_scenario, plan
+from sidestep import Controller, Scenario, load_scenario, plan, summarize
 from sidestep.cli import main
 from sidestep.control.methods import get_method
 from sidestep.planning.global_kernels import solve_tip_pose
@@ -37,31 +37,41 @@ SUB_STEPS = 20
 
 def _check_plan(problem: Problem, trajectory: Trajectory) -> None:
     """A reached global plan, checked with what the planner did not use to make it: dense
-    clearances inside every step and the public sweep, the tip against the nominal points, the
-    joint position and speed limits."""
+    clearances inside every step and the public sweep, the tip against the path (on each
+    nominal point where the plan keeps the nominal schedule), the joint position, speed and
+    acceleration limits."""
     assert trajectory.status == "reached", trajectory.reason
     chain, path, obstacles = problem.chain, problem.path, problem.obstacles
     dt = path.dt
     points, _ = path.nominal_points()
-    assert len(trajectory.t) == len(points)
-    np.testing.assert_allclose(trajectory.t, np.arange(len(points)) * dt)
+    np.testing.assert_allclose(trajectory.t, np.arange(len(trajectory.t)) * dt)
     np.testing.assert_allclose(trajectory.q[0], problem.q0)
-    # the tip, from an FK pass of its own, on each nominal point within the path's tolerance
-    for q, point in zip(trajectory.q, points, strict=True):
-        _, origins, _ = joint_poses(chain.arrays(), q)
-        assert np.linalg.norm(origins[-1, chain.position_rows] - point) <= path.tolerance
+    if np.all(trajectory.limit_scale == 1.0):  # the nominal schedule: one row per path point
+        assert len(trajectory.t) == len(points)
+        # the tip, from an FK pass of its own, on each nominal point within the path's tolerance
+        for q, point in zip(trajectory.q, points, strict=True):
+            _, origins, _ = joint_poses(chain.arrays(), q)
+            assert np.linalg.norm(origins[-1, chain.position_rows] - point) <= path.tolerance
+    else:  # slowed for the acceleration limits: more rows, the tip still on the path
+        assert len(trajectory.t) > len(points)
+        assert set(trajectory.limit_kind) == {"", "acceleration"}
+    _, origins, _ = joint_poses(chain.arrays(), trajectory.q[-1])
+    assert np.linalg.norm(origins[-1, chain.position_rows] - points[-1]) <= path.tolerance
     assert path.deviation(trajectory.tip).max() <= path.tolerance
-    if path.has_orientation:  # and turned to the orientation slerped there
+    if path.has_orientation and np.all(trajectory.limit_scale == 1.0):
         turns = Rotation.from_matrix(trajectory.tip_rotation).inv() * Rotation.from_matrix(
             path.nominal_rotations()
         )
         assert turns.magnitude().max() <= path.angular_tolerance
-    # limits: positions, and each joint's speed over every step
+    # limits: positions, each joint's speed over every step, its acceleration at every interior
+    # step (finite differences of the rows, as the summary measures it)
     assert np.all(trajectory.q >= chain.lower - 1e-12)
     assert np.all(trajectory.q <= chain.upper + 1e-12)
     speeds = np.abs(np.diff(trajectory.q, axis=0)) / dt
     assert np.all(speeds <= joint_speeds(problem) * (1 + 1e-9))
     np.testing.assert_allclose(trajectory.q[:-1] + trajectory.qd[:-1] * dt, trajectory.q[1:])
+    accelerations = np.abs(np.diff(trajectory.q, n=2, axis=0)) / dt**2
+    assert np.all(accelerations <= chain.acceleration_limits * (1 + 1e-9))
     if not len(obstacles):
         return
     for k in range(len(trajectory.t) - 1):
@@ -78,6 +88,50 @@ def _check_plan(problem: Problem, trajectory: Trajectory) -> None:
 def test_a_plan_is_collision_free_on_the_path_within_the_limits(name: str) -> None:
     problem = load_scenario(name).problem
     _check_plan(problem, plan(problem, "global"))
+
+
+def _sharp_corner(**changes: Any) -> dict[str, Any]:
+    """The Panda's flange along two sides of a square at 0.5 m/s, turning 90 degrees at the
+    corner: at the nominal schedule the tip's velocity turns within one 10 ms step (about 70
+    m/s^2), far beyond what Franka's joint acceleration limits allow."""
+    data = load_scenario("robots/panda-spheres").spec.model_dump(exclude_none=True)
+    data["name"] = "panda-corner"
+    data["path"].update(
+        waypoints=[[0.45, 0.0, 0.45], [0.45, 0.0, 0.30]], step=0.005, speed=0.5, tolerance=0.002
+    )
+    data["obstacles"] = [{"center": [0.2, 0.3, 0.8], "radius": 0.05}]
+    data.update(changes)
+    return data
+
+
+def test_a_sharp_corner_is_slowed_to_the_acceleration_limits() -> None:
+    problem = Scenario.from_dict(_sharp_corner()).problem
+    trajectory = plan(problem, "global")
+    _check_plan(problem, trajectory)  # every interior step within the acceleration limits
+    # it was slowed where the limits asked for it, and says so
+    slowed = np.flatnonzero(trajectory.limit_scale < 1.0)
+    assert len(slowed) and all(trajectory.limit_kind[k] == "acceleration" for k in slowed)
+    assert np.all(trajectory.limiting_joint[slowed] >= 0)
+    assert "slowed on" in trajectory.reason
+    assert summarize(problem, trajectory)["max_interior_accel_ratio"] <= 1 + 1e-9
+
+
+def test_a_plan_longer_than_max_steps_is_a_step_limit() -> None:
+    problem = load_scenario("paper/case1").problem
+    nominal = len(problem.path.nominal_points()[0]) - 1
+    short = dataclasses.replace(problem, max_steps=nominal - 5)
+    trajectory = plan(short, "global")
+    assert trajectory.status == "step_limit"
+    assert trajectory.reason == f"step limit of {nominal - 5} reached"
+    assert trajectory.steps == nominal - 5 and trajectory.waypoints_reached == 0
+    assert plan(dataclasses.replace(problem, max_steps=nominal), "global").reached
+    # the Panda's corner slowed: within the nominal steps, not within the slowed ones
+    corner = Scenario.from_dict(_sharp_corner()).problem
+    steps = plan(corner, "global").steps
+    nominal = len(corner.path.nominal_points()[0]) - 1
+    assert steps > nominal
+    cut = plan(dataclasses.replace(corner, max_steps=steps - 1), "global")
+    assert cut.status == "step_limit" and cut.steps == steps - 1
 
 
 def test_a_full_pose_path_is_planned_with_the_orientation() -> None:
