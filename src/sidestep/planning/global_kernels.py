@@ -43,6 +43,8 @@ class LayerSearch(NamedTuple):
         q: the samples kept at each layer, shape (L, K, n) (rows past ``counts`` unused).
         counts: samples kept per layer, shape (L,).
         parent: each sample's predecessor in the layer before (its row), shape (L, K).
+        motion: each sample's motion from its predecessor, shape (L, K, n) (layer 0: the
+            motion before the start, `search_layers`'s ``accel``).
         cost: the cheapest chain's cost up to each sample, shape (L, K).
         depth: layers with samples (L when the whole path was planned).
         failure: `FOUND`, or why layer ``depth`` has none.
@@ -54,6 +56,7 @@ class LayerSearch(NamedTuple):
     q: FloatArray
     counts: IntArray
     parent: IntArray
+    motion: FloatArray
     cost: FloatArray
     depth: int
     failure: int
@@ -199,6 +202,14 @@ def _within_speed(a: FloatArray, b: FloatArray, max_step: FloatArray) -> bool:
 
 
 @njit(cache=True)
+def _within_accel(a: FloatArray, b: FloatArray, before: FloatArray, room: FloatArray) -> bool:
+    """The motion a -> b differs from the motion ``before`` by at most ``room`` at every joint
+    (its acceleration limit times dt^2: the finite-difference acceleration of
+    `sidestep.planning.metrics.joint_accelerations` within the limit)."""
+    return bool(np.all(np.abs(b - a - before) <= room))
+
+
+@njit(cache=True)
 def _cheapest_parent(
     chain: ChainArrays,
     levers: tuple[FloatArray, float],
@@ -210,17 +221,23 @@ def _cheapest_parent(
     times: tuple[float, float],
     scales: FloatArray,
     max_step: FloatArray,
+    accel: tuple[FloatArray, FloatArray, bool],
 ) -> tuple[int, float]:
     """The sample of the layer before (rows of ``previous``, shape (k, n)) through which q is
     reached cheapest, and that cost (cost so far plus the motion's metric length squared), among
-    those within the speed limits whose straight motion to q the sweep finds clear (swept
-    against the spheres that can reach the arm within the step, `nearby_spheres`); (-1, inf)
-    if none. Candidates are swept cheapest first, so the first clear one is the answer; after
-    `CONNECT_TRIES` blocked ones the sample counts as unreachable."""
+    those within the speed limits (and, where ``accel`` = (room, the samples' own motions
+    shape (k, n), checked) says so, the acceleration limits, `_within_accel`) whose straight
+    motion to q the sweep finds clear (swept against the spheres that can reach the arm within
+    the step, `nearby_spheres`); (-1, inf) if none. Candidates are swept cheapest first, so the
+    first clear one is the answer; after `CONNECT_TRIES` blocked ones the sample counts as
+    unreachable."""
+    room, motions_before, checked = accel
     k = previous.shape[0]
     costs = np.full(k, np.inf)
     for a in range(k):
-        if _within_speed(previous[a], q, max_step):
+        if _within_speed(previous[a], q, max_step) and (
+            not checked or _within_accel(previous[a], q, motions_before[a], room)
+        ):
             costs[a] = previous_cost[a] + _metric_distance_sq(previous[a], q, scales)
     for a in np.argsort(costs)[:CONNECT_TRIES]:
         if not np.isfinite(costs[a]):
@@ -338,6 +355,7 @@ def search_layers(
     q0: FloatArray,
     joint_box: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
     metric: tuple[FloatArray, FloatArray],
+    accel: tuple[FloatArray, FloatArray, bool],
     draws: tuple[FloatArray, FloatArray],
     numbers: tuple[int, float, float, float, float, float, float, float, float, float],
 ) -> LayerSearch:
@@ -355,6 +373,16 @@ def search_layers(
     chain is the sum of its motions' squared metric lengths plus, at every sample, ``penalty``
     times (1 - clearance / band)^2 where the clearance is below ``band``.
 
+    With acceleration limits (``accel``'s room finite at some joint), a sample carries the
+    motion that reached it, and the search keeps them: each seed from a sample of layer k - 1
+    is that sample moved on by its own motion (constant velocity), the pushes and random offsets
+    are cut to half the room, and a sample is linked only where its motion differs from its
+    predecessor's by at most the room (`_within_accel`; from layer 1 on if the start is tied to
+    a motion before it, from layer 2 on otherwise). Each sample keeps one predecessor, so the
+    chain found keeps the limits but is the cheapest only among the chains the samples' own
+    predecessors allow (a greedy dynamic programme: the exact one would need a state per pair of
+    samples, K^2 per layer and K^3 links).
+
     Args:
         chain_fields: `ChainArrays` (a position or a full-pose task), as a plain tuple.
         levers: `sidestep.planning.sweep.levers`.
@@ -367,6 +395,9 @@ def search_layers(
             (lower, upper), each shape (n,), finite.
         metric: the law's joint scales s_j (`joint_scales`), and how far each joint may move
             between two layers (its speed limit times dt), each shape (n,).
+        accel: each joint's acceleration limit times dt^2 (inf: none; all inf: the search above
+            without motions), the motion before q0 (shape (n,)), and whether the first motion
+            is tied to it.
         draws: offsets, shape (L, 2 samples, n), standard normal; random seeds, shape (L, r, n),
             uniform in [0, 1).
         numbers: samples (K), the IK's position and orientation tolerances, its damping,
@@ -382,8 +413,12 @@ def search_layers(
     tolerances = (tolerance, angular_tolerance)
     ik_steps = (damping, largest, length)
     scales, max_step = metric
+    room, start_motion, tied = accel
+    extrapolate = bool(np.any(np.isfinite(room)))
+    nudge = np.minimum(spread * scales, 0.5 * room)
     layers, n = targets.shape[0], q0.shape[0]
     q = np.zeros((layers, samples, n))
+    motion = np.zeros((layers, samples, n))
     counts = np.zeros(layers, dtype=np.int64)
     parent = np.full((layers, samples), -1, dtype=np.int64)
     cost = np.full((layers, samples), np.inf)
@@ -391,10 +426,13 @@ def search_layers(
     centers = np.empty((s, 3))
     velocities = np.empty((s, 3))
     q[0, 0] = q0
+    if tied:
+        motion[0, 0] = start_motion
     counts[0], cost[0, 0] = 1, 0.0
     randoms = seeds.shape[1]
     tried = 2 * samples + randoms
     candidates = np.empty((tried, n))
+    before = np.empty(n)
     solved = clear = 0
     for k in range(1, layers):
         spheres_at(motions.times, motions.points, motions.first, times[k], centers, velocities)
@@ -405,10 +443,18 @@ def search_layers(
             seed = candidates[c]
             if c < 2 * samples:
                 seed[:] = previous[c % count]
+                if extrapolate:
+                    seed += motion[k - 1, c % count]
                 if count <= c < 2 * count:
+                    before[:] = seed
                     push_away(chain, seed, centers, radii, scales, spread)
+                    if extrapolate:
+                        seed[:] = before + np.minimum(np.maximum(seed - before, -nudge), nudge)
                 elif c >= 2 * count:
-                    seed += spread * offsets[k, c] * scales
+                    if extrapolate:
+                        seed += offsets[k, c] * nudge
+                    else:
+                        seed += spread * offsets[k, c] * scales
                 near = True
             else:
                 seed[:] = box_low + seeds[k, c - 2 * samples] * (box_high - box_low)
@@ -428,6 +474,7 @@ def search_layers(
         reached = np.full(tried, np.inf)
         parents = np.full(tried, -1, dtype=np.int64)
         clearances = np.full(tried, np.inf)
+        checked = extrapolate and (k > 1 or tied)
         clear = 0
         for c in range(tried):
             if not found[c]:
@@ -447,6 +494,7 @@ def search_layers(
                 (times[k - 1], times[k]),
                 scales,
                 max_step,
+                (room, motion[k - 1, :count], checked),
             )
             if a >= 0:
                 shortfall = max(0.0, 1.0 - clearances[c] / band) if band > 0 else 0.0
@@ -457,10 +505,11 @@ def search_layers(
             failure = NO_CONNECTION
             if clear == 0:
                 failure = NO_SOLUTION if solved == 0 else NO_CLEAR_SAMPLE
-            return LayerSearch(q, counts, parent, cost, k, failure, tried, solved, clear)
+            return LayerSearch(q, counts, parent, motion, cost, k, failure, tried, solved, clear)
         for i in range(kept.shape[0]):
             q[k, i] = candidates[kept[i]]
             parent[k, i] = parents[kept[i]]
+            motion[k, i] = q[k, i] - previous[parents[kept[i]]]
             cost[k, i] = reached[kept[i]]
         counts[k] = kept.shape[0]
-    return LayerSearch(q, counts, parent, cost, layers, FOUND, tried, solved, clear)
+    return LayerSearch(q, counts, parent, motion, cost, layers, FOUND, tried, solved, clear)

@@ -115,13 +115,22 @@ def plan_global(
     targets, pursued = path.nominal_points()
     times = start_time + np.arange(len(targets), dtype=float) * path.dt
     searched = min(len(targets), problem.max_steps + 1)
-    arguments = _search_arguments(problem, targets[:searched], times[:searched])
+    n = chain.n_joints
+    room = np.asarray(chain.acceleration_limits, dtype=float) * path.dt**2
+    tied = start_velocity is not None
+    start = np.zeros(n) if start_velocity is None else np.asarray(start_velocity) * path.dt
+    free = _search_arguments(
+        problem, targets[:searched], times[:searched], (np.full(n, np.inf), np.zeros(n), False)
+    )
+    limited: tuple = (*free[:10], (room, start, tied), *free[11:])  # type: ignore[type-arg]
     diagnostics = Diagnostics(chain, problem.params, path.dt)
     # compile (or load) the kernels before timing, so wall_time_s is planning time
-    _compile(problem, arguments)
-    diagnostics.command(np.zeros(chain.n_joints), problem.q0, problem.obstacles.at(start_time))
+    _compile(problem, free)
+    diagnostics.command(np.zeros(n), problem.q0, problem.obstacles.at(start_time))
     started = time.perf_counter()
-    found = search_layers(*arguments)
+    found = search_layers(*limited) if np.isfinite(room).any() else None
+    if found is None or found.failure != FOUND:
+        found = search_layers(*free)
     timed = timed_rows(problem, _cheapest_chain(found), start_time, start_velocity)
     blocked = tip_envelope_blocked(problem, targets, times)
     return _trajectory(
@@ -236,8 +245,14 @@ def tip_envelope_blocked(
     return None
 
 
-def _search_arguments(problem: Problem, targets: FloatArray, times: FloatArray) -> tuple:  # type: ignore[type-arg]
-    """`search_layers`'s arguments for the problem (its resolution from ``problem.params``)."""
+def _search_arguments(
+    problem: Problem,
+    targets: FloatArray,
+    times: FloatArray,
+    accel: tuple[FloatArray, FloatArray, bool],
+) -> tuple:  # type: ignore[type-arg]
+    """`search_layers`'s arguments for the problem (its resolution from ``problem.params``),
+    ``accel`` as it takes it."""
     chain, path, obstacles, params = problem.chain, problem.path, problem.obstacles, problem.params
     n, samples = chain.n_joints, params.global_samples
     scales = joint_scales(chain, params.joint_weights)
@@ -276,6 +291,7 @@ def _search_arguments(problem: Problem, targets: FloatArray, times: FloatArray) 
         np.array(problem.q0, dtype=float),
         (np.asarray(chain.lower), np.asarray(chain.upper), *_sampling_box(problem)),
         (scales, max_step),
+        accel,
         draws,
         numbers,
     )
@@ -285,7 +301,7 @@ def _first_layers(arguments: tuple) -> tuple:  # type: ignore[type-arg]
     """The same arguments cut to the first two layers (to compile the kernel on)."""
     cut = list(arguments)
     cut[4], cut[5], cut[6] = arguments[4][:2], arguments[5][:2], arguments[6][:2]
-    cut[10] = tuple(draw[:2] for draw in arguments[10])
+    cut[11] = tuple(draw[:2] for draw in arguments[11])
     return tuple(cut)
 
 

@@ -163,6 +163,21 @@ def _forward(
 
 
 @njit(cache=True)
+def _keeps_limits(samples: FloatArray, room: FloatArray, start: FloatArray, tied: bool) -> bool:
+    """Whether the chain at one sample per row already keeps the limits: every motion within
+    ``room`` of the one before (the first of ``start`` when ``tied``)."""
+    n = samples.shape[1]
+    before = start.copy()
+    for k in range(samples.shape[0] - 1):
+        for j in range(n):
+            step = samples[k + 1, j] - samples[k, j]
+            if (k > 0 or tied) and abs(step - before[j]) > room[j]:
+                return False
+            before[j] = step
+    return True
+
+
+@njit(cache=True)
 def retime_chain(
     samples: FloatArray,
     room: FloatArray,
@@ -185,6 +200,8 @@ def retime_chain(
     """
     if samples.shape[0] == 1:
         return np.zeros(1), True
+    if samples.shape[0] <= max_rows and _keeps_limits(samples, room, start, tied):
+        return np.arange(samples.shape[0]).astype(np.float64), True
     factor = 1.0
     for _ in range(ROUNDS):
         s, rows = _forward(samples, room, factor, start, tied, max_rows)
