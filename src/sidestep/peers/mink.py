@@ -56,10 +56,10 @@ import mujoco
 import numpy as np
 import qpsolvers
 
+from sidestep.control.diagnostics import Diagnostics
 from sidestep.control.methods import AvoidanceParams, VelocityCommand
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.peers.common import (
-    Diagnostics,
     capsule_frames,
     check_inputs,
     influence_distances,

@@ -65,10 +65,10 @@ from roboticstoolbox import ET, Link
 from roboticstoolbox.robot.Robot import Robot
 from spatialgeometry.geom.Shape import aabb_corners
 
+from sidestep.control.diagnostics import Diagnostics
 from sidestep.control.methods import AvoidanceParams, VelocityCommand
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.peers.common import (
-    Diagnostics,
     capsule_frames,
     check_inputs,
     influence_distances,

@@ -29,9 +29,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sidestep.control.diagnostics import Diagnostics
 from sidestep.control.methods import joint_scales
 from sidestep.geometry.distance import point_segment_distance
-from sidestep.peers.common import Diagnostics
 from sidestep.planning.global_kernels import (
     FOUND,
     NO_CLEAR_SAMPLE,
