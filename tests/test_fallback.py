@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +14,8 @@ from sidestep.planning.planner import plan as plan_one
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import clearances, first_collision_between
 from sidestep.planning.trajectory import Trajectory
+
+DATA = Path(__file__).parent / "data"
 
 
 def test_where_gp_wadv_gets_through_it_is_gp_wadv() -> None:
@@ -68,13 +71,38 @@ def test_where_gp_wadv_stalls_the_global_planner_takes_over(
     np.testing.assert_allclose(both.q[:-1] + both.qd[:-1] * dt, both.q[1:], atol=1e-12)
     assert np.linalg.norm(both.tip[-1] - problem.path.points[-1]) <= problem.path.tolerance
     assert both.waypoints_reached == 1
-    for k in range(len(both.t) - 1):
-        c0 = float(clearances(problem.chain, both.q[k], problem.obstacles, both.t[k]).min())
-        hit = first_collision_between(
-            problem.chain, problem.obstacles, both.q[k], both.q[k + 1], both.t[k], both.t[k + 1], c0
-        )
-        assert c0 > 0 and hit is None
+    _assert_clear(problem, both)
     assert summarize(problem, both)["segments"][1] == {"method": "global", "first_step": 10}
+
+
+def _assert_clear(problem: Problem, trajectory: Trajectory) -> None:
+    """Every row clear of the spheres, and every step by the public sweep."""
+    for k in range(len(trajectory.t) - 1):
+        q0, q1, t0, t1 = trajectory.q[k], trajectory.q[k + 1], trajectory.t[k], trajectory.t[k + 1]
+        c0 = float(clearances(problem.chain, q0, problem.obstacles, t0).min())
+        hit = first_collision_between(problem.chain, problem.obstacles, q0, q1, t0, t1, c0)
+        assert c0 > 0 and hit is None
+
+
+def test_a_rescued_panda_plan_keeps_the_acceleration_limits_through_the_handover() -> None:
+    """panda-beside-path-0000 of the comparison (gp-wadv stalls after step 86; before the
+    global planner kept acceleration limits, the rescued plan peaked at 3.1 times Franka's)."""
+    problem = load_scenario(DATA / "panda-beside-path-0000.yaml").problem
+    both = plan(problem, "gp-wadv+global")
+    assert both.status == "reached", both.reason
+    (_, _), (second, switch) = both.segments
+    assert second == "global" and switch > 0
+    dt, limits = problem.path.dt, problem.chain.acceleration_limits
+    # the handover: gp-wadv's last velocity, then the global plan's first
+    assert np.linalg.norm(both.qd[switch - 1]) > 0
+    assert np.all(np.abs(both.qd[switch] - both.qd[switch - 1]) / dt <= limits * (1 + 1e-9))
+    # and every interior step, from finite differences of the rows
+    accelerations = np.abs(np.diff(both.q[:-1], n=2, axis=0)) / dt**2
+    assert np.all(accelerations <= limits * (1 + 1e-9))
+    np.testing.assert_allclose(both.q[:-1] + both.qd[:-1] * dt, both.q[1:], atol=1e-12)
+    assert summarize(problem, both)["max_interior_accel_ratio"] <= 1 + 1e-9
+    assert both.steps <= problem.max_steps
+    _assert_clear(problem, both)
 
 
 def test_a_stall_the_global_planner_cannot_leave_stays_a_stall(

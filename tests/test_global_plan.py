@@ -142,6 +142,14 @@ def test_a_full_pose_path_is_planned_with_the_orientation() -> None:
     _check_plan(problem, plan(problem, "global"))
 
 
+def test_the_rail_pose_scenario_is_planned_past_its_sphere() -> None:
+    """robots/panda-rail-pose with its sphere (not found before the search carried each
+    sample's motion: its samples died at path point 361 of 630, where the forearm passes the
+    sphere)."""
+    problem = load_scenario("robots/panda-rail-pose").problem
+    _check_plan(problem, plan(problem, "global"))
+
+
 def test_nominal_orientations_turn_no_faster_than_the_angular_speed() -> None:
     path = load_scenario("robots/panda-rail-pose").problem.path
     rotations = Rotation.from_matrix(path.nominal_rotations())
