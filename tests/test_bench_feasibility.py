@@ -45,6 +45,9 @@ def _records() -> list[dict[str, Any]]:
 def test_labels() -> None:
     records = _records()
     assert [label(r) for r in records[:4]] == [FEASIBLE, INFEASIBLE, NOT_FOUND, FEASIBLE]
+    # a chain longer than the scenario's max_steps proves nothing either way
+    assert label(_run("e", "global@16", "step_limit", "step limit of 40 reached")) == NOT_FOUND
+    assert label(_run("e", "global@16", "diverged")) == "error"
 
 
 def test_success_on_the_feasible_tasks_beside_the_raw_rate() -> None:

@@ -3,7 +3,8 @@
 A task is labelled by a run of the global planner (`sidestep.planning.global_plan`) at one
 resolution (samples per path point): ``feasible`` when it found a chain (a proof: the chain is
 checked), ``infeasible`` when the tip's own envelope meets a sphere on the path (a proof, at any
-resolution), ``not found`` when no chain exists at that resolution (no proof either way). These
+resolution), ``not found`` when no chain exists at that resolution, or the chain (slowed to the
+acceleration limits) needs more than the scenario's ``max_steps`` (no proof either way). These
 are *strict* labels: the tip on the path at every path point. A local method such as gp-wadv may
 still reach a task labelled otherwise by leaving the path inside a safety zone; the report counts
 those apart.
@@ -35,6 +36,8 @@ def label(record: Record) -> str:
     if record["status"] == "no_plan":
         reason = str(record.get("reason", ""))
         return INFEASIBLE if reason.startswith(PROVABLY_INFEASIBLE) else NOT_FOUND
+    if record["status"] == "step_limit":
+        return NOT_FOUND
     return "error"
 
 
