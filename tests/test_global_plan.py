@@ -17,7 +17,7 @@ from sidestep import Controller, Scenario, load_scenario, plan, summarize
 from sidestep.cli import main
 from sidestep.control.methods import get_method
 from sidestep.planning.global_kernels import solve_tip_pose
-from sidestep.planning.global_plan import PROVABLY_INFEASIBLE, joint_speeds
+from sidestep.planning.global_plan import PROVABLY_INFEASIBLE, joint_speeds, plan_global_relaxed
 from sidestep.planning.path import TipPath
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import (
@@ -41,7 +41,7 @@ def _check_plan(problem: Problem, trajectory: Trajectory) -> None:
     nominal point where the plan keeps the nominal schedule), the joint position, speed and
     acceleration limits."""
     assert trajectory.status == "reached", trajectory.reason
-    chain, path, obstacles = problem.chain, problem.path, problem.obstacles
+    chain, path = problem.chain, problem.path
     dt = path.dt
     points, _ = path.nominal_points()
     np.testing.assert_allclose(trajectory.t, np.arange(len(trajectory.t)) * dt)
@@ -72,6 +72,12 @@ def _check_plan(problem: Problem, trajectory: Trajectory) -> None:
     np.testing.assert_allclose(trajectory.q[:-1] + trajectory.qd[:-1] * dt, trajectory.q[1:])
     accelerations = np.abs(np.diff(trajectory.q, n=2, axis=0)) / dt**2
     assert np.all(accelerations <= chain.acceleration_limits * (1 + 1e-9))
+    _check_clear(problem, trajectory)
+
+
+def _check_clear(problem: Problem, trajectory: Trajectory) -> None:
+    """Dense clearances inside every step of a plan, and the public sweep."""
+    chain, obstacles = problem.chain, problem.obstacles
     if not len(obstacles):
         return
     for k in range(len(trajectory.t) - 1):
@@ -148,6 +154,37 @@ def test_the_rail_pose_scenario_is_planned_past_its_sphere() -> None:
     sphere)."""
     problem = load_scenario("robots/panda-rail-pose").problem
     _check_plan(problem, plan(problem, "global"))
+
+
+@pytest.mark.parametrize("name", ["paper/dynamic", "robustness/fast-obstacle"])
+def test_the_relaxed_label_lets_the_tip_leave_the_path_inside_a_zone(name: str) -> None:
+    """Strictly infeasible (the tip's own path crosses the sphere at its nominal time), feasible
+    relaxed: the tip off the path only inside a safety zone, and there no farther than the
+    zone's edge straight out from the sphere's centre."""
+    problem = load_scenario(name).problem
+    assert plan(problem, "global").reason.startswith(PROVABLY_INFEASIBLE)
+    trajectory = plan_global_relaxed(problem)
+    assert trajectory.status == "reached", trajectory.reason
+    assert trajectory.method == "global-relaxed"
+    _check_clear(problem, trajectory)
+    path = problem.path
+    points, _ = path.nominal_points()
+    assert len(trajectory.t) == len(points)  # the planar arm has no acceleration limits
+    rows = problem.chain.position_rows
+    for tip, point, t in zip(trajectory.tip, points, trajectory.t, strict=True):
+        off = np.linalg.norm(tip - point)
+        if off <= path.tolerance:
+            continue
+        spheres = problem.obstacles.at(float(t))
+        centre_distance = np.linalg.norm(spheres.centers[:, rows] - point, axis=1)
+        room = spheres.safety_radii - centre_distance
+        assert off <= room.max() + path.tolerance
+    assert path.deviation(trajectory.tip).max() > 10 * path.tolerance  # it did leave the path
+
+
+def test_a_strictly_feasible_task_is_feasible_relaxed_with_the_same_plan() -> None:
+    problem = load_scenario("paper/case1").problem
+    np.testing.assert_array_equal(plan_global_relaxed(problem).q, plan(problem, "global").q)
 
 
 def test_nominal_orientations_turn_no_faster_than_the_angular_speed() -> None:

@@ -387,10 +387,12 @@ def search_layers(
         chain_fields: `ChainArrays` (a position or a full-pose task), as a plain tuple.
         levers: `sidestep.planning.sweep.levers`.
         motion_fields: the spheres' `MotionArrays`; radii, shape (s,).
-        targets: the path points' positions, shape (L, m_p); rotations: their orientations,
-            shape (L, 3, 3) (read for a full-pose task only); times: their nominal times,
-            shape (L,).
-        q0: the start, shape (n,) (its tip is ``targets[0]``).
+        targets: the path points' positions, shape (L, T, m_p): T targets per point, candidate c
+            aiming at target c mod T (T = 1 for the strict label; the relaxed one's
+            alternatives, `sidestep.planning.global_plan.relaxed_targets`); rotations: their
+            orientations, shape (L, 3, 3) (read for a full-pose task only); times: their
+            nominal times, shape (L,).
+        q0: the start, shape (n,) (its tip is ``targets[0, 0]``).
         joint_box: the joint limits (lower, upper), then the box random seeds are drawn in
             (lower, upper), each shape (n,), finite.
         metric: the law's joint scales s_j (`joint_scales`), and how far each joint may move
@@ -461,7 +463,7 @@ def search_layers(
                 near = False
             found[c] = solve_tip_pose(
                 chain,
-                targets[k],
+                targets[k, c % targets.shape[1]],
                 rotations[k],
                 seed,
                 scales,

@@ -74,6 +74,10 @@ IK_LARGEST_ERROR = 0.1
 #: The seed of the random draws (a plan is reproducible).
 SEED = 0
 
+#: The relaxed label's targets inside a safety zone: shares of the way from the path point to
+#: the zone's edge, straight out from the sphere's centre (`relaxed_targets`).
+RELAXED_SHARES = (0.0, 0.5, 1.0)
+
 #: How the reason of a task shown infeasible whatever the resolution begins.
 PROVABLY_INFEASIBLE = "provably infeasible"
 
@@ -94,11 +98,29 @@ _WHY = {
 }
 
 
+def plan_global_relaxed(
+    problem: Problem,
+    method: str = "global-relaxed",
+    start_time: float = 0.0,
+    start_velocity: FloatArray | None = None,
+) -> Trajectory:
+    """The *relaxed* label's plan: the strict plan (`plan_global`) if there is one, else the
+    search with the relaxed targets (`relaxed_targets`: inside a safety zone the tip may leave
+    the path toward the zone's edge, as gp-wadv's tip deviation steers it), so a task feasible
+    strictly is feasible relaxed at every resolution (the relaxed search alone shares its
+    candidates among the targets and could miss it)."""
+    strict = plan_global(problem, method, start_time, start_velocity)
+    if strict.reached:
+        return strict
+    return plan_global(problem, method, start_time, start_velocity, relaxed=True)
+
+
 def plan_global(
     problem: Problem,
     method: str = "global",
     start_time: float = 0.0,
     start_velocity: FloatArray | None = None,
+    relaxed: bool = False,
 ) -> Trajectory:
     """The cheapest collision-free chain of samples along the problem's path (module docstring),
     a position path or a full pose, timed within the acceleration limits (`timed_rows`) and
@@ -110,6 +132,8 @@ def plan_global(
         start_velocity: the joint velocity the arm has at q0 (the handover from another
             method), shape (n,): the plan's first motion keeps the acceleration limits from it;
             None: a start from rest, not an interior step.
+        relaxed: the relaxed label (`relaxed_targets`) in place of the strict one (the tip on
+            every path point).
     """
     chain, path = problem.chain, problem.path
     targets, pursued = path.nominal_points()
@@ -119,8 +143,9 @@ def plan_global(
     room = np.asarray(chain.acceleration_limits, dtype=float) * path.dt**2
     tied = start_velocity is not None
     start = np.zeros(n) if start_velocity is None else np.asarray(start_velocity) * path.dt
+    aims = relaxed_targets(problem, targets, times) if relaxed else targets[:, None, :]
     free = _search_arguments(
-        problem, targets[:searched], times[:searched], (np.full(n, np.inf), np.zeros(n), False)
+        problem, aims[:searched], times[:searched], (np.full(n, np.inf), np.zeros(n), False)
     )
     limited: tuple = (*free[:10], (room, start, tied), *free[11:])  # type: ignore[type-arg]
     diagnostics = Diagnostics(chain, problem.params, path.dt)
@@ -132,7 +157,7 @@ def plan_global(
     if found is None or found.failure != FOUND:
         found = search_layers(*free)
     timed = timed_rows(problem, _cheapest_chain(found), start_time, start_velocity)
-    blocked = tip_envelope_blocked(problem, targets, times)
+    blocked = None if relaxed else tip_envelope_blocked(problem, targets, times)
     return _trajectory(
         problem, method, (found, timed), (times, pursued), diagnostics, blocked, started
     )
@@ -204,6 +229,37 @@ def timed_rows(
     return TimedRows(q, progress, complete, why)
 
 
+def relaxed_targets(problem: Problem, points: FloatArray, times: FloatArray) -> FloatArray:
+    """The relaxed label's targets at every path point, shape (L, T, m), T =
+    len(`RELAXED_SHARES`): where the point lies inside a sphere's safety zone at its nominal
+    time (the deepest such zone), the point moved straight out from the sphere's centre by each
+    share of its distance to the zone's edge (0: the point itself, 1: on the edge), as gp-wadv's
+    tip deviation steers the tip toward the zone's edge; elsewhere the point, T times.
+
+    Args:
+        points: the path points, shape (L, m); times: their nominal times, shape (L,).
+    """
+    chain, obstacles = problem.chain, problem.obstacles
+    shares = np.asarray(RELAXED_SHARES)
+    out = np.repeat(points[:, None, :], len(shares), axis=1)
+    if not len(obstacles):
+        return out
+    rows = chain.position_rows
+    point = np.zeros(3)
+    for k, (target, t) in enumerate(zip(points, times, strict=True)):
+        point[rows] = target[: len(rows)]
+        spheres = obstacles.at(float(t))
+        away = point - spheres.centers
+        distance = np.linalg.norm(away, axis=1)
+        depth = spheres.safety_radii - distance
+        j = int(np.argmax(depth))
+        if depth[j] <= 0 or distance[j] == 0:
+            continue
+        direction = (away[j] / distance[j])[rows]
+        out[k, :, : len(rows)] = target[: len(rows)] + np.outer(shares * depth[j], direction)
+    return out
+
+
 def tip_envelope_blocked(
     problem: Problem, targets: FloatArray, times: FloatArray
 ) -> tuple[int, int, int] | None:
@@ -252,7 +308,7 @@ def _search_arguments(
     accel: tuple[FloatArray, FloatArray, bool],
 ) -> tuple:  # type: ignore[type-arg]
     """`search_layers`'s arguments for the problem (its resolution from ``problem.params``),
-    ``accel`` as it takes it."""
+    ``targets`` (shape (L, T, m)) and ``accel`` as it takes them."""
     chain, path, obstacles, params = problem.chain, problem.path, problem.obstacles, problem.params
     n, samples = chain.n_joints, params.global_samples
     scales = joint_scales(chain, params.joint_weights)
@@ -285,7 +341,7 @@ def _search_arguments(
         levers(chain),
         tuple(obstacles.motion_arrays()),
         spheres.radii,
-        np.ascontiguousarray(targets[:, : len(chain.position_rows)]),
+        np.ascontiguousarray(targets[:, :, : len(chain.position_rows)]),
         np.ascontiguousarray(rotations),
         np.ascontiguousarray(times),
         np.array(problem.q0, dtype=float),
