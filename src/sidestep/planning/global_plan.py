@@ -17,6 +17,13 @@ sidestep's own kernels (`sidestep.planning.global_kernels`):
 * dynamic programming for the chain of least joint motion (squared lengths in the law's joint
   metric, `joint_scales`) plus a clearance term.
 
+Where the robot has acceleration limits the search carries each sample's motion and links only
+motions within them (`search_layers`); where that finds no chain, the chain of the search
+without them is timed within them along its own joint path (`timed_rows`,
+`sidestep.planning.retime`), the tip slowed where it must be. A plan longer than ``max_steps``
+is cut there (status ``step_limit``). The relaxed label (`plan_global_relaxed`) lets the tip
+leave the path inside a safety zone, toward the zone's edge (`relaxed_targets`).
+
 The answer is an ordinary `Trajectory` (status ``reached``), or status ``no_plan`` with the
 layer where the graph ends and why: no chain exists *at this sampling resolution*, which is not
 a proof that none exists.
