@@ -39,9 +39,9 @@ def panda_plan(repeats: int) -> list[str]:
     problem = load_scenario(PANDA).problem
     problem = dataclasses.replace(problem, path=dataclasses.replace(problem.path, step=PANDA_STEP))
     lines = [
-        "| samples per point | path points | status | median (s) | min-max (s) | "
-        "planning only, median (s) | min clearance |",
-        "|---|---|---|---|---|---|---|",
+        "| samples per point | path points | rows (slowed to the acceleration limits) | status "
+        "| median (s) | min-max (s) | planning only, median (s) | min clearance |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for samples in RESOLUTIONS:
         sampled = _at(problem, samples)
@@ -53,7 +53,8 @@ def panda_plan(repeats: int) -> list[str]:
             times.append(time.perf_counter() - start)
             planning.append(trajectory.wall_time_s)
         lines.append(
-            f"| {samples} | {len(trajectory.t)} | {trajectory.status} | "
+            f"| {samples} | {len(problem.path.nominal_points()[0])} | {len(trajectory.t)} "
+            f"({int((trajectory.limit_scale < 1).sum())}) | {trajectory.status} | "
             f"{statistics.median(times):.2f} | {min(times):.2f}-{max(times):.2f} | "
             f"{statistics.median(planning):.2f} | {trajectory.min_clearance.min():.3g} |"
         )
