@@ -13,11 +13,11 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from sidestep import Controller, Scenario, load_scenario, plan
+from sidestep import Controller, Scenario, load_scenario, plan, summarize
 from sidestep.cli import main
 from sidestep.control.methods import get_method
 from sidestep.planning.global_kernels import solve_tip_pose
-from sidestep.planning.global_plan import PROVABLY_INFEASIBLE, joint_speeds
+from sidestep.planning.global_plan import PROVABLY_INFEASIBLE, joint_speeds, plan_global_relaxed
 from sidestep.planning.path import TipPath
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import (
@@ -37,31 +37,47 @@ SUB_STEPS = 20
 
 def _check_plan(problem: Problem, trajectory: Trajectory) -> None:
     """A reached global plan, checked with what the planner did not use to make it: dense
-    clearances inside every step and the public sweep, the tip against the nominal points, the
-    joint position and speed limits."""
+    clearances inside every step and the public sweep, the tip against the path (on each
+    nominal point where the plan keeps the nominal schedule), the joint position, speed and
+    acceleration limits."""
     assert trajectory.status == "reached", trajectory.reason
-    chain, path, obstacles = problem.chain, problem.path, problem.obstacles
+    chain, path = problem.chain, problem.path
     dt = path.dt
     points, _ = path.nominal_points()
-    assert len(trajectory.t) == len(points)
-    np.testing.assert_allclose(trajectory.t, np.arange(len(points)) * dt)
+    np.testing.assert_allclose(trajectory.t, np.arange(len(trajectory.t)) * dt)
     np.testing.assert_allclose(trajectory.q[0], problem.q0)
-    # the tip, from an FK pass of its own, on each nominal point within the path's tolerance
-    for q, point in zip(trajectory.q, points, strict=True):
-        _, origins, _ = joint_poses(chain.arrays(), q)
-        assert np.linalg.norm(origins[-1, chain.position_rows] - point) <= path.tolerance
+    if np.all(trajectory.limit_scale == 1.0):  # the nominal schedule: one row per path point
+        assert len(trajectory.t) == len(points)
+        # the tip, from an FK pass of its own, on each nominal point within the path's tolerance
+        for q, point in zip(trajectory.q, points, strict=True):
+            _, origins, _ = joint_poses(chain.arrays(), q)
+            assert np.linalg.norm(origins[-1, chain.position_rows] - point) <= path.tolerance
+    else:  # slowed for the acceleration limits: more rows, the tip still on the path
+        assert len(trajectory.t) > len(points)
+        assert set(trajectory.limit_kind) == {"", "acceleration"}
+    _, origins, _ = joint_poses(chain.arrays(), trajectory.q[-1])
+    assert np.linalg.norm(origins[-1, chain.position_rows] - points[-1]) <= path.tolerance
     assert path.deviation(trajectory.tip).max() <= path.tolerance
-    if path.has_orientation:  # and turned to the orientation slerped there
+    if path.has_orientation and np.all(trajectory.limit_scale == 1.0):
         turns = Rotation.from_matrix(trajectory.tip_rotation).inv() * Rotation.from_matrix(
             path.nominal_rotations()
         )
         assert turns.magnitude().max() <= path.angular_tolerance
-    # limits: positions, and each joint's speed over every step
+    # limits: positions, each joint's speed over every step, its acceleration at every interior
+    # step (finite differences of the rows, as the summary measures it)
     assert np.all(trajectory.q >= chain.lower - 1e-12)
     assert np.all(trajectory.q <= chain.upper + 1e-12)
     speeds = np.abs(np.diff(trajectory.q, axis=0)) / dt
     assert np.all(speeds <= joint_speeds(problem) * (1 + 1e-9))
     np.testing.assert_allclose(trajectory.q[:-1] + trajectory.qd[:-1] * dt, trajectory.q[1:])
+    accelerations = np.abs(np.diff(trajectory.q, n=2, axis=0)) / dt**2
+    assert np.all(accelerations <= chain.acceleration_limits * (1 + 1e-9))
+    _check_clear(problem, trajectory)
+
+
+def _check_clear(problem: Problem, trajectory: Trajectory) -> None:
+    """Dense clearances inside every step of a plan, and the public sweep."""
+    chain, obstacles = problem.chain, problem.obstacles
     if not len(obstacles):
         return
     for k in range(len(trajectory.t) - 1):
@@ -80,12 +96,95 @@ def test_a_plan_is_collision_free_on_the_path_within_the_limits(name: str) -> No
     _check_plan(problem, plan(problem, "global"))
 
 
+def _sharp_corner(**changes: Any) -> dict[str, Any]:
+    """The Panda's flange along two sides of a square at 0.5 m/s, turning 90 degrees at the
+    corner: at the nominal schedule the tip's velocity turns within one 10 ms step (about 70
+    m/s^2), far beyond what Franka's joint acceleration limits allow."""
+    data = load_scenario("robots/panda-spheres").spec.model_dump(exclude_none=True)
+    data["name"] = "panda-corner"
+    data["path"].update(
+        waypoints=[[0.45, 0.0, 0.45], [0.45, 0.0, 0.30]], step=0.005, speed=0.5, tolerance=0.002
+    )
+    data["obstacles"] = [{"center": [0.2, 0.3, 0.8], "radius": 0.05}]
+    data.update(changes)
+    return data
+
+
+def test_a_sharp_corner_is_slowed_to_the_acceleration_limits() -> None:
+    problem = Scenario.from_dict(_sharp_corner()).problem
+    trajectory = plan(problem, "global")
+    _check_plan(problem, trajectory)  # every interior step within the acceleration limits
+    # it was slowed where the limits asked for it, and says so
+    slowed = np.flatnonzero(trajectory.limit_scale < 1.0)
+    assert len(slowed) and all(trajectory.limit_kind[k] == "acceleration" for k in slowed)
+    assert np.all(trajectory.limiting_joint[slowed] >= 0)
+    assert "slowed on" in trajectory.reason
+    assert summarize(problem, trajectory)["max_interior_accel_ratio"] <= 1 + 1e-9
+
+
+def test_a_plan_longer_than_max_steps_is_a_step_limit() -> None:
+    problem = load_scenario("paper/case1").problem
+    nominal = len(problem.path.nominal_points()[0]) - 1
+    short = dataclasses.replace(problem, max_steps=nominal - 5)
+    trajectory = plan(short, "global")
+    assert trajectory.status == "step_limit"
+    assert trajectory.reason == f"step limit of {nominal - 5} reached"
+    assert trajectory.steps == nominal - 5 and trajectory.waypoints_reached == 0
+    assert plan(dataclasses.replace(problem, max_steps=nominal), "global").reached
+    # the Panda's corner slowed: within the nominal steps, not within the slowed ones
+    corner = Scenario.from_dict(_sharp_corner()).problem
+    steps = plan(corner, "global").steps
+    nominal = len(corner.path.nominal_points()[0]) - 1
+    assert steps > nominal
+    cut = plan(dataclasses.replace(corner, max_steps=steps - 1), "global")
+    assert cut.status == "step_limit" and cut.steps == steps - 1
+
+
 def test_a_full_pose_path_is_planned_with_the_orientation() -> None:
     data = read_document("robots/panda-rail-pose")[0]
     data["obstacles"] = [{"center": [1.5, 0.8, 0.8], "radius": 0.05}]  # out of the way
     problem = Scenario.from_dict(data).problem
     assert problem.chain.task_dim == 6
     _check_plan(problem, plan(problem, "global"))
+
+
+def test_the_rail_pose_scenario_is_planned_past_its_sphere() -> None:
+    """robots/panda-rail-pose with its sphere (not found before the search carried each
+    sample's motion: its samples died at path point 361 of 630, where the forearm passes the
+    sphere)."""
+    problem = load_scenario("robots/panda-rail-pose").problem
+    _check_plan(problem, plan(problem, "global"))
+
+
+@pytest.mark.parametrize("name", ["paper/dynamic", "robustness/fast-obstacle"])
+def test_the_relaxed_label_lets_the_tip_leave_the_path_inside_a_zone(name: str) -> None:
+    """Strictly infeasible (the tip's own path crosses the sphere at its nominal time), feasible
+    relaxed: the tip off the path only inside a safety zone, and there no farther than the
+    zone's edge straight out from the sphere's centre."""
+    problem = load_scenario(name).problem
+    assert plan(problem, "global").reason.startswith(PROVABLY_INFEASIBLE)
+    trajectory = plan_global_relaxed(problem)
+    assert trajectory.status == "reached", trajectory.reason
+    assert trajectory.method == "global-relaxed"
+    _check_clear(problem, trajectory)
+    path = problem.path
+    points, _ = path.nominal_points()
+    assert len(trajectory.t) == len(points)  # the planar arm has no acceleration limits
+    rows = problem.chain.position_rows
+    for tip, point, t in zip(trajectory.tip, points, trajectory.t, strict=True):
+        off = np.linalg.norm(tip - point)
+        if off <= path.tolerance:
+            continue
+        spheres = problem.obstacles.at(float(t))
+        centre_distance = np.linalg.norm(spheres.centers[:, rows] - point, axis=1)
+        room = spheres.safety_radii - centre_distance
+        assert off <= room.max() + path.tolerance
+    assert path.deviation(trajectory.tip).max() > 10 * path.tolerance  # it did leave the path
+
+
+def test_a_strictly_feasible_task_is_feasible_relaxed_with_the_same_plan() -> None:
+    problem = load_scenario("paper/case1").problem
+    np.testing.assert_array_equal(plan_global_relaxed(problem).q, plan(problem, "global").q)
 
 
 def test_nominal_orientations_turn_no_faster_than_the_angular_speed() -> None:

@@ -43,6 +43,8 @@ class LayerSearch(NamedTuple):
         q: the samples kept at each layer, shape (L, K, n) (rows past ``counts`` unused).
         counts: samples kept per layer, shape (L,).
         parent: each sample's predecessor in the layer before (its row), shape (L, K).
+        motion: each sample's motion from its predecessor, shape (L, K, n) (layer 0: the
+            motion before the start, `search_layers`'s ``accel``).
         cost: the cheapest chain's cost up to each sample, shape (L, K).
         depth: layers with samples (L when the whole path was planned).
         failure: `FOUND`, or why layer ``depth`` has none.
@@ -54,6 +56,7 @@ class LayerSearch(NamedTuple):
     q: FloatArray
     counts: IntArray
     parent: IntArray
+    motion: FloatArray
     cost: FloatArray
     depth: int
     failure: int
@@ -199,6 +202,14 @@ def _within_speed(a: FloatArray, b: FloatArray, max_step: FloatArray) -> bool:
 
 
 @njit(cache=True)
+def _within_accel(a: FloatArray, b: FloatArray, before: FloatArray, room: FloatArray) -> bool:
+    """The motion a -> b differs from the motion ``before`` by at most ``room`` at every joint
+    (its acceleration limit times dt^2: the finite-difference acceleration of
+    `sidestep.planning.metrics.joint_accelerations` within the limit)."""
+    return bool(np.all(np.abs(b - a - before) <= room))
+
+
+@njit(cache=True)
 def _cheapest_parent(
     chain: ChainArrays,
     levers: tuple[FloatArray, float],
@@ -210,44 +221,85 @@ def _cheapest_parent(
     times: tuple[float, float],
     scales: FloatArray,
     max_step: FloatArray,
+    accel: tuple[FloatArray, FloatArray, bool],
 ) -> tuple[int, float]:
     """The sample of the layer before (rows of ``previous``, shape (k, n)) through which q is
     reached cheapest, and that cost (cost so far plus the motion's metric length squared), among
-    those within the speed limits whose straight motion to q the sweep finds clear (swept
-    against the spheres that can reach the arm within the step, `nearby_spheres`); (-1, inf)
-    if none. Candidates are swept cheapest first, so the first clear one is the answer; after
-    `CONNECT_TRIES` blocked ones the sample counts as unreachable."""
+    those within the speed limits (and, where ``accel`` = (room, the samples' own motions
+    shape (k, n), checked) says so, the acceleration limits, `_within_accel`) whose straight
+    motion to q the sweep finds clear (swept against the spheres that can reach the arm within
+    the step, `nearby_spheres`); (-1, inf) if none. Candidates are swept cheapest first, so the
+    first clear one is the answer; after `CONNECT_TRIES` blocked ones the sample counts as
+    unreachable."""
+    room, motions_before, checked = accel
     k = previous.shape[0]
     costs = np.full(k, np.inf)
     for a in range(k):
-        if _within_speed(previous[a], q, max_step):
+        if _within_speed(previous[a], q, max_step) and (
+            not checked or _within_accel(previous[a], q, motions_before[a], room)
+        ):
             costs[a] = previous_cost[a] + _metric_distance_sq(previous[a], q, scales)
-    offsets, reach = levers
     for a in np.argsort(costs)[:CONNECT_TRIES]:
         if not np.isfinite(costs[a]):
             break
-        if radii.shape[0] == 0:
-            return a, costs[a]
-        near, near_radii, near_clearance = nearby_spheres(
-            chain, offsets, reach, motions, radii, previous[a], q, times[0], times[1]
-        )
-        if near_radii.shape[0] == 0:
-            return a, costs[a]
-        _, t_hit, _ = sweep_step(
-            chain,
-            offsets,
-            reach,
-            near,
-            near_radii,
-            previous[a],
-            q,
-            times[0],
-            times[1],
-            near_clearance,
-        )
-        if np.isnan(t_hit):
+        if motion_clear(chain, levers, motions, radii, previous[a], q, times):
             return a, costs[a]
     return -1, np.inf
+
+
+@njit(cache=True)
+def motion_clear(
+    chain: ChainArrays,
+    levers: tuple[FloatArray, float],
+    motions: MotionArrays,
+    radii: FloatArray,
+    q0: FloatArray,
+    q1: FloatArray,
+    times: tuple[float, float],
+) -> bool:
+    """Whether the sweep (`sweep_step`, against the spheres that can reach the arm within the
+    step, `nearby_spheres`) proves the straight joint motion q0 -> q1 (each shape (n,)) over
+    ``times`` clear of every sphere; q0 itself is taken to be clear."""
+    if radii.shape[0] == 0:
+        return True
+    offsets, reach = levers
+    near, near_radii, near_clearance = nearby_spheres(
+        chain, offsets, reach, motions, radii, q0, q1, times[0], times[1]
+    )
+    if near_radii.shape[0] == 0:
+        return True
+    _, t_hit, _ = sweep_step(
+        chain, offsets, reach, near, near_radii, q0, q1, times[0], times[1], near_clearance
+    )
+    return bool(np.isnan(t_hit))
+
+
+@njit(cache=True)
+def first_blocked_row(
+    chain_fields: tuple,  # type: ignore[type-arg]
+    levers: tuple[FloatArray, float],
+    motion_fields: tuple[FloatArray, FloatArray, IntArray],
+    radii: FloatArray,
+    q: FloatArray,
+    times: FloatArray,
+) -> int:
+    """The first row of a plan (``q`` shape (N, n) at ``times`` shape (N,)) that is not clear
+    of every sphere, or whose motion to the next row the sweep (`motion_clear`) does not prove
+    clear; -1 if there is none."""
+    chain = ChainArrays(*chain_fields)
+    motions = MotionArrays(*motion_fields)
+    s = radii.shape[0]
+    centers = np.empty((s, 3))
+    velocities = np.empty((s, 3))
+    for k in range(q.shape[0]):
+        spheres_at(motions.times, motions.points, motions.first, times[k], centers, velocities)
+        if min_clearance(chain, q[k], centers, radii) <= 0:
+            return k
+        if k + 1 < q.shape[0] and not motion_clear(
+            chain, levers, motions, radii, q[k], q[k + 1], (times[k], times[k + 1])
+        ):
+            return k
+    return -1
 
 
 @njit(cache=True)
@@ -303,6 +355,7 @@ def search_layers(
     q0: FloatArray,
     joint_box: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
     metric: tuple[FloatArray, FloatArray],
+    accel: tuple[FloatArray, FloatArray, bool],
     draws: tuple[FloatArray, FloatArray],
     numbers: tuple[int, float, float, float, float, float, float, float, float, float],
 ) -> LayerSearch:
@@ -320,18 +373,33 @@ def search_layers(
     chain is the sum of its motions' squared metric lengths plus, at every sample, ``penalty``
     times (1 - clearance / band)^2 where the clearance is below ``band``.
 
+    With acceleration limits (``accel``'s room finite at some joint), a sample carries the
+    motion that reached it, and the search keeps them: each seed from a sample of layer k - 1
+    is that sample moved on by its own motion (constant velocity), the pushes and random offsets
+    are cut to half the room, and a sample is linked only where its motion differs from its
+    predecessor's by at most the room (`_within_accel`; from layer 1 on if the start is tied to
+    a motion before it, from layer 2 on otherwise). Each sample keeps one predecessor, so the
+    chain found keeps the limits but is the cheapest only among the chains the samples' own
+    predecessors allow (a greedy dynamic programme: the exact one would need a state per pair of
+    samples, K^2 per layer and K^3 links).
+
     Args:
         chain_fields: `ChainArrays` (a position or a full-pose task), as a plain tuple.
         levers: `sidestep.planning.sweep.levers`.
         motion_fields: the spheres' `MotionArrays`; radii, shape (s,).
-        targets: the path points' positions, shape (L, m_p); rotations: their orientations,
-            shape (L, 3, 3) (read for a full-pose task only); times: their nominal times,
-            shape (L,).
-        q0: the start, shape (n,) (its tip is ``targets[0]``).
+        targets: the path points' positions, shape (L, T, m_p): T targets per point, candidate c
+            aiming at target c mod T (T = 1 for the strict label; the relaxed one's
+            alternatives, `sidestep.planning.global_plan.relaxed_targets`); rotations: their
+            orientations, shape (L, 3, 3) (read for a full-pose task only); times: their
+            nominal times, shape (L,).
+        q0: the start, shape (n,) (its tip is ``targets[0, 0]``).
         joint_box: the joint limits (lower, upper), then the box random seeds are drawn in
             (lower, upper), each shape (n,), finite.
         metric: the law's joint scales s_j (`joint_scales`), and how far each joint may move
             between two layers (its speed limit times dt), each shape (n,).
+        accel: each joint's acceleration limit times dt^2 (inf: none; all inf: the search above
+            without motions), the motion before q0 (shape (n,)), and whether the first motion
+            is tied to it.
         draws: offsets, shape (L, 2 samples, n), standard normal; random seeds, shape (L, r, n),
             uniform in [0, 1).
         numbers: samples (K), the IK's position and orientation tolerances, its damping,
@@ -347,8 +415,12 @@ def search_layers(
     tolerances = (tolerance, angular_tolerance)
     ik_steps = (damping, largest, length)
     scales, max_step = metric
+    room, start_motion, tied = accel
+    extrapolate = bool(np.any(np.isfinite(room)))
+    nudge = np.minimum(spread * scales, 0.5 * room)
     layers, n = targets.shape[0], q0.shape[0]
     q = np.zeros((layers, samples, n))
+    motion = np.zeros((layers, samples, n))
     counts = np.zeros(layers, dtype=np.int64)
     parent = np.full((layers, samples), -1, dtype=np.int64)
     cost = np.full((layers, samples), np.inf)
@@ -356,10 +428,13 @@ def search_layers(
     centers = np.empty((s, 3))
     velocities = np.empty((s, 3))
     q[0, 0] = q0
+    if tied:
+        motion[0, 0] = start_motion
     counts[0], cost[0, 0] = 1, 0.0
     randoms = seeds.shape[1]
     tried = 2 * samples + randoms
     candidates = np.empty((tried, n))
+    before = np.empty(n)
     solved = clear = 0
     for k in range(1, layers):
         spheres_at(motions.times, motions.points, motions.first, times[k], centers, velocities)
@@ -370,17 +445,25 @@ def search_layers(
             seed = candidates[c]
             if c < 2 * samples:
                 seed[:] = previous[c % count]
+                if extrapolate:
+                    seed += motion[k - 1, c % count]
                 if count <= c < 2 * count:
+                    before[:] = seed
                     push_away(chain, seed, centers, radii, scales, spread)
+                    if extrapolate:
+                        seed[:] = before + np.minimum(np.maximum(seed - before, -nudge), nudge)
                 elif c >= 2 * count:
-                    seed += spread * offsets[k, c] * scales
+                    if extrapolate:
+                        seed += offsets[k, c] * nudge
+                    else:
+                        seed += spread * offsets[k, c] * scales
                 near = True
             else:
                 seed[:] = box_low + seeds[k, c - 2 * samples] * (box_high - box_low)
                 near = False
             found[c] = solve_tip_pose(
                 chain,
-                targets[k],
+                targets[k, c % targets.shape[1]],
                 rotations[k],
                 seed,
                 scales,
@@ -393,6 +476,7 @@ def search_layers(
         reached = np.full(tried, np.inf)
         parents = np.full(tried, -1, dtype=np.int64)
         clearances = np.full(tried, np.inf)
+        checked = extrapolate and (k > 1 or tied)
         clear = 0
         for c in range(tried):
             if not found[c]:
@@ -412,6 +496,7 @@ def search_layers(
                 (times[k - 1], times[k]),
                 scales,
                 max_step,
+                (room, motion[k - 1, :count], checked),
             )
             if a >= 0:
                 shortfall = max(0.0, 1.0 - clearances[c] / band) if band > 0 else 0.0
@@ -422,10 +507,11 @@ def search_layers(
             failure = NO_CONNECTION
             if clear == 0:
                 failure = NO_SOLUTION if solved == 0 else NO_CLEAR_SAMPLE
-            return LayerSearch(q, counts, parent, cost, k, failure, tried, solved, clear)
+            return LayerSearch(q, counts, parent, motion, cost, k, failure, tried, solved, clear)
         for i in range(kept.shape[0]):
             q[k, i] = candidates[kept[i]]
             parent[k, i] = parents[kept[i]]
+            motion[k, i] = q[k, i] - previous[parents[kept[i]]]
             cost[k, i] = reached[kept[i]]
         counts[k] = kept.shape[0]
-    return LayerSearch(q, counts, parent, cost, layers, FOUND, tried, solved, clear)
+    return LayerSearch(q, counts, parent, motion, cost, layers, FOUND, tried, solved, clear)

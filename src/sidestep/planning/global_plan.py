@@ -17,6 +17,13 @@ sidestep's own kernels (`sidestep.planning.global_kernels`):
 * dynamic programming for the chain of least joint motion (squared lengths in the law's joint
   metric, `joint_scales`) plus a clearance term.
 
+Where the robot has acceleration limits the search carries each sample's motion and links only
+motions within them (`search_layers`); where that finds no chain, the chain of the search
+without them is timed within them along its own joint path (`timed_rows`,
+`sidestep.planning.retime`), the tip slowed where it must be. A plan longer than ``max_steps``
+is cut there (status ``step_limit``). The relaxed label (`plan_global_relaxed`) lets the tip
+leave the path inside a safety zone, toward the zone's edge (`relaxed_targets`).
+
 The answer is an ordinary `Trajectory` (status ``reached``), or status ``no_plan`` with the
 layer where the graph ends and why: no chain exists *at this sampling resolution*, which is not
 a proof that none exists.
@@ -25,21 +32,24 @@ a proof that none exists.
 from __future__ import annotations
 
 import time
+from typing import NamedTuple
 
 import numpy as np
 
+from sidestep.control.diagnostics import Diagnostics
 from sidestep.control.methods import joint_scales
 from sidestep.geometry.distance import point_segment_distance
-from sidestep.peers.common import Diagnostics
 from sidestep.planning.global_kernels import (
     FOUND,
     NO_CLEAR_SAMPLE,
     NO_CONNECTION,
     NO_SOLUTION,
     LayerSearch,
+    first_blocked_row,
     search_layers,
 )
 from sidestep.planning.problem import Problem
+from sidestep.planning.retime import point_on_chain, retime_chain
 from sidestep.planning.sweep import levers
 from sidestep.planning.trajectory import Status, Trajectory
 from sidestep.robots.chain import PRISMATIC, FloatArray, IntArray
@@ -71,8 +81,22 @@ IK_LARGEST_ERROR = 0.1
 #: The seed of the random draws (a plan is reproducible).
 SEED = 0
 
+#: The relaxed label's targets inside a safety zone: shares of the way from the path point to
+#: the zone's edge, straight out from the sphere's centre (`relaxed_targets`).
+RELAXED_SHARES = (0.0, 0.5, 1.0)
+
 #: How the reason of a task shown infeasible whatever the resolution begins.
 PROVABLY_INFEASIBLE = "provably infeasible"
+
+#: Why a chain's rows stop short (`TimedRows.why`).
+STEP_LIMIT = "step limit"
+NO_TIMING = "no timing of the chain within the acceleration limits"
+NO_TIMING_FROM_START = (
+    "no timing of the chain within the acceleration limits from the velocity at its start"
+)
+SLOWED_INTO_A_SPHERE = (
+    "slowed to keep the acceleration limits, the chain is no longer proved clear of the spheres"
+)
 
 _WHY = {
     NO_SOLUTION: "no inverse-kinematics solution within the joint limits",
@@ -81,27 +105,166 @@ _WHY = {
 }
 
 
-def plan_global(problem: Problem, method: str = "global", start_time: float = 0.0) -> Trajectory:
+def plan_global_relaxed(
+    problem: Problem,
+    method: str = "global-relaxed",
+    start_time: float = 0.0,
+    start_velocity: FloatArray | None = None,
+) -> Trajectory:
+    """The *relaxed* label's plan: the strict plan (`plan_global`) if there is one, else the
+    search with the relaxed targets (`relaxed_targets`: inside a safety zone the tip may leave
+    the path toward the zone's edge, as gp-wadv's tip deviation steers it), so a task feasible
+    strictly is feasible relaxed at every resolution (the relaxed search alone shares its
+    candidates among the targets and could miss it)."""
+    strict = plan_global(problem, method, start_time, start_velocity)
+    if strict.reached:
+        return strict
+    return plan_global(problem, method, start_time, start_velocity, relaxed=True)
+
+
+def plan_global(
+    problem: Problem,
+    method: str = "global",
+    start_time: float = 0.0,
+    start_velocity: FloatArray | None = None,
+    relaxed: bool = False,
+) -> Trajectory:
     """The cheapest collision-free chain of samples along the problem's path (module docstring),
-    a position path or a full pose.
+    a position path or a full pose, timed within the acceleration limits (`timed_rows`) and
+    cut at the problem's ``max_steps`` (status ``step_limit``, as for the local loop).
 
     Args:
         start_time: s, the time of q0 (the spheres' schedule is read from there on: the rest
             of a plan another method began).
+        start_velocity: the joint velocity the arm has at q0 (the handover from another
+            method), shape (n,): the plan's first motion keeps the acceleration limits from it;
+            None: a start from rest, not an interior step.
+        relaxed: the relaxed label (`relaxed_targets`) in place of the strict one (the tip on
+            every path point).
     """
     chain, path = problem.chain, problem.path
     targets, pursued = path.nominal_points()
     times = start_time + np.arange(len(targets), dtype=float) * path.dt
-    arguments = _search_arguments(problem, targets, times)
+    searched = min(len(targets), problem.max_steps + 1)
+    n = chain.n_joints
+    room = np.asarray(chain.acceleration_limits, dtype=float) * path.dt**2
+    tied = start_velocity is not None
+    start = np.zeros(n) if start_velocity is None else np.asarray(start_velocity) * path.dt
+    aims = relaxed_targets(problem, targets, times) if relaxed else targets[:, None, :]
+    free = _search_arguments(
+        problem, aims[:searched], times[:searched], (np.full(n, np.inf), np.zeros(n), False)
+    )
+    limited: tuple = (*free[:10], (room, start, tied), *free[11:])  # type: ignore[type-arg]
     diagnostics = Diagnostics(chain, problem.params, path.dt)
     # compile (or load) the kernels before timing, so wall_time_s is planning time
-    search_layers(*_first_layers(arguments))
-    diagnostics.command(np.zeros(chain.n_joints), problem.q0, problem.obstacles.at(start_time))
+    _compile(problem, free)
+    diagnostics.command(np.zeros(n), problem.q0, problem.obstacles.at(start_time))
     started = time.perf_counter()
-    found = search_layers(*arguments)
-    q = _cheapest_chain(found)
-    blocked = tip_envelope_blocked(problem, targets, times)
-    return _trajectory(problem, method, found, q, (times, pursued), diagnostics, blocked, started)
+    found = search_layers(*limited) if np.isfinite(room).any() else None
+    if found is None or found.failure != FOUND:
+        found = search_layers(*free)
+    timed = timed_rows(problem, _cheapest_chain(found), start_time, start_velocity)
+    blocked = None if relaxed else tip_envelope_blocked(problem, targets, times)
+    return _trajectory(
+        problem, method, (found, timed), (times, pursued), diagnostics, blocked, started
+    )
+
+
+class TimedRows(NamedTuple):
+    """A chain placed along its joint path one row per dt (`timed_rows`).
+
+    Fields:
+        q: the rows' joint positions, shape (N, n).
+        progress: each row's place along the chain (sample k at k), shape (N,).
+        complete: whether the rows reach the chain's last sample (False: cut at max_steps, or
+            no timing found, or a row not clear).
+        why: "" when complete, else why not.
+    """
+
+    q: FloatArray
+    progress: FloatArray
+    complete: bool
+    why: str
+
+
+def timed_rows(
+    problem: Problem,
+    samples: FloatArray,
+    start_time: float,
+    start_velocity: FloatArray | None,
+) -> TimedRows:
+    """The chain ``samples`` (shape (L, n), one per path point at the nominal times) timed
+    within the chain's acceleration limits by `sidestep.planning.retime.retime_chain` (the joint
+    path kept, the tip slowed along it where a motion would change a joint's speed by more
+    than its limit over dt), at most ``max_steps + 1`` rows; where the rows leave the nominal
+    schedule they are checked again against the spheres on their own times
+    (`first_blocked_row`), and cut before the first that is not clear. A chain that already
+    keeps the limits is its own rows."""
+    chain, dt = problem.chain, problem.path.dt
+    limits = np.asarray(chain.acceleration_limits, dtype=float)
+    rows = problem.max_steps + 1
+    whole = np.arange(len(samples), dtype=float)
+    if not np.isfinite(limits).any():
+        cut = min(rows, len(samples))
+        why = "" if cut == len(samples) else STEP_LIMIT
+        return TimedRows(samples[:cut], whole[:cut], not why, why)
+    tied = start_velocity is not None
+    start = np.zeros(chain.n_joints) if start_velocity is None else start_velocity * dt
+    progress, complete = retime_chain(samples, limits * dt * dt, start, tied, rows)
+    if not len(progress):
+        why = NO_TIMING_FROM_START if tied else NO_TIMING
+        return TimedRows(samples[:1], whole[:1], False, why)
+    q = np.empty((len(progress), chain.n_joints))
+    for i, s in enumerate(progress):
+        point_on_chain(samples, float(s), q[i])
+    why = "" if complete else STEP_LIMIT
+    if len(progress) != len(samples) or not np.array_equal(progress, whole[: len(progress)]):
+        t = start_time + np.arange(len(q), dtype=float) * dt
+        obstacles = problem.obstacles
+        motions = obstacles.motion_arrays()
+        row = first_blocked_row(
+            tuple(chain.arrays()),
+            levers(chain),
+            (motions.times, motions.points, motions.first),
+            obstacles.at(start_time).radii,
+            q,
+            t,
+        )
+        if row >= 0:
+            q, progress, complete = q[: max(row, 1)], progress[: max(row, 1)], False
+            why = f"{SLOWED_INTO_A_SPHERE} at t = {t[row]:.6g} s"
+    return TimedRows(q, progress, complete, why)
+
+
+def relaxed_targets(problem: Problem, points: FloatArray, times: FloatArray) -> FloatArray:
+    """The relaxed label's targets at every path point, shape (L, T, m), T =
+    len(`RELAXED_SHARES`): where the point lies inside a sphere's safety zone at its nominal
+    time (the deepest such zone), the point moved straight out from the sphere's centre by each
+    share of its distance to the zone's edge (0: the point itself, 1: on the edge), as gp-wadv's
+    tip deviation steers the tip toward the zone's edge; elsewhere the point, T times.
+
+    Args:
+        points: the path points, shape (L, m); times: their nominal times, shape (L,).
+    """
+    chain, obstacles = problem.chain, problem.obstacles
+    shares = np.asarray(RELAXED_SHARES)
+    out = np.repeat(points[:, None, :], len(shares), axis=1)
+    if not len(obstacles):
+        return out
+    rows = chain.position_rows
+    point = np.zeros(3)
+    for k, (target, t) in enumerate(zip(points, times, strict=True)):
+        point[rows] = target[: len(rows)]
+        spheres = obstacles.at(float(t))
+        away = point - spheres.centers
+        distance = np.linalg.norm(away, axis=1)
+        depth = spheres.safety_radii - distance
+        j = int(np.argmax(depth))
+        if depth[j] <= 0 or distance[j] == 0:
+            continue
+        direction = (away[j] / distance[j])[rows]
+        out[k, :, : len(rows)] = target[: len(rows)] + np.outer(shares * depth[j], direction)
+    return out
 
 
 def tip_envelope_blocked(
@@ -145,8 +308,14 @@ def tip_envelope_blocked(
     return None
 
 
-def _search_arguments(problem: Problem, targets: FloatArray, times: FloatArray) -> tuple:  # type: ignore[type-arg]
-    """`search_layers`'s arguments for the problem (its resolution from ``problem.params``)."""
+def _search_arguments(
+    problem: Problem,
+    targets: FloatArray,
+    times: FloatArray,
+    accel: tuple[FloatArray, FloatArray, bool],
+) -> tuple:  # type: ignore[type-arg]
+    """`search_layers`'s arguments for the problem (its resolution from ``problem.params``),
+    ``targets`` (shape (L, T, m)) and ``accel`` as it takes them."""
     chain, path, obstacles, params = problem.chain, problem.path, problem.obstacles, problem.params
     n, samples = chain.n_joints, params.global_samples
     scales = joint_scales(chain, params.joint_weights)
@@ -179,12 +348,13 @@ def _search_arguments(problem: Problem, targets: FloatArray, times: FloatArray) 
         levers(chain),
         tuple(obstacles.motion_arrays()),
         spheres.radii,
-        np.ascontiguousarray(targets[:, : len(chain.position_rows)]),
+        np.ascontiguousarray(targets[:, :, : len(chain.position_rows)]),
         np.ascontiguousarray(rotations),
         np.ascontiguousarray(times),
         np.array(problem.q0, dtype=float),
         (np.asarray(chain.lower), np.asarray(chain.upper), *_sampling_box(problem)),
         (scales, max_step),
+        accel,
         draws,
         numbers,
     )
@@ -194,8 +364,24 @@ def _first_layers(arguments: tuple) -> tuple:  # type: ignore[type-arg]
     """The same arguments cut to the first two layers (to compile the kernel on)."""
     cut = list(arguments)
     cut[4], cut[5], cut[6] = arguments[4][:2], arguments[5][:2], arguments[6][:2]
-    cut[10] = tuple(draw[:2] for draw in arguments[10])
+    cut[11] = tuple(draw[:2] for draw in arguments[11])
     return tuple(cut)
+
+
+def _compile(problem: Problem, arguments: tuple) -> None:  # type: ignore[type-arg]
+    """Compile (or load) every kernel of a plan on a tiny one."""
+    search_layers(*_first_layers(arguments))
+    chain, q0 = problem.chain, np.array(problem.q0, dtype=float)
+    retime_chain(np.stack([q0, q0]), np.ones(chain.n_joints), q0, True, 2)
+    motions = problem.obstacles.motion_arrays()
+    first_blocked_row(
+        tuple(chain.arrays()),
+        levers(chain),
+        (motions.times, motions.points, motions.first),
+        problem.obstacles.at(0.0).radii,
+        np.stack([q0, q0]),
+        np.zeros(2),
+    )
 
 
 def joint_speeds(problem: Problem) -> FloatArray:
@@ -230,21 +416,24 @@ def _cheapest_chain(found: LayerSearch) -> FloatArray:
 def _trajectory(
     problem: Problem,
     method: str,
-    found: LayerSearch,
-    q: FloatArray,
+    plan: tuple[LayerSearch, TimedRows],
     schedule: tuple[FloatArray, IntArray],
     diagnostics: Diagnostics,
     blocked: tuple[int, int, int] | None,
     started: float,
 ) -> Trajectory:
-    """The chain as a `Trajectory`: row k at path point k's time (``schedule``: the times and
-    the waypoints pursued), its velocity the motion to row k + 1 over dt, the clearances and
-    active pairs from sidestep's own diagnostics."""
+    """The timed chain as a `Trajectory` (``plan``: what the search found and its rows): row i
+    at the nominal time of row i (``schedule``: the path points' times and the waypoints they
+    pursue), its velocity the motion to row i + 1 over dt, the clearances and active pairs from
+    sidestep's own diagnostics; ``limit_scale`` the share of a nominal step the row advances
+    along the chain, ``limit_kind`` "acceleration" where it is below 1."""
+    found, timed = plan
     chain, path, obstacles = problem.chain, problem.path, problem.obstacles
+    q = timed.q
     rows, n = q.shape
     dt = path.dt
     times, pursued = schedule
-    t = times[:rows].copy()
+    t = times[0] + np.arange(rows, dtype=float) * dt
     qd = np.zeros_like(q)
     qd[:-1] = np.diff(q, axis=0) / dt
     tip = np.empty((rows, len(chain.position_rows)))
@@ -261,12 +450,20 @@ def _trajectory(
             command.closest_sphere,
             command.n_active,
         )
-    waypoint_rows = np.searchsorted(pursued, np.arange(1, path.n_waypoints + 1), "right") - 1
+    waypoint_points = np.searchsorted(pursued, np.arange(1, path.n_waypoints + 1), "right") - 1
+    scale = np.ones(rows)
+    scale[:-1] = np.minimum(1.0, np.diff(timed.progress))
+    slowed = scale < 1.0
     samples = problem.params.global_samples
     status: Status = "no_plan"
-    if found.failure == FOUND:
+    if timed.why == STEP_LIMIT or (found.failure == FOUND and found.depth < len(pursued)):
+        status, reason = "step_limit", f"step limit of {problem.max_steps} reached"
+    elif found.failure == FOUND and timed.complete:
         status, reason = "reached", f"reached all waypoints ({path.n_waypoints})"
-        reason += f" (global plan, {samples} samples per layer)"
+        reason += f" (global plan, {samples} samples per layer"
+        reason += f", slowed on {int(slowed.sum())} steps)" if slowed.any() else ")"
+    elif found.failure == FOUND:
+        reason = f"a chain was found ({samples} samples per layer), but {timed.why}"
     else:
         reason = (
             f"no chain at this resolution ({samples} samples per layer): path point "
@@ -284,7 +481,7 @@ def _trajectory(
         method=method,
         status=status,
         reason=reason,
-        waypoints_reached=int(np.sum(waypoint_rows < rows)),
+        waypoints_reached=int(np.sum(waypoint_points <= timed.progress[-1])),
         t=t,
         q=q,
         qd=qd,
@@ -295,9 +492,19 @@ def _trajectory(
         priority=np.zeros(rows),
         n_active=active,
         tip_in_zone=np.zeros(rows, dtype=np.int64),
-        target=pursued[:rows].copy(),
-        limit_scale=np.ones(rows),
-        limiting_joint=np.full(rows, -1, dtype=np.int64),
-        limit_kind=("",) * rows,
+        target=pursued[np.ceil(timed.progress).astype(np.int64)],
+        limit_scale=scale,
+        limiting_joint=np.where(slowed, _hardest_joint(problem, q), -1),
+        limit_kind=tuple("acceleration" if flag else "" for flag in slowed),
         wall_time_s=time.perf_counter() - started,
     )
+
+
+def _hardest_joint(problem: Problem, q: FloatArray) -> IntArray:
+    """At every row of ``q`` (shape (N, n)), the joint whose velocity change from the motion
+    before to the motion after is largest against its acceleration limit, shape (N,) (0 where
+    the row has no motion before or after)."""
+    limits = np.asarray(problem.chain.acceleration_limits, dtype=float)
+    change = np.zeros_like(q)
+    change[1:-1] = np.abs(np.diff(q, n=2, axis=0)) / limits
+    return np.argmax(change, axis=1)
