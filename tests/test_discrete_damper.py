@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -112,3 +113,27 @@ def test_a_sphere_coming_faster_than_the_damper_allows_is_not_met_by_slowing_dow
     trajectory = plan(problem)
     assert trajectory.status == "reached", trajectory.reason
     assert trajectory.min_clearance.min() > 0.0
+
+
+def test_a_static_sphere_is_never_given_up_for_a_moving_one() -> None:
+    """Cluttered Panda scenario (suite panda-cluttered, seed 0, scenario 49): a sphere moving at
+    0.09 m/s drives the forearm toward a static one, and no slowed step keeps both bounds. The
+    one-period check once took the step with the largest least slack over all pairs, which gave
+    up the static sphere (contact at t = 7.9 s); it now keeps every static sphere out of the inner
+    half of the damper's margin, and only the moving sphere may reach the arm."""
+    from sidestep.planning.sweep import clearances
+
+    problem = load_scenario(Path(__file__).parent / "data" / "panda-cluttered-0049.yaml").problem
+    trajectory = plan(problem)
+    spheres = problem.obstacles.spheres
+    static = [j for j, s in enumerate(spheres) if s.motion.is_static]
+    assert static == [1, 2]
+    least = min(
+        clearances(problem.chain, q, problem.obstacles, float(t))[:, static].min()
+        for t, q in zip(trajectory.t, trajectory.q, strict=True)
+    )
+    assert least > 0.0
+    if trajectory.status != "reached":
+        hit = re.search(r"hit sphere (\d+)", trajectory.reason)
+        assert trajectory.status == "collision" and hit is not None, trajectory.reason
+        assert int(hit.group(1)) not in static

@@ -596,6 +596,10 @@ def _filter(
     filtered, mu, bound_mu = safety_filter(
         u, J, params.tip_weight, G, h, delta, lo, hi, params.filter_sweeps, tolerance
     )
+    # the box is hard: where the sweeps stop short of it (a stiff H makes the dual ascent slow:
+    # seen with a tip weight of 1e4, 2.4 times a joint's acceleration step), the nearest
+    # velocity inside it
+    filtered = np.minimum(np.maximum(filtered, lo), hi)
     joint, kind, strongest = -1, NO_LIMIT, 0.0
     for k in range(c):
         if mu[p + k] > strongest:
@@ -639,7 +643,10 @@ def _damped_step(
     do), that keeps it. Shape (n,), rad/s or length/s. If none does: the full step where only
     moving spheres make it fall short (slowing down does not keep a sphere that comes at the arm
     off; it only holds the arm in its way: measured, 10 collisions fewer in 100 Panda scenarios of
-    spheres crossing the elbow), else the trial with the largest least slack.
+    spheres crossing the elbow); else, of the trials that keep every static sphere out of the
+    inner half of the damper's margin (d_s), the one with the largest least slack; if none does,
+    the one that keeps the static spheres furthest. A static sphere's bound may give a little
+    for a moving one's, never its contact (tests/data/panda-cluttered-0049.yaml).
 
     The damper bounds each pair's closing speed at the start of the step (first order). Over a
     long period the links' rotation closes a distance at second order as well (a link turning
@@ -673,12 +680,14 @@ def _damped_step(
     d_stop = np.empty((n_bodies, n_spheres))
     h_start = np.empty((n_bodies, n_spheres))
     gamma = np.empty((n_bodies, n_spheres))
+    d_hard = np.empty((n_bodies, n_spheres))  # a static sphere's: half way from d_s to contact
     inside = np.empty((n_bodies, n_spheres), dtype=np.bool_)
     for b in range(n_bodies):
         for j in range(n_spheres):
             d_safe[b, j] = spheres.safety_radii[j] + chain.body_radii[b]
             contact = spheres.radii[j] + chain.body_radii[b]
             d_stop[b, j] = contact + DAMPER_MARGIN * (d_safe[b, j] - contact)
+            d_hard[b, j] = contact + 0.5 * DAMPER_MARGIN * (d_safe[b, j] - contact)
             d = distances[b, j]
             inside[b, j] = d < d_safe[b, j]
             h_start[b, j] = d - d_stop[b, j]
@@ -690,14 +699,16 @@ def _damped_step(
             _dot(spheres.velocities[j], spheres.velocities[j])
         )
     full = np.minimum(np.maximum(qd, low), high)
-    best, best_slack = full, -np.inf
     static_short = False  # whether the full step falls short on a static sphere
+    kept, kept_slack = full, -np.inf  # the best trial that keeps static spheres off d_hard
+    best, best_static = full, -np.inf  # the trial that keeps them furthest off it
     scale = 1.0
     for trial in range(6):
         if trial == 5:
             scale = 0.0
         step = full if trial == 0 else np.minimum(np.maximum(scale * qd, low), high)
         slack = np.inf
+        static_slack = np.inf
         for part in (0.5, 1.0):  # the middle of the step as well: a fast turn can pass through
             rotations, origins, _ = joint_poses(chain, q + (part * params.period) * step)
             new_starts, new_ends = body_segments(chain, rotations, origins)
@@ -717,14 +728,20 @@ def _damped_step(
                         allowed = (1.0 - part * gamma[b, j]) * h if h > 0.0 else h
                         short = d - d_stop[b, j] - allowed
                         slack = min(slack, short)
-                        if trial == 0 and short < 0.0 and sphere_moves[j] == 0.0:
-                            static_short = True
+                        if sphere_moves[j] == 0.0:
+                            static_slack = min(static_slack, d - d_hard[b, j])
+                            if trial == 0 and short < 0.0:
+                                static_short = True
         if slack >= 0.0:
             return step
-        if slack > best_slack:
-            best, best_slack = step, slack
+        if static_slack >= 0.0 and slack > kept_slack:
+            kept, kept_slack = step, slack
+        if static_slack > best_static:
+            best, best_static = step, static_slack
         scale *= 0.5
-    return best if static_short else full
+    if not static_short:
+        return full
+    return kept if kept_slack > -np.inf else best
 
 
 @njit(cache=True)

@@ -402,6 +402,12 @@ METHODS: dict[str, Method] = {
             planner="sidestep.planning.global_plan:plan_global",
         ),
         Method(
+            "global-relaxed",
+            "global plan whose tip may leave the path inside a safety zone, toward its edge "
+            "(the relaxed feasibility label)",
+            planner="sidestep.planning.global_plan:plan_global_relaxed",
+        ),
+        Method(
             "gp-wadv+global",
             "gp-wadv, and where it stalls the global planner for the rest of the path",
             planner="sidestep.planning.fallback:plan_with_fallback",

@@ -38,7 +38,8 @@ class Trajectory:
         tip_in_zone: the tip deviates inside a safety zone, shape (N,).
         target: index (1-based) of the waypoint pursued, shape (N,).
         limit_scale: the factor the commanded velocity was scaled by so that no joint passes a
-            speed or position limit, shape (N,) (1 where it was not scaled).
+            speed or position limit, shape (N,) (1 where it was not scaled); in a global plan
+            re-timed for the acceleration limits, the share of a path step the row advances.
         limiting_joint: the joint that set it, shape (N,) (-1 where none did).
         limit_kind: ``"position"``, ``"velocity"`` or ``"acceleration"`` for the limit that set
             it, ``""`` otherwise; a tuple of N strings.
