@@ -34,6 +34,30 @@ class ScenarioError(SidestepError):
         super().__init__(f"{where}: {reason}")
 
 
+class ShapeUnsupportedError(ScenarioError):
+    """A method asked to plan around an obstacle shape it cannot take (a box or a plane given
+    to a peer or to the global planner), raised where the method is chosen for the problem.
+
+    Attributes:
+        method: the method's name.
+        shape: the obstacle in words, e.g. ``"box 0"``.
+    """
+
+    def __init__(self, method: str, shape: str, methods: str) -> None:
+        self.method = method
+        self.shape = shape
+        self.methods = methods
+        super().__init__(
+            f"method {method!r}",
+            "",
+            f"cannot avoid {shape}: boxes and planes are avoided by the methods of sidestep's "
+            f"own kernel ({methods}); choose one of those, or give the obstacle as spheres",
+        )
+
+    def __reduce__(self) -> tuple[type, tuple[str, str, str]]:
+        return type(self), (self.method, self.shape, self.methods)
+
+
 class RobotModelError(SidestepError, ValueError):
     """A robot description that cannot be used (a URDF file, its links, a rail).
 

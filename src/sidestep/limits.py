@@ -19,6 +19,9 @@ MAX_DEPTH = 32
 MAX_NODES = 1_000_000
 #: Most spheres a scenario may hold (rings expanded).
 MAX_SPHERES = 100_000
+#: Most boxes, and most planes, a scenario may hold (each one is measured against every capsule
+#: at every step).
+MAX_SHAPES = 1_000
 #: Most planning steps a scenario may ask for (``max_steps``, ``stall_steps``).
 MAX_STEPS = 1_000_000_000
 #: Longest scenario name: it names a folder (with a staging prefix and suffix beside it), and

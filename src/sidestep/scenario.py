@@ -29,9 +29,10 @@ from sidestep.control.methods import METHODS, AvoidanceParams, NullspaceForm
 from sidestep.errors import RobotModelError, ScenarioError, brief, brief_repr
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
 from sidestep.geometry.rings import ring_count, sphere_ring
-from sidestep.limits import MAX_MAGNITUDE, MAX_NAME_LENGTH, MAX_SPHERES, MAX_STEPS
+from sidestep.geometry.shapes import Box, Plane, Shape
+from sidestep.limits import MAX_MAGNITUDE, MAX_NAME_LENGTH, MAX_SHAPES, MAX_SPHERES, MAX_STEPS
 from sidestep.planning.problem import Problem
-from sidestep.planning.sweep import clearances
+from sidestep.planning.sweep import clearances, shape_distances
 from sidestep.robots.chain import Chain
 from sidestep.robots.models import SLIDING_LINK_LENGTH_MM, builtin_arm, planar, sliding
 from sidestep.robots.urdf import CollisionModel, Rail, load_urdf
@@ -154,12 +155,19 @@ class PoseWaypoint(_Strict):
 
     def rotation(self) -> np.ndarray:
         """World-from-tip rotation matrix, shape (3, 3)."""
-        from scipy.spatial.transform import Rotation  # slow to import: pose paths only
+        return _rotation(self.quaternion, self.rpy)
 
-        if self.quaternion is not None:
-            return Rotation.from_quat(self.quaternion).as_matrix()
-        assert self.rpy is not None
-        return Rotation.from_euler("xyz", self.rpy).as_matrix()
+
+def _rotation(quaternion: list[float] | None, rpy: list[float] | None) -> np.ndarray:
+    """The rotation matrix (3, 3) of a quaternion (x, y, z, w) or of roll, pitch, yaw (rad, about
+    the fixed x, y, z axes, as in URDF); the identity if neither is given."""
+    from scipy.spatial.transform import Rotation  # slow to import: only where a file rotates
+
+    if quaternion is not None:
+        return np.asarray(Rotation.from_quat(quaternion).as_matrix())
+    if rpy is not None:
+        return np.asarray(Rotation.from_euler("xyz", rpy).as_matrix())
+    return np.eye(3)
 
 
 def _waypoint_kind(value: Any) -> str:
@@ -253,6 +261,50 @@ class RingSpec(_Zones):
     ring: RingGeometry
 
 
+class _Margins(_Strict):
+    safety_margin: Positive | None = None
+    full_priority_margin: NonNegative | None = None
+
+
+Quaternion = Annotated[list[Real], Field(min_length=4, max_length=4)]
+Rpy = Annotated[list[Real], Field(min_length=3, max_length=3)]
+
+
+class BoxSpec(_Margins):
+    """An oriented box: ``center``, ``size`` (edge lengths) or ``half_extents`` along its own
+    axes, and its orientation: ``rpy`` (roll, pitch, yaw in rad about the fixed x, y, z axes, as
+    in URDF) or ``quaternion`` (x, y, z, w) in space, ``angle`` (rad about +z) for a planar
+    arm; unrotated if none. Zones are margins from its surface."""
+
+    center: Vector
+    size: list[Positive] | None = None
+    half_extents: list[Positive] | None = None
+    rpy: Rpy | None = None
+    quaternion: Quaternion | None = None
+    angle: Real | None = None
+    motion: MotionSpec | None = None
+
+    @model_validator(mode="after")
+    def _one_each(self) -> BoxSpec:
+        if (self.size is None) == (self.half_extents is None):
+            raise ValueError("give exactly one of size and half_extents")
+        turns = [k for k in ("rpy", "quaternion", "angle") if getattr(self, k) is not None]
+        if len(turns) > 1:
+            raise ValueError(f"give at most one of rpy, quaternion and angle, got {turns}")
+        if self.quaternion is not None and not np.linalg.norm(self.quaternion) > 0:
+            raise ValueError("quaternion must be non-zero")
+        return self
+
+
+class PlaneSpec(_Margins):
+    """A half-space: a ``point`` on its plane and the ``normal`` pointing to the free side (a
+    line and its side for a planar arm). Zones are margins from the plane."""
+
+    point: Vector
+    normal: Vector
+    motion: MotionSpec | None = None
+
+
 def _obstacle_kind(value: Any) -> str:
     return "ring" if isinstance(value, dict) and "ring" in value else "sphere"
 
@@ -285,6 +337,8 @@ class AvoidanceSpec(_Strict):
     global_samples: Annotated[int, Field(ge=1, le=MAX_GLOBAL_SAMPLES)] = (
         AvoidanceParams.global_samples
     )
+    safety_margin: Positive | None = None
+    full_priority_margin: NonNegative | None = None
 
     @model_validator(mode="after")
     def _ordered(self) -> AvoidanceSpec:
@@ -305,6 +359,8 @@ class ScenarioSpec(_Strict):
     q0: Annotated[list[Real], Field(min_length=1)]
     path: PathSpec
     obstacles: list[ObstacleSpec] = Field(default_factory=list)
+    boxes: Annotated[list[BoxSpec], Field(max_length=MAX_SHAPES)] = Field(default_factory=list)
+    planes: Annotated[list[PlaneSpec], Field(max_length=MAX_SHAPES)] = Field(default_factory=list)
     avoidance: AvoidanceSpec
     method: str | None = None
     max_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 5000
@@ -461,7 +517,7 @@ class Scenario:
                         src, field, f"a scenario may hold at most {MAX_SPHERES} spheres"
                     )
                 center = _vector(src, f"{field}.center", item.center, dim)
-                motions = [self._motion(item, center, field, dim)]
+                motions = [self._motion(item.motion, center, field, dim)]
                 radius = item.radius
             else:
                 if dim != 3:
@@ -502,8 +558,9 @@ class Scenario:
             total += len(motions)
         return out
 
-    def _motion(self, item: SphereSpec, center: np.ndarray, field: str, dim: int) -> Motion:
-        motion = item.motion
+    def _motion(
+        self, motion: MotionSpec | None, center: np.ndarray, field: str, dim: int
+    ) -> Motion:
         if motion is None:
             return Motion.static(center)
         src = self.source
@@ -523,6 +580,65 @@ class Scenario:
                 src, f"{field}.motion.points[0].center", "at t = 0 it must equal the centre"
             )
         return Motion(np.array(times), np.array(points))
+
+    def _margins(self, item: _Margins, field: str) -> tuple[float, float]:
+        """A shape's safety and full-priority margins, its own or the scenario's defaults."""
+        defaults, src = self.spec.avoidance, self.source
+        safety = item.safety_margin or defaults.safety_margin
+        if safety is None:
+            raise ScenarioError(
+                src, f"{field}.safety_margin", "give it here or as avoidance.safety_margin"
+            )
+        full = item.full_priority_margin
+        inherited = full is None
+        if full is None:
+            full = defaults.full_priority_margin or 0.0
+        if full >= safety:
+            full_from = " (avoidance.full_priority_margin)" if inherited else ""
+            raise ScenarioError(
+                src,
+                f"{field}.full_priority_margin",
+                f"{full:g}{full_from} must be smaller than safety_margin {safety:g}",
+            )
+        return safety, full
+
+    def _shapes(self, dim: int) -> list[tuple[str, Shape]]:
+        """The boxes, then the planes, each with its field."""
+        src = self.source
+        out: list[tuple[str, Shape]] = []
+        for k, box in enumerate(self.spec.boxes):
+            field = f"boxes[{k}]"
+            center = _vector(src, f"{field}.center", box.center, dim)
+            if box.size is not None:
+                half = _vector(src, f"{field}.size", box.size, dim) / 2
+            else:
+                assert box.half_extents is not None
+                half = _vector(src, f"{field}.half_extents", box.half_extents, dim)
+            if dim == 2:
+                if box.rpy is not None or box.quaternion is not None:
+                    raise ScenarioError(
+                        src, field, "a planar arm's box turns by angle (rad about +z) only"
+                    )
+                turn = box.angle or 0.0
+                rotation = _rotation(None, [0.0, 0.0, turn])
+                half = np.append(half, half.max())  # the arm moves in z = 0: any depth will do
+            elif box.angle is not None:
+                raise ScenarioError(src, f"{field}.angle", "in space, give rpy or quaternion")
+            else:
+                rotation = _rotation(box.quaternion, box.rpy)
+            safety, full = self._margins(box, field)
+            motion = self._motion(box.motion, center, field, dim)
+            out.append((field, Box(motion, rotation, half, safety, full)))
+        for k, plane in enumerate(self.spec.planes):
+            field = f"planes[{k}]"
+            point = _vector(src, f"{field}.point", plane.point, dim)
+            normal = _vector(src, f"{field}.normal", plane.normal, dim)
+            if not np.linalg.norm(normal) > 0:
+                raise ScenarioError(src, f"{field}.normal", "must be non-zero")
+            safety, full = self._margins(plane, field)
+            motion = self._motion(plane.motion, point, field, dim)
+            out.append((field, Plane(motion, np.append(normal, 0.0)[:3], safety, full)))
+        return out
 
     def _build_problem(self) -> Problem:
         spec, src = self.spec, self.source
@@ -546,8 +662,11 @@ class Scenario:
                 src, "method", f"unknown method {brief_repr(spec.method)} (known: {known})"
             )
         located = self._spheres(dim)
-        obstacles = Obstacles(tuple(sphere for _, sphere in located))
-        fields = [field for field, _ in located]
+        shapes = self._shapes(dim)
+        obstacles = Obstacles(
+            tuple(sphere for _, sphere in located), tuple(shape for _, shape in shapes)
+        )
+        fields = [field for field, _ in located] + [field for field, _ in shapes]
         self._check_start(chain, q0, obstacles, fields)
         self._check_waypoints(chain, waypoints, obstacles, fields)
         a = spec.avoidance
@@ -648,7 +767,8 @@ class Scenario:
     def _check_waypoints(
         self, chain: Chain, waypoints: np.ndarray, obstacles: Obstacles, fields: list[str]
     ) -> None:
-        """No waypoint may lie inside a static sphere (the tip could never reach it)."""
+        """No waypoint may lie inside a static obstacle (the tip could never reach it)."""
+        self._check_waypoints_in_shapes(chain, waypoints, obstacles, fields)
         static = [k for k, sphere in enumerate(obstacles.spheres) if sphere.motion.is_static]
         if not static:
             return
@@ -660,6 +780,27 @@ class Scenario:
             if np.any(inside):
                 k = static[int(np.argmax(inside))]
                 raise ScenarioError(self.source, f"path.waypoints[{i}]", f"lies inside {fields[k]}")
+
+    def _check_waypoints_in_shapes(
+        self, chain: Chain, waypoints: np.ndarray, obstacles: Obstacles, fields: list[str]
+    ) -> None:
+        static = [k for k, shape in enumerate(obstacles.shapes) if shape.motion.is_static]
+        if not static:
+            return
+        shapes = obstacles.shapes_at(0.0)
+        points = np.zeros((len(waypoints), 3))
+        points[:, chain.position_rows] = waypoints
+        distances = shape_distances(
+            points, points, shapes.kinds, shapes.centers, shapes.rotations, shapes.half_extents
+        )
+        for i in range(len(waypoints)):
+            for k in static:
+                if distances[i, k] < chain.tip_radius or distances[i, k] == 0.0:
+                    raise ScenarioError(
+                        self.source,
+                        f"path.waypoints[{i}]",
+                        f"lies inside {fields[len(obstacles.spheres) + k]}",
+                    )
 
 
 def builtin_scenarios() -> dict[str, str]:

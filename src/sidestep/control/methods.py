@@ -53,6 +53,8 @@ from sidestep.control.law import (
 )
 from sidestep.errors import ControllerInputError, MethodUnavailableError
 from sidestep.geometry.obstacles import SphereArrays
+from sidestep.geometry.proxies import owner_of_proxies, with_proxies
+from sidestep.geometry.shapes import ShapeArrays
 from sidestep.robots.chain import PRISMATIC, Chain, FloatArray, IntArray
 
 NullspaceForm = Literal["derived", "literal"]
@@ -550,11 +552,17 @@ class Controller:
         xd_ee: FloatArray,
         spheres: SphereArrays,
         waypoint: FloatArray | None = None,
+        shapes: ShapeArrays | None = None,
     ) -> VelocityCommand:
         """The joint velocity and its diagnostics for joint positions q (n,) and tip velocity (m,).
 
         ``waypoint``, the tip position the command leads to (shape (2,) for a planar arm, (3,) in
         space), keeps the safety zones from holding the tip off it; None if not known.
+
+        ``shapes``, boxes and planes at this instant (`sidestep.geometry.shapes.ShapeArrays`,
+        e.g. `Obstacles.shapes_at`), are avoided as well, through their proxies
+        (`sidestep.geometry.proxies`); ``closest_sphere`` then counts them after the spheres
+        (shape k is ``s + k``).
 
         The controller remembers which way the tip goes round the safety zones it is in, until it
         leaves them, and the velocity it last commanded: where the robot has acceleration limits
@@ -584,6 +592,11 @@ class Controller:
         if code:
             item = "sphere" if code in SPHERE_PROBLEMS else "element"
             raise ControllerInputError(f"{PROBLEMS[code]} ({item} {where})")
+        n_shapes = 0 if shapes is None else len(shapes.kinds)
+        if shapes is not None and n_shapes:
+            if not all(np.all(np.isfinite(a)) for a in shapes):
+                raise ControllerInputError("shapes: every number must be finite")
+            arrays = tuple(with_proxies(self._arrays, q, SphereArrays(*arrays), shapes))
         out = joint_velocity_from_tuples(
             self._arrays_tuple,
             q,
@@ -595,6 +608,8 @@ class Controller:
             point,
         )
         qd, clearance, closest, total_priority, n_active, tip_in_zone, scale, joint, kind = out
+        if n_shapes:
+            owner_of_proxies(closest, s, n_shapes)
         return VelocityCommand(
             qd,
             clearance,

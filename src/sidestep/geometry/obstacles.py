@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from sidestep.frozen import KeepsArraysReadOnly
+from sidestep.geometry.shapes import Shape, ShapeArrays, static_shape_arrays
 from sidestep.robots.chain import FloatArray, IntArray
 
 
@@ -227,20 +228,46 @@ class Sphere:
             raise ValueError("full_priority_radius must be >= 0 and smaller than safety_radius")
 
 
+def _packed(motions: Sequence[Motion]) -> MotionArrays:
+    """The motions' timed points packed one after the other (read-only)."""
+    packed = MotionArrays(
+        np.concatenate([m.times for m in motions]) if motions else np.empty(0),
+        np.concatenate([m.points for m in motions]) if motions else np.empty((0, 3)),
+        np.cumsum([0] + [len(m.times) for m in motions]).astype(np.int64),
+    )
+    for array in packed:
+        array.setflags(write=False)
+    return packed
+
+
+def _ends_of(motions: Sequence[Motion]) -> FloatArray:
+    """Every motion's `Motion.end_time`, shape (s,) (read-only)."""
+    ends = np.array([m.end_time for m in motions], dtype=float)
+    ends.setflags(write=False)
+    return ends
+
+
 @dataclass(frozen=True, eq=False)
 class Obstacles(KeepsArraysReadOnly):
-    """A fixed set of spheres, evaluated in batch at any time (`at`).
+    """A fixed set of spheres and shapes, evaluated in batch at any time (`at`, `shapes_at`).
 
     Attributes:
         spheres: the spheres; a sphere's index here is the one every per-sphere result uses
-            (`Trajectory.closest_sphere`, the rows of `SphereArrays`).
+            (the rows of `SphereArrays`).
+        shapes: boxes and planes (`sidestep.geometry.shapes`). An obstacle's index (in
+            `Trajectory.closest_sphere`, obstacles.json) counts the spheres first, then the
+            shapes: shape k is obstacle ``len(spheres) + k``.
     """
 
     spheres: tuple[Sphere, ...]
+    shapes: tuple[Shape, ...] = ()
     _moving: tuple[int, ...] = field(init=False, repr=False)
     _static: SphereArrays = field(init=False, repr=False)
     _motions: MotionArrays = field(init=False, repr=False)
     _ends: FloatArray = field(init=False, repr=False)
+    _shape_static: ShapeArrays = field(init=False, repr=False)
+    _shape_motions: MotionArrays = field(init=False, repr=False)
+    _shape_ends: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         moving = tuple(k for k, s in enumerate(self.spheres) if not s.motion.is_static)
@@ -258,25 +285,52 @@ class Obstacles(KeepsArraysReadOnly):
         )
         object.__setattr__(self, "_static", static)
         motions = [sphere.motion for sphere in self.spheres]
-        packed = MotionArrays(
-            np.concatenate([m.times for m in motions]) if s else np.empty(0),
-            np.concatenate([m.points for m in motions]) if s else np.empty((0, 3)),
-            np.cumsum([0] + [len(m.times) for m in motions]).astype(np.int64),
-        )
-        for array in packed:
-            array.setflags(write=False)
-        object.__setattr__(self, "_motions", packed)
-        ends = np.array([m.end_time for m in motions], dtype=float)
-        ends.setflags(write=False)
-        object.__setattr__(self, "_ends", ends)
+        object.__setattr__(self, "_motions", _packed(motions))
+        object.__setattr__(self, "_ends", _ends_of(motions))
+        object.__setattr__(self, "shapes", tuple(self.shapes))
+        object.__setattr__(self, "_shape_static", static_shape_arrays(self.shapes))
+        shape_motions = [shape.motion for shape in self.shapes]
+        object.__setattr__(self, "_shape_motions", _packed(shape_motions))
+        object.__setattr__(self, "_shape_ends", _ends_of(shape_motions))
 
     def __len__(self) -> int:
-        return len(self.spheres)
+        """How many obstacles: spheres and shapes."""
+        return len(self.spheres) + len(self.shapes)
 
     @property
     def moving(self) -> bool:
-        """True if any sphere moves."""
-        return bool(self._moving)
+        """True if any sphere or shape moves."""
+        return bool(self._moving) or bool(np.any(np.isfinite(self._shape_ends)))
+
+    def label(self, index: int) -> str:
+        """Obstacle ``index`` in words: ``"sphere 3"``, ``"box 0"``, ``"plane 1"`` (each kind
+        counted on its own, as obstacles.json lists them)."""
+        s = len(self.spheres)
+        if index < s:
+            return f"sphere {index}"
+        kind = self.shapes[index - s].kind
+        return f"{kind} {sum(1 for sh in self.shapes[: index - s] if sh.kind == kind)}"
+
+    def shape_motion_arrays(self) -> MotionArrays:
+        """Every shape's motion, packed for the kernels (read-only; built once)."""
+        return self._shape_motions
+
+    def shape_motion_ends(self) -> FloatArray:
+        """Every shape's `Motion.end_time`, shape (S,) (read-only; built once)."""
+        return self._shape_ends
+
+    def shape_geometry(self) -> ShapeArrays:
+        """The shapes at their first positions and at rest (read-only; built once): the fields
+        that never change (kinds, rotations, half extents, margins) for the kernels."""
+        return self._shape_static
+
+    def shapes_at(self, t: float) -> ShapeArrays:
+        """All shapes at time t (s) (fresh centres and velocities)."""
+        static = self._shape_static
+        centers = np.empty_like(static.centers)
+        velocities = np.empty_like(centers)
+        spheres_at(*self._shape_motions, float(t), centers, velocities)
+        return static._replace(centers=centers, velocities=velocities)
 
     def motion_arrays(self) -> MotionArrays:
         """Every sphere's motion, packed for the kernels (read-only; built once)."""

@@ -19,8 +19,10 @@ from numba import njit
 from sidestep.control.law import LawParams, joint_velocity
 from sidestep.geometry.distance import point_segment_distance
 from sidestep.geometry.obstacles import MotionArrays, SphereArrays, spheres_at
+from sidestep.geometry.proxies import fill_proxies, owner_of_proxies
+from sidestep.geometry.shape_distance import segment_shape
 from sidestep.planning.path import next_target, position_command, position_remaining
-from sidestep.planning.sweep import sweep_step
+from sidestep.planning.sweep import sweep_obstacles
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import body_segments, joint_poses
 
@@ -37,8 +39,8 @@ STEP, TARGET, LAST_PROGRESS, STATUS, ROWS = range(5)
 BEST_REMAINING, STALL_REMAINING = range(2)
 
 
-#: `run_steps`'s first eight arguments, the problem's (fixed for a whole plan).
-LoopArguments = tuple[Any, Any, Any, Any, Any, Any, Any, Any]
+#: `run_steps`'s first nine arguments, the problem's (fixed for a whole plan).
+LoopArguments = tuple[Any, Any, Any, Any, Any, Any, Any, Any, Any]
 
 
 class Records(NamedTuple):
@@ -138,6 +140,42 @@ def moving_sphere_near(
 
 
 @njit(cache=True)
+def moving_shape_near(
+    starts: FloatArray,
+    ends: FloatArray,
+    body_radii: FloatArray,
+    kinds: IntArray,
+    centers: FloatArray,
+    rotations: FloatArray,
+    half_extents: FloatArray,
+    safety_margins: FloatArray,
+    motion_ends: FloatArray,
+    t: float,
+) -> bool:
+    """`moving_sphere_near` for shapes: some shape still moving at time t (t <
+    ``motion_ends[k]``) has a capsule within one zone width of its safety zone, closer than
+    2 margins + r_capsule to its surface.
+
+    Args:
+        starts, ends: the capsules' world segments at q, each shape (k, 3); body_radii: (k,).
+        kinds, centers, rotations, half_extents, safety_margins: the shapes at time t
+            (`sidestep.geometry.shapes.ShapeArrays`' fields).
+        motion_ends: shape (S,).
+    """
+    on_shape = np.empty(3)
+    for k in range(kinds.shape[0]):
+        if not t < motion_ends[k]:
+            continue
+        for b in range(starts.shape[0]):
+            d, _ = segment_shape(
+                kinds[k], starts[b], ends[b], centers[k], rotations[k], half_extents[k], on_shape
+            )
+            if d < 2.0 * safety_margins[k] + body_radii[b]:
+                return True
+    return False
+
+
+@njit(cache=True)
 def step_outcome(
     qd: FloatArray,
     clearance: float,
@@ -224,6 +262,43 @@ def _tip(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatArray]:
 
 
 @njit(cache=True)
+def _shape_proxies(
+    chain: ChainArrays,
+    q: FloatArray,
+    t: float,
+    motions: MotionArrays,
+    geometry: tuple[IntArray, FloatArray, FloatArray],
+    first: int,
+    shape_centers: FloatArray,
+    shape_velocities: FloatArray,
+    centers: FloatArray,
+    velocities: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """The shapes moved to time t (into ``shape_centers``, ``shape_velocities``, each (S, 3))
+    and their proxies for the arm at q written from row ``first`` of ``centers`` and
+    ``velocities`` (`sidestep.geometry.proxies.fill_proxies`); returns the capsules' world
+    segments at q. ``geometry``: the shapes' kinds, rotations and half extents."""
+    kinds, rotations, halves = geometry
+    spheres_at(motions.times, motions.points, motions.first, t, shape_centers, shape_velocities)
+    rotations_q, origins, _ = joint_poses(chain, q)
+    starts, ends = body_segments(chain, rotations_q, origins)
+    fill_proxies(
+        starts,
+        ends,
+        origins[q.shape[0]],
+        kinds,
+        shape_centers,
+        shape_velocities,
+        rotations,
+        halves,
+        first,
+        centers,
+        velocities,
+    )
+    return starts, ends
+
+
+@njit(cache=True)
 def run_steps(
     chain_fields: tuple,  # type: ignore[type-arg]
     law_fields: tuple,  # type: ignore[type-arg]
@@ -233,6 +308,7 @@ def run_steps(
     motion_ends: FloatArray,
     levers: tuple[FloatArray, float],
     limits: tuple[int, int],
+    shapes: tuple,  # type: ignore[type-arg]
     q: FloatArray,
     law_state: FloatArray,
     state: IntArray,
@@ -256,6 +332,10 @@ def run_steps(
         motion_ends: when each sphere's motion ends (`Obstacles.motion_ends`).
         levers: the chain's fixed offsets and reach (`sidestep.planning.sweep.displacement_bound`).
         limits: max_steps and stall_steps.
+        shapes: the boxes and planes: their `MotionArrays` fields, their kinds, rotations and
+            half extents, safety and full-priority margins (`sidestep.geometry.shapes`) and when
+            each one's motion ends; fed to the law as proxies (`sidestep.geometry.proxies`),
+            none without shapes.
         q: joint positions at step ``state[STEP]``; advanced in place.
         law_state: the kernel's state (`joint_velocity`); updated in place.
         state, fstate: the loop state (`STEP`, `BEST_REMAINING`); updated in place, with
@@ -275,12 +355,29 @@ def run_steps(
     radii, safety_radii, full_priority_radii = zones
     offsets, reach = levers
     max_steps, stall_steps = limits
+    shape_motion_fields, kinds, rotations, halves, margins, full_margins, shape_ends = shapes
+    shape_motions = MotionArrays(*shape_motion_fields)
+    geometry = (kinds, rotations, halves)
     s = radii.shape[0]
+    n_shapes = kinds.shape[0]
     m = chain.task_rows.shape[0]
     n_waypoints = points.shape[0] - 1
     min_progress = 0.25 * step_length
-    centers = np.empty((s, 3))
-    velocities = np.empty((s, 3))
+    # the spheres, then the shapes' proxy slots (`sidestep.geometry.proxies`; none without shapes)
+    total = s + (chain.body_links.shape[0] + 1) * n_shapes
+    centers = np.empty((total, 3))
+    velocities = np.empty((total, 3))
+    all_radii = np.zeros(total)
+    all_safety = np.empty(total)
+    all_full = np.empty(total)
+    all_radii[:s] = radii
+    all_safety[:s] = safety_radii
+    all_full[:s] = full_priority_radii
+    for row in range(s, total):
+        all_safety[row] = margins[(row - s) % n_shapes]
+        all_full[row] = full_margins[(row - s) % n_shapes]
+    shape_centers = np.empty((n_shapes, 3))
+    shape_velocities = np.empty((n_shapes, 3))
     waypoint = np.zeros(3)
     target = state[TARGET]
     row = state[ROWS]
@@ -302,12 +399,39 @@ def run_steps(
         spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
         # a recovery's self-motion (``hold``) makes no progress by design: not a stall either
         obstacle_moving = hold or moving_sphere_near(
-            chain, q, centers, safety_radii, motion_ends, t
+            chain, q, centers[:s], safety_radii, motion_ends, t
         )
-        spheres = SphereArrays(centers, velocities, radii, safety_radii, full_priority_radii)
+        if n_shapes > 0:
+            starts, ends = _shape_proxies(
+                chain,
+                q,
+                t,
+                shape_motions,
+                geometry,
+                s,
+                shape_centers,
+                shape_velocities,
+                centers,
+                velocities,
+            )
+            obstacle_moving = obstacle_moving or moving_shape_near(
+                starts,
+                ends,
+                chain.body_radii,
+                kinds,
+                shape_centers,
+                rotations,
+                halves,
+                margins,
+                shape_ends,
+                t,
+            )
+        spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
         out = joint_velocity(chain, q, xd, spheres, law, law_state, bias, waypoint)
+        if n_shapes > 0:
+            owner_of_proxies(out[2], s, n_shapes)
         qd = out[0]
-        clearance = out[1].min() if s > 0 else np.inf
+        clearance = out[1].min() if total > 0 else np.inf
         _record(records, row, t, q, tip, rotation, out, aim)
         row += 1
         remaining = 0.0 if done else position_remaining(points, rest, tip, aim)
@@ -330,19 +454,43 @@ def run_steps(
         if not np.all(np.isfinite(q_next)):
             status = OVERFLOW
             break
-        if s > 0:
-            _, t_hit, q_hit = sweep_step(
-                chain, offsets, reach, motions, radii, q, q_next, t, t + dt, clearance
+        if total > 0:
+            _, t_hit, q_hit = sweep_obstacles(
+                chain,
+                offsets,
+                reach,
+                motions,
+                radii,
+                shape_motions,
+                geometry,
+                q,
+                q_next,
+                t,
+                t + dt,
+                clearance,
             )
-            if not np.isnan(t_hit):  # record where, within the step, the arm meets the sphere
+            if not np.isnan(t_hit):  # record where, within the step, the arm meets the obstacle
                 tip_hit, rotation_hit = _tip(chain, q_hit)
                 spheres_at(motions.times, motions.points, motions.first, t_hit, centers, velocities)
-                spheres = SphereArrays(
-                    centers, velocities, radii, safety_radii, full_priority_radii
-                )
+                if n_shapes > 0:
+                    _shape_proxies(
+                        chain,
+                        q_hit,
+                        t_hit,
+                        shape_motions,
+                        geometry,
+                        s,
+                        shape_centers,
+                        shape_velocities,
+                        centers,
+                        velocities,
+                    )
+                spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
                 out = joint_velocity(
                     chain, q_hit, np.zeros(m), spheres, law, law_state, bias, waypoint
                 )
+                if n_shapes > 0:
+                    owner_of_proxies(out[2], s, n_shapes)
                 _record(records, row, t_hit, q_hit, tip_hit, rotation_hit, out, aim)
                 row += 1
                 status = COLLISION_BETWEEN

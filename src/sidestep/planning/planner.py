@@ -19,10 +19,12 @@ from sidestep.control.law import LawParams, initial_law_state
 from sidestep.control.methods import (
     DEFAULT_METHOD,
     LIMIT_KINDS,
+    Controller,
     StepController,
     VelocityCommand,
     get_method,
 )
+from sidestep.geometry.obstacles import Obstacles
 from sidestep.planning.loop import (
     COLLISION,
     COLLISION_BETWEEN,
@@ -41,14 +43,18 @@ from sidestep.planning.loop import (
     LoopArguments,
     Records,
     initial_state,
+    moving_shape_near,
     moving_sphere_near,
     run_steps,
     step_outcome,
 )
 from sidestep.planning.problem import Problem, tip_pose
 from sidestep.planning.recovery import MAX_RECOVERIES, RecoveryPlan, recover, stuck
+from sidestep.planning.shape_support import check_shapes
 from sidestep.planning.sweep import first_collision_between, levers
 from sidestep.planning.trajectory import Status, Trajectory
+from sidestep.robots.chain import ChainArrays
+from sidestep.robots.kinematics import body_segments, joint_poses
 
 ProgressCallback = Callable[[int, int], None]
 
@@ -108,8 +114,11 @@ def plan(
 
     Raises:
         MethodUnavailableError: a peer method whose library is not installed.
+        ShapeUnsupportedError: the problem has boxes or planes and the method cannot take them
+            (the peers and the global planner: `check_shapes`).
     """
     registered = get_method(method)
+    check_shapes(problem.obstacles, method)
     if registered.plans_whole_path:
         trajectory: Trajectory = registered.path_planner()(problem, method)
         return trajectory
@@ -177,8 +186,8 @@ def _run_stepwise(
         spheres = obstacles.at(t)
         obstacle_moving = moving_sphere_near(
             arrays, q, spheres.centers, spheres.safety_radii, motion_ends, t
-        )
-        command = controller.evaluate(q, xd, spheres, None if done else path.points[aim])
+        ) or _moving_shape(arrays, q, obstacles, t)
+        command = _evaluate(controller, q, xd, obstacles, t, None if done else path.points[aim])
         clearance = float(command.link_clearance.min()) if len(obstacles) else np.inf
         records = with_room(records, row + 2)  # this step's row and a contact's
         _store(records, row, t, q, tip, rotation, command, aim)
@@ -207,7 +216,7 @@ def _run_stepwise(
         if hit is not None:  # record where, within the step, the arm meets the sphere
             t_hit, q_hit = hit
             tip_hit, rotation_hit = tip_pose(chain, q_hit)
-            command = controller.evaluate(q_hit, np.zeros(task_dim), obstacles.at(t_hit))
+            command = _evaluate(controller, q_hit, np.zeros(task_dim), obstacles, t_hit)
             _store(records, row, t_hit, q_hit, tip_hit, rotation_hit, command, aim)
             row += 1
             status = COLLISION_BETWEEN
@@ -217,6 +226,45 @@ def _run_stepwise(
             progress(step + 1, problem.max_steps)
     state[TARGET], state[ROWS], state[STATUS] = target, row, status
     return _trajectory(problem, method, records, state, fstate, started)
+
+
+def _evaluate(
+    controller: StepController,
+    q: np.ndarray,
+    xd: np.ndarray,
+    obstacles: Obstacles,
+    t: float,
+    waypoint: np.ndarray | None = None,
+) -> VelocityCommand:
+    """The controller's command at (q, t), with the shapes at t if there are any (only the
+    kernel's `Controller` takes them)."""
+    spheres = obstacles.at(t)
+    if not obstacles.shapes:
+        return controller.evaluate(q, xd, spheres, waypoint)
+    assert isinstance(controller, Controller)  # `check_shapes` refused every other kind
+    return controller.evaluate(q, xd, spheres, waypoint, obstacles.shapes_at(t))
+
+
+def _moving_shape(arrays: ChainArrays, q: np.ndarray, obstacles: Obstacles, t: float) -> bool:
+    """`moving_shape_near` for the arm at q and the problem's shapes at time t."""
+    if not obstacles.shapes:
+        return False
+    shapes = obstacles.shapes_at(t)
+    starts, ends = body_segments(arrays, *joint_poses(arrays, np.asarray(q, dtype=float))[:2])
+    return bool(
+        moving_shape_near(
+            starts,
+            ends,
+            arrays.body_radii,
+            shapes.kinds,
+            shapes.centers,
+            shapes.rotations,
+            shapes.half_extents,
+            shapes.safety_margins,
+            obstacles.shape_motion_ends(),
+            float(t),
+        )
+    )
 
 
 def _store(
@@ -273,6 +321,7 @@ def _plan_compiled(
         obstacles.motion_ends(),
         (offsets, reach),
         (int(problem.max_steps), int(problem.stall_steps)),
+        _shape_fields(obstacles),
     )
     no_bias = np.zeros(n)
     # compile (or load) it before timing, wall_time_s is planning (no dispatcher under
@@ -328,6 +377,21 @@ def _plan_compiled(
     return _trajectory(problem, method, records, state, fstate, started)
 
 
+def _shape_fields(obstacles: Obstacles) -> tuple[Any, ...]:
+    """`run_steps`'s ``shapes`` argument: the boxes' and planes' motions, geometry, margins and
+    motion ends."""
+    shapes = obstacles.shape_geometry()
+    return (
+        tuple(obstacles.shape_motion_arrays()),
+        shapes.kinds,
+        shapes.rotations,
+        shapes.half_extents,
+        shapes.safety_margins,
+        shapes.full_priority_margins,
+        obstacles.shape_motion_ends(),
+    )
+
+
 def with_room(records: Records, rows: int) -> Records:
     """``records`` if they hold ``rows`` rows, else a copy with room for at least that many
     (twice as many as before, or more), the rows so far kept."""
@@ -379,9 +443,9 @@ def _trajectory(
         reason = f"the joint velocity is not finite at t = {t:.6g} s"
     elif code in (COLLISION, COLLISION_BETWEEN):
         link = int(np.argmin(kept.link_clearance[-1]))
-        sphere = int(kept.closest_sphere[-1, link])
+        hit = problem.obstacles.label(int(kept.closest_sphere[-1, link]))
         reason = (
-            f"link {link + 1} hit sphere {sphere} (obstacles.json index) at t = {t:.6g} s "
+            f"link {link + 1} hit {hit} (obstacles.json index) at t = {t:.6g} s "
             f"(clearance {kept.link_clearance[-1, link]:.4g})"
         )
         if code == COLLISION_BETWEEN:

@@ -15,6 +15,7 @@ from sidestep.geometry.obstacles import (
     motion_position,
     spheres_at,
 )
+from sidestep.geometry.shape_distance import segment_shape
 from sidestep.robots.chain import PRISMATIC, Chain, ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import body_segments, joint_poses
 
@@ -40,12 +41,50 @@ def capsule_segments(chain: Chain, q: FloatArray) -> tuple[FloatArray, FloatArra
 
 
 def clearances(chain: Chain, q: FloatArray, obstacles: Obstacles, t: float) -> FloatArray:
-    """Clearance of every collision capsule to every sphere at q and time t, shape (k, s);
-    capsule b is carried by link ``chain.collision.links[b]``."""
+    """Clearance of every collision capsule to every obstacle at q and time t, shape (k, s + S):
+    the spheres' columns, then the shapes' (`Obstacles.shapes`); capsule b is carried by link
+    ``chain.collision.links[b]``."""
     spheres = obstacles.at(t)
     starts, ends = capsule_segments(chain, q)
     distances = link_point_distances(starts, ends, spheres.centers)
+    if obstacles.shapes:
+        shapes = obstacles.shapes_at(t)
+        distances = np.hstack(
+            [
+                distances - spheres.radii[None, :],
+                shape_distances(
+                    starts,
+                    ends,
+                    shapes.kinds,
+                    shapes.centers,
+                    shapes.rotations,
+                    shapes.half_extents,
+                ),
+            ]
+        )
+        return distances - chain.collision.radii[:, None]
     return distances - spheres.radii[None, :] - chain.collision.radii[:, None]
+
+
+@njit(cache=True)
+def shape_distances(
+    starts: FloatArray,
+    ends: FloatArray,
+    kinds: IntArray,
+    centers: FloatArray,
+    rotations: FloatArray,
+    half_extents: FloatArray,
+) -> FloatArray:
+    """Distance of every segment (starts, ends: each (k, 3)) to every shape
+    (`sidestep.geometry.shapes.ShapeArrays`' fields, S shapes), shape (k, S)."""
+    out = np.empty((starts.shape[0], kinds.shape[0]))
+    on_shape = np.empty(3)
+    for b in range(starts.shape[0]):
+        for j in range(kinds.shape[0]):
+            out[b, j] = segment_shape(
+                kinds[j], starts[b], ends[b], centers[j], rotations[j], half_extents[j], on_shape
+            )[0]
+    return out
 
 
 def first_collision_between(
@@ -79,12 +118,15 @@ def first_collision_between(
     if not len(obstacles):
         return None
     offsets, reach = levers(chain)
-    _, t_hit, q_hit = sweep_step(
+    shapes = obstacles.shape_geometry()
+    _, t_hit, q_hit = sweep_obstacles(
         chain.arrays(),
         offsets,
         reach,
         obstacles.motion_arrays(),
         obstacles.at(t0).radii,
+        obstacles.shape_motion_arrays(),
+        (shapes.kinds, shapes.rotations, shapes.half_extents),
         np.ascontiguousarray(q0, dtype=np.float64),
         np.ascontiguousarray(q1, dtype=np.float64),
         float(t0),
@@ -108,6 +150,33 @@ def min_clearance(
         for j in range(centers.shape[0]):
             d = segment_distance(starts[b], ends[b], centers[j])[1]
             least = min(least, d - radii[j] - chain.body_radii[b])
+    return least
+
+
+@njit(cache=True)
+def obstacle_clearance(
+    chain: ChainArrays,
+    q: FloatArray,
+    centers: FloatArray,
+    radii: FloatArray,
+    shape_centers: FloatArray,
+    geometry: tuple[IntArray, FloatArray, FloatArray],
+) -> float:
+    """`min_clearance` to the spheres and to the shapes (``shape_centers`` (S, 3) and
+    ``geometry``: the shapes' kinds, rotations and half extents) at q (inf if none)."""
+    least = min_clearance(chain, q, centers, radii)
+    kinds, rotations, halves = geometry
+    if kinds.shape[0] == 0:
+        return least
+    rotations_q, origins, _ = joint_poses(chain, q)
+    starts, ends = body_segments(chain, rotations_q, origins)
+    on_shape = np.empty(3)
+    for b in range(starts.shape[0]):
+        for k in range(kinds.shape[0]):
+            d = segment_shape(
+                kinds[k], starts[b], ends[b], shape_centers[k], rotations[k], halves[k], on_shape
+            )[0]
+            least = min(least, d - chain.body_radii[b])
     return least
 
 
@@ -164,20 +233,57 @@ def sweep_step(
     clearance0: float,
 ) -> tuple[int, float, FloatArray]:
     """`first_collision_between` over arrays (``offsets`` and ``reach`` from the chain's levers,
-    see `displacement_bound`; the spheres' ``motions`` and ``radii``, at least one sphere).
+    see `displacement_bound`; the spheres' ``motions`` and ``radii``, at least one sphere):
+    `sweep_obstacles` without shapes.
 
     Returns:
         samples: how many intermediate states were checked (0: the step was not sampled).
         t: the first colliding instant found, NaN if none.
         q: the joint positions then (q1 if none).
     """
-    s = radii.shape[0]
-    centers = np.empty((s, 3))
-    velocities = np.empty((s, 3))
-    longest = 0.0  # the farthest any sphere travels along its path within the step
-    for j in range(s):
+    no_shapes = MotionArrays(np.empty(0), np.empty((0, 3)), np.zeros(1, dtype=np.int64))
+    geometry = (np.empty(0, dtype=np.int64), np.empty((0, 3, 3)), np.empty((0, 3)))
+    return sweep_obstacles(
+        chain, offsets, reach, motions, radii, no_shapes, geometry, q0, q1, t0, t1, clearance0
+    )
+
+
+@njit(cache=True)
+def _longest_path(motions: MotionArrays, t0: float, t1: float) -> float:
+    """The farthest any of the motions travels along its path between t0 and t1."""
+    longest = 0.0
+    for j in range(motions.first.shape[0] - 1):
         a, b = motions.first[j], motions.first[j + 1]
         longest = max(longest, _path_length(motions.times[a:b], motions.points[a:b], t0, t1))
+    return longest
+
+
+@njit(cache=True)
+def sweep_obstacles(
+    chain: ChainArrays,
+    offsets: FloatArray,
+    reach: float,
+    motions: MotionArrays,
+    radii: FloatArray,
+    shape_motions: MotionArrays,
+    geometry: tuple[IntArray, FloatArray, FloatArray],
+    q0: FloatArray,
+    q1: FloatArray,
+    t0: float,
+    t1: float,
+    clearance0: float,
+) -> tuple[int, float, FloatArray]:
+    """`sweep_step` over the spheres and the shapes (``shape_motions``, their `MotionArrays`,
+    and ``geometry``: their kinds, rotations and half extents; a shape moves without turning, so
+    no point of it moves faster than its centre). Returns as `sweep_step`."""
+    s = radii.shape[0]
+    n_shapes = geometry[0].shape[0]
+    centers = np.empty((s, 3))
+    velocities = np.empty((s, 3))
+    shape_centers = np.empty((n_shapes, 3))
+    shape_velocities = np.empty((n_shapes, 3))
+    # the farthest any obstacle travels along its path within the step
+    longest = max(_longest_path(motions, t0, t1), _longest_path(shape_motions, t0, t1))
     arm = _displacement_bound(chain.joint_types, offsets, reach, q0, q1)
     if arm + longest < 0.5 * clearance0:
         return 0, np.nan, q1
@@ -187,6 +293,9 @@ def sweep_step(
     q = np.empty_like(q0)
     for sample in range(MAX_SAMPLES):
         sphere_speed, until = _sphere_speed(motions, t, t1)
+        if n_shapes > 0:
+            shape_speed, shape_until = _sphere_speed(shape_motions, t, t1)
+            sphere_speed, until = max(sphere_speed, shape_speed), min(until, shape_until)
         speed = arm_speed + sphere_speed
         advance = max(0.5 * clearance, contact) / speed if speed > 0 else np.inf
         t = min(t + advance, until)
@@ -194,7 +303,9 @@ def sweep_step(
         for i in range(q.shape[0]):
             q[i] = q1[i] if t >= t1 else (1 - f) * q0[i] + f * q1[i]
         spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
-        clearance = min_clearance(chain, q, centers, radii)
+        clearance = _clearance_at(
+            chain, q, t, centers, radii, shape_motions, geometry, shape_centers, shape_velocities
+        )
         if clearance < 0:
             return sample + 1, t, q
         if t >= t1:
@@ -208,9 +319,43 @@ def sweep_step(
         for i in range(q.shape[0]):
             q[i] = (1 - f) * q0[i] + f * q1[i]
         spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
-        if min_clearance(chain, q, centers, radii) < 0:
+        if (
+            _clearance_at(
+                chain,
+                q,
+                t,
+                centers,
+                radii,
+                shape_motions,
+                geometry,
+                shape_centers,
+                shape_velocities,
+            )
+            < 0
+        ):
             return MAX_SAMPLES + k, t, q
     return MAX_SAMPLES + SCAN_SAMPLES, stopped, q_stopped
+
+
+@njit(cache=True)
+def _clearance_at(
+    chain: ChainArrays,
+    q: FloatArray,
+    t: float,
+    centers: FloatArray,
+    radii: FloatArray,
+    shape_motions: MotionArrays,
+    geometry: tuple[IntArray, FloatArray, FloatArray],
+    shape_centers: FloatArray,
+    shape_velocities: FloatArray,
+) -> float:
+    """`obstacle_clearance` with the shapes moved to time t first (into ``shape_centers`` and
+    ``shape_velocities``); the spheres' ``centers`` are already at t."""
+    if geometry[0].shape[0] == 0:
+        return min_clearance(chain, q, centers, radii)
+    times, points, first = shape_motions
+    spheres_at(times, points, first, t, shape_centers, shape_velocities)
+    return obstacle_clearance(chain, q, centers, radii, shape_centers, geometry)
 
 
 @njit(cache=True)
