@@ -69,8 +69,20 @@ def write_trajectory_csv(problem: Problem, trajectory: Trajectory, path: Path) -
             writer.writerow([k, *(repr(float(v)) for v in values)])
 
 
+#: obstacles.json's list of each kind of shape.
+_LISTS = {"box": "boxes", "plane": "planes"}
+
+
 def obstacles_record(problem: Problem) -> dict[str, Any]:
-    """Every sphere actually used (rings expanded): centre at t = 0, radius, zones, motion."""
+    """Every sphere actually used (rings expanded): centre at t = 0, radius, zones, motion; and,
+    where the problem has them, the boxes and the planes (``boxes``, ``planes``: each with its
+    obstacle ``index``, counted after the spheres, as `Trajectory.closest_sphere` counts)."""
+    dim = len(problem.chain.position_rows)
+    obstacles = problem.obstacles
+    shapes: dict[str, list[dict[str, Any]]] = {}
+    for k, shape in enumerate(obstacles.shapes):
+        entry = {"index": len(obstacles.spheres) + k, **shape.to_dict(dim)}
+        shapes.setdefault(_LISTS[shape.kind], []).append(entry)
     return {
         "scenario": problem.name,
         "spheres": [
@@ -84,6 +96,7 @@ def obstacles_record(problem: Problem) -> dict[str, Any]:
             }
             for k, sphere in enumerate(problem.obstacles.spheres)
         ],
+        **shapes,
     }
 
 

@@ -3,7 +3,7 @@
 A re-timed path is not the path the planner checked: the spline between planned states bends
 off the planner's straight steps, and with moving obstacles a new timing meets the spheres
 elsewhere. So the samples are checked again, every sample's clearance and every step between
-two samples swept (`sidestep.planning.sweep.sweep_step`, the planner's own: conservative
+two samples swept (`sidestep.planning.sweep.sweep_obstacles`, the planner's own: conservative
 advancement, q and the spheres moving linearly between the samples, no tunnelling). The loop over
 the samples is compiled with the planner's kernels (a timed path has thousands of samples; a
 Python loop cost about 0.3 ms per sample in call overhead).
@@ -18,8 +18,8 @@ from numba import njit
 
 from sidestep.export.result import PlannedPath
 from sidestep.geometry.obstacles import MotionArrays, spheres_at
-from sidestep.planning.sweep import levers, min_clearance, sweep_step
-from sidestep.robots.chain import ChainArrays, FloatArray
+from sidestep.planning.sweep import levers, obstacle_clearance, sweep_obstacles
+from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 
 
 @dataclass(frozen=True)
@@ -54,12 +54,15 @@ def recheck(path: PlannedPath, t: FloatArray, q: FloatArray) -> Recheck:
     if not len(path.obstacles):
         return Recheck(None, None, np.inf)
     offsets, reach = levers(path.chain)
+    shapes = path.obstacles.shape_geometry()
     hit, t_hit, q_hit, least = _first_contact(
         path.chain.arrays(),
         offsets,
         reach,
         path.obstacles.motion_arrays(),
         path.obstacles.at(0.0).radii,
+        path.obstacles.shape_motion_arrays(),
+        (shapes.kinds, shapes.rotations, shapes.half_extents),
         np.ascontiguousarray(t, dtype=np.float64),
         np.ascontiguousarray(q, dtype=np.float64),
     )
@@ -75,23 +78,48 @@ def _first_contact(
     reach: float,
     motions: MotionArrays,
     radii: FloatArray,
+    shape_motions: MotionArrays,
+    geometry: tuple[IntArray, FloatArray, FloatArray],
     t: FloatArray,
     q: FloatArray,
 ) -> tuple[int, float, FloatArray, float]:
-    """`recheck` over arrays: the index of the sample the first contact follows (-1 if none),
-    its time and joint positions, and the least clearance over the samples checked."""
+    """`recheck` over arrays (the shapes' motions and ``geometry``, their kinds, rotations and
+    half extents, as `sweep_obstacles` takes them): the index of the sample the first contact
+    follows (-1 if none), its time and joint positions, and the least clearance over the
+    samples checked."""
     centers = np.empty((radii.shape[0], 3))
     velocities = np.empty((radii.shape[0], 3))
+    shape_centers = np.empty((geometry[0].shape[0], 3))
+    shape_velocities = np.empty_like(shape_centers)
     least = np.inf
     for k in range(t.shape[0]):
         spheres_at(motions.times, motions.points, motions.first, t[k], centers, velocities)
-        clearance = min_clearance(chain, q[k], centers, radii)
+        spheres_at(
+            shape_motions.times,
+            shape_motions.points,
+            shape_motions.first,
+            t[k],
+            shape_centers,
+            shape_velocities,
+        )
+        clearance = obstacle_clearance(chain, q[k], centers, radii, shape_centers, geometry)
         least = min(least, clearance)
         if clearance <= 0:
             return k, t[k], q[k].copy(), least
         if k + 1 < t.shape[0]:
-            _, t_hit, q_hit = sweep_step(
-                chain, offsets, reach, motions, radii, q[k], q[k + 1], t[k], t[k + 1], clearance
+            _, t_hit, q_hit = sweep_obstacles(
+                chain,
+                offsets,
+                reach,
+                motions,
+                radii,
+                shape_motions,
+                geometry,
+                q[k],
+                q[k + 1],
+                t[k],
+                t[k + 1],
+                clearance,
             )
             if not np.isnan(t_hit):
                 return k, t_hit, q_hit, least

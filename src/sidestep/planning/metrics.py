@@ -155,7 +155,13 @@ def hold_report(problem: Problem, trajectory: Trajectory) -> dict[str, Any] | No
     if not trajectory.reached:
         return None
     arrival = float(trajectory.t[-1])
-    until = float(np.max(problem.obstacles.motion_ends(), initial=-np.inf))
+    obstacles = problem.obstacles
+    until = float(
+        max(
+            np.max(obstacles.motion_ends(), initial=-np.inf),
+            np.max(obstacles.shape_motion_ends(), initial=-np.inf),
+        )
+    )
     if not until > arrival:
         return {"moving_until": None, "clear": True, "hit_at": None}
     q = trajectory.q[-1]
@@ -165,11 +171,30 @@ def hold_report(problem: Problem, trajectory: Trajectory) -> dict[str, Any] | No
     return {"moving_until": until, "clear": hit is None, "hit_at": None if hit is None else hit[0]}
 
 
+def clearance_by_kind(problem: Problem, trajectory: Trajectory) -> dict[str, float]:
+    """The least clearance of the arm to each kind of obstacle over the recorded states:
+    ``{"sphere": ..., "box": ..., "plane": ...}`` for the kinds the problem has. Without shapes
+    it is the trajectory's own least clearance; with them every row is measured again
+    (`sidestep.planning.sweep.clearances`)."""
+    obstacles = problem.obstacles
+    if not obstacles.shapes:
+        return {"sphere": float(trajectory.link_clearance.min())} if len(obstacles) else {}
+    kinds = ["sphere"] * len(obstacles.spheres) + [shape.kind for shape in obstacles.shapes]
+    columns = {kind: [k for k, name in enumerate(kinds) if name == kind] for kind in kinds}
+    least = dict.fromkeys(columns, np.inf)
+    for t, q in zip(trajectory.t, trajectory.q, strict=True):
+        table = clearances(problem.chain, q, obstacles, float(t))
+        for kind, where in columns.items():
+            least[kind] = min(least[kind], float(table[:, where].min()))
+    return least
+
+
 def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
     """The plan's summary as a JSON-ready dict.
 
     Keys: scenario, description, method, status, reason, reached, steps, dt, duration,
-    min_clearance, min_clearance_link (1-based), min_clearance_step, max_joint_speed,
+    min_clearance, min_clearance_link (1-based), min_clearance_step, min_clearance_by_kind
+    (`clearance_by_kind`), max_joint_speed,
     max_joint_speed_per_joint, max_joint_accel, max_interior_accel_ratio (the peak interior
     acceleration against the robot's acceleration limits, `interior_accel_ratio`; None when
     they are unknown), start_stop_joint_accel, max_joint_jerk, chatter and reversals (the
@@ -218,6 +243,7 @@ def _summary(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
             "min_clearance": min_clearance,
             "min_clearance_link": int(link) + 1 if np.isfinite(min_clearance) else None,
             "min_clearance_step": int(step) if np.isfinite(min_clearance) else None,
+            "min_clearance_by_kind": clearance_by_kind(problem, trajectory),
             "max_joint_speed": float(speed.max()),
             "max_joint_speed_per_joint": [float(v) for v in speed],
             "max_joint_accel": float(np.abs(accel).max()) if accel.size else 0.0,

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from sidestep.geometry.obstacles import Sphere
+from sidestep.geometry.shape_distance import segment_shape
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments, clearances
 from sidestep.planning.trajectory import Trajectory
@@ -206,15 +207,29 @@ def closest_approach(problem: Problem, trajectory: Trajectory) -> Approach | Non
     capsule, sphere = (int(i) for i in np.unravel_index(np.argmin(table), table.shape))
     starts, ends = capsule_segments(chain, q)
     start, along = starts[capsule], ends[capsule] - starts[capsule]
-    centre = problem.obstacles.spheres[sphere].motion.position(t)
-    length2 = float(along @ along)
-    f = 0.0 if length2 == 0 else float(np.clip((centre - start) @ along / length2, 0.0, 1.0))
+    spheres = problem.obstacles.spheres
+    if sphere < len(spheres):
+        centre, radius = spheres[sphere].motion.position(t), spheres[sphere].radius
+        length2 = float(along @ along)
+        f = 0.0 if length2 == 0 else float(np.clip((centre - start) @ along / length2, 0.0, 1.0))
+    else:  # a box or a plane: its closest point, as a sphere of radius 0 there
+        shapes, k = problem.obstacles.shapes_at(t), sphere - len(spheres)
+        centre, radius = np.empty(3), 0.0
+        _, f = segment_shape(
+            int(shapes.kinds[k]),
+            starts[capsule],
+            ends[capsule],
+            shapes.centers[k],
+            shapes.rotations[k],
+            shapes.half_extents[k],
+            centre,
+        )
     axis = start + f * along
     gap = centre - axis
     distance = float(np.linalg.norm(gap))
     unit = gap / distance if distance > 0 else np.array([0.0, 0.0, 1.0])
     on_arm = axis + float(chain.collision.radii[capsule]) * unit
-    on_sphere = centre - problem.obstacles.spheres[sphere].radius * unit
+    on_sphere = centre - radius * unit
     return Approach(step, capsule, sphere, float(table[capsule, sphere]), on_arm, on_sphere)
 
 

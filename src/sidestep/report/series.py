@@ -172,18 +172,23 @@ def _legend_outside(ax: Axes) -> None:
 def _zone_edges(problem: Problem, trajectory: Trajectory) -> tuple[float, float, str]:
     """The zone edges as clearances, length unit: (d_m - r, d_i - r, note).
 
-    Taken from the spheres that are ever the nearest to some link. If those disagree, the scenario
-    defaults minus the smallest sphere radius, and ``note`` says so (it is "" otherwise). A link
-    envelope enlarges d_m, d_i and r alike (METHOD.md section 2), so it cancels here.
+    Taken from the obstacles that are ever the nearest to some link (a box's or a plane's are its
+    margins). If those disagree, the scenario defaults minus the smallest sphere radius (without
+    spheres: the smallest margins), and ``note`` says so (it is "" otherwise). A link envelope
+    enlarges d_m, d_i and r alike (METHOD.md section 2), so it cancels here.
     """
-    spheres = problem.obstacles.spheres
+    obstacles = problem.obstacles
+    spheres = obstacles.spheres
+    zones = [(s.safety_radius - s.radius, s.full_priority_radius - s.radius) for s in spheres]
+    zones += [(s.safety_margin, s.full_priority_margin) for s in obstacles.shapes]
     nearest = np.unique(trajectory.closest_sphere)
-    used = [spheres[k] for k in nearest if 0 <= k < len(spheres)] or list(spheres)
-    edges = np.array(
-        [(s.safety_radius - s.radius, s.full_priority_radius - s.radius) for s in used]
-    )
+    used = [zones[k] for k in nearest if 0 <= k < len(zones)] or zones
+    edges = np.array(used)
     if np.allclose(edges, edges[0]):
         return float(edges[0, 0]), float(edges[0, 1]), ""
+    if not spheres:
+        note = "\n(the smallest margins: the shapes' differ)"
+        return float(edges[:, 0].min()), float(edges[:, 1].min()), note
     r_min = min(s.radius for s in spheres)
     params = problem.params
     note = "\n(scenario default minus smallest $r$: spheres differ)"

@@ -24,6 +24,7 @@ from sidestep.report.poses import (
     step_tones,
     to_world,
 )
+from sidestep.report.shape_draw import draw_shapes_2d
 from sidestep.report.snapshots3d import snapshots_figure_3d
 from sidestep.robots.chain import FloatArray, IntArray
 
@@ -92,6 +93,7 @@ def _snapshots_figure_2d(problem: Problem, trajectory: Trajectory, positions: Fl
     figure = style.new_figure(8.5, 8.0)
     ax = figure.subplots()
     off_plane = _draw_obstacles(ax, problem, times, tones, view, level, colors)
+    draw_shapes_2d(ax, problem, float(times[-1]), view, level)
     _draw_arm(ax, positions, steps, tones, view, colors)
     _draw_paths(ax, problem, trajectory, view)
     ax.set_aspect("equal", adjustable="datalim")
@@ -270,8 +272,11 @@ def _legend(ax: Axes, problem: Problem, off_plane: str | None, colors: Colormap)
         label = "moving obstacle (radius $r$) at the arm's instants, in the arm's colour"
         handles.append(Patch(facecolor=arm, alpha=0.3, label=label))
         handles.append(Line2D([], [], color="tab:red", linewidth=0.8, label="its track"))
-    if spheres:
+    if problem.obstacles.shapes:
+        handles.append(Patch(facecolor=red, edgecolor=red, alpha=0.5, label="box / plane"))
+    if spheres or problem.obstacles.shapes:
         handles.append(Line2D([], [], color=red, linestyle="--", label="safety zone ($d_m$)"))
+    if spheres:
         handles.append(Line2D([], [], color=red, linestyle=":", label="full-priority zone ($d_i$)"))
     if off_plane is not None:
         handles.append(Line2D([], [], color="0.8", linewidth=0.8, label=off_plane))

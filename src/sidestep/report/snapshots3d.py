@@ -33,6 +33,7 @@ from sidestep.report.scene3d import (
     view_azimuth,
     wire_sphere,
 )
+from sidestep.report.shape_draw import draw_shapes_3d, shape_bounds
 from sidestep.robots.chain import PRISMATIC, FloatArray, IntArray
 
 if TYPE_CHECKING:
@@ -86,6 +87,9 @@ def snapshots_figure_3d(problem: Problem, trajectory: Trajectory, positions: Flo
         box.add(np.vstack(capsule_segments(chain, trajectory.q[k])), np.tile(radii, 2))
     for centre, radius in drawn_spheres:
         box.add(centre, radius)
+    corners = shape_bounds(problem, float(times[-1]))
+    if len(corners):
+        box.add(corners)
     lower, upper = box.limits()
     azimuth = view_azimuth(nominal, np.zeros(3), drawn_spheres)
     eye = eye_direction(ELEVATION, azimuth)
@@ -97,6 +101,7 @@ def snapshots_figure_3d(problem: Problem, trajectory: Trajectory, positions: Flo
     ax.set_proj_type("ortho")
     ax.view_init(elev=ELEVATION, azim=azimuth)
     _draw_spheres(ax, problem, trajectory, times, tones, depth, zoned)
+    draw_shapes_3d(ax, problem, float(times[-1]), (lower, upper), BACK)
     _draw_base(ax, problem, trajectory, depth, (lower, upper))
     capsules = _draw_capsules(ax, problem, trajectory, positions, steps, tones, depth)
     _draw_paths(ax, nominal, taken)
@@ -330,10 +335,15 @@ def _draw_approach(
     t = float(trajectory.t[approach.step])
     what = "collision" if approach.clearance < 0 else "closest approach"
     link = int(chain.collision.links[approach.capsule]) + 1
-    spheres = len(problem.obstacles)
+    obstacles = problem.obstacles
+    which = (
+        f"sphere {approach.sphere + 1} of {len(obstacles.spheres)}"
+        if approach.sphere < len(obstacles.spheres)
+        else obstacles.label(approach.sphere)
+    )
     label = (
         f"{what}: clearance {approach.clearance:.3g} {unit} at t = {t:.3g} s\n"
-        f"link {link} and sphere {approach.sphere + 1} of {spheres}"
+        f"link {link} and {which}"
     )
     ax.text2D(0.0, 1.0, label, transform=ax.transAxes, va="top", fontsize="small", color=color)
     return _Capsule(envelope, None, 2.0 * float(chain.collision.radii[approach.capsule]), dot)
@@ -420,6 +430,10 @@ def _legend(ax: Axes, problem: Problem, zoned: int, approach: bool) -> None:
         handles.append(Line2D([], [], color="black", marker="s", linestyle="none", label="base"))
     if any(s.motion.is_static for s in spheres):
         handles.append(Patch(facecolor=red, edgecolor=red, label="obstacle (radius $r$)"))
+    if problem.obstacles.shapes:
+        shaded = style.shaded(style.OBSTACLE_COLORS)(0.6)
+        label = "box / plane (zones not drawn; a moving one where it ends)"
+        handles.append(Patch(facecolor=(*shaded[:3], 0.25), edgecolor=shaded, label=label))
     if problem.obstacles.moving:
         moving = "moving obstacle at each drawn step (light → dark)"
         handles.append(Patch(facecolor=style.shaded(style.OBSTACLE_COLORS)(0.4), label=moving))
