@@ -56,6 +56,7 @@ nav:
       - Method notes: method-notes.md
       - Methods compared: comparison.md
       - The global planner: global-plan.md
+      - Obstacle shapes: shapes.md
   - Playing a plan on a robot: playback.md
   - Architecture: architecture.md
   - Contributing: contributing.md

@@ -4,6 +4,7 @@ methods that cannot take shapes refuse them; the scenario file's errors name the
 
 from __future__ import annotations
 
+import re
 from importlib import resources
 from pathlib import Path
 
@@ -126,7 +127,7 @@ def test_controller_takes_shapes_and_names_them_after_the_spheres() -> None:
 @pytest.mark.parametrize("method", ["neo", "mink", "global", "gp-wadv+global"])
 def test_methods_without_shapes_refuse_them(method: str) -> None:
     problem = load_scenario("robots/panda-table-shelf").problem
-    with pytest.raises(ShapeUnsupportedError, match=f"method '{method}'.*box 0"):
+    with pytest.raises(ShapeUnsupportedError, match=f"method '{re.escape(method)}'.*box 0"):
         plan(problem, method)
 
 

@@ -28,12 +28,14 @@ from sidestep.errors import (
     RobotModelWarning,
     ScenarioError,
     SidestepError,
+    ShapeUnsupportedError,
     SidestepWarning,
 )
 from sidestep.export.timed import RecheckError
 from sidestep.export.timing import TimingError
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere, SphereArrays
 from sidestep.geometry.rings import sphere_ring
+from sidestep.geometry.shapes import Box, Plane, ShapeArrays
 from sidestep.outputs import write_results
 from sidestep.planning.metrics import summarize
 from sidestep.planning.path import TipPath
@@ -69,6 +71,7 @@ __all__ = [
     "AvoidanceParams",
     "BenchError",
     "Bodies",
+    "Box",
     "Chain",
     "Controller",
     "ControllerInputError",
@@ -79,6 +82,7 @@ __all__ = [
     "Obstacles",
     "OutputError",
     "OutputWarning",
+    "Plane",
     "Problem",
     "Rail",
     "RecheckError",
@@ -86,6 +90,8 @@ __all__ = [
     "RobotModelWarning",
     "Scenario",
     "ScenarioError",
+    "ShapeArrays",
+    "ShapeUnsupportedError",
     "SidestepError",
     "SidestepWarning",
     "Sphere",
