@@ -22,13 +22,21 @@ BOX, PLANE = 0, 1
 
 
 @njit(cache=True)
-def _box_gap(local: FloatArray, half: FloatArray) -> float:
-    """Squared distance of a point in the box's frame, shape (3,), to the box [-h, h]."""
-    gap = 0.0
+def _excess(x: float, half: float) -> float:
+    """How far x lies outside [-half, half] (signed: negative below), 0 inside."""
+    return x - min(max(x, -half), half)
+
+
+@njit(cache=True)
+def _slope(
+    t: float, p: tuple[float, float, float], d: tuple[float, float, float], h: FloatArray
+) -> float:
+    """Half the derivative in t of the squared distance of the point p + t d (box frame) to the
+    box [-h, h]."""
+    slope = 0.0
     for k in range(3):
-        excess = local[k] - min(max(local[k], -half[k]), half[k])
-        gap += excess * excess
-    return gap
+        slope += _excess(p[k] + t * d[k], h[k]) * d[k]
+    return slope
 
 
 @njit(cache=True)
@@ -42,10 +50,11 @@ def segment_box(
 ) -> tuple[float, float]:
     """Distance from segment a-b to the box, and the segment parameter of the closest point.
 
-    In the box's frame the squared distance of the point a + t (b - a) is a convex, piecewise
-    quadratic function of t whose pieces change where a coordinate crosses a face (at most six
-    breakpoints). Each piece's least value, clamped to the piece, is taken; the smallest of them
-    is the answer.
+    In the box's frame the squared distance g(t) of the point a + t (b - a) is a convex, piecewise
+    quadratic function of t whose pieces change where a coordinate crosses a face's plane (at most
+    six breakpoints). Its slope is non-decreasing, so the least value lies on the piece between
+    the last breakpoint (0 included) where the slope is <= 0 and the first (1 included) where it
+    is > 0; there g is one quadratic, minimised in closed form. No allocation, no sorting.
 
     Args:
         a, b: the segment's ends, shape (3,), world.
@@ -56,64 +65,53 @@ def segment_box(
     Returns:
         distance: >= 0; t: in [0, 1].
     """
-    pa = np.empty(3)
-    d = np.empty(3)
-    for k in range(3):
-        pa[k] = (
-            rotation[0, k] * (a[0] - center[0])
-            + rotation[1, k] * (a[1] - center[1])
-            + rotation[2, k] * (a[2] - center[2])
-        )
-        d[k] = (
-            rotation[0, k] * (b[0] - a[0])
-            + rotation[1, k] * (b[1] - a[1])
-            + rotation[2, k] * (b[2] - a[2])
-        )
-    cuts = np.empty(8)
-    cuts[0], cuts[1] = 0.0, 1.0
-    count = 2
-    for k in range(3):
-        if d[k] != 0.0:
-            for side in (-1.0, 1.0):
-                t = (side * half[k] - pa[k]) / d[k]
-                if 0.0 < t < 1.0:
-                    cuts[count] = t
-                    count += 1
-    cuts = np.sort(cuts[:count])
-    point = np.empty(3)
-    best_t, best_gap = 0.0, np.inf
-    for piece in range(count - 1):
-        t0, t1 = cuts[piece], cuts[piece + 1]
-        middle = 0.5 * (t0 + t1)
+    r = rotation
+    ax, ay, az = a[0] - center[0], a[1] - center[1], a[2] - center[2]
+    bx, by, bz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    p = (
+        r[0, 0] * ax + r[1, 0] * ay + r[2, 0] * az,
+        r[0, 1] * ax + r[1, 1] * ay + r[2, 1] * az,
+        r[0, 2] * ax + r[1, 2] * ay + r[2, 2] * az,
+    )
+    d = (
+        r[0, 0] * bx + r[1, 0] * by + r[2, 0] * bz,
+        r[0, 1] * bx + r[1, 1] * by + r[2, 1] * bz,
+        r[0, 2] * bx + r[1, 2] * by + r[2, 2] * bz,
+    )
+    if _slope(0.0, p, d, half) >= 0.0:
+        t = 0.0
+    elif _slope(1.0, p, d, half) <= 0.0:
+        t = 1.0
+    else:
+        low, high = 0.0, 1.0
+        for k in range(3):
+            if d[k] != 0.0:
+                for side in (-1.0, 1.0):
+                    cut = (side * half[k] - p[k]) / d[k]
+                    if low < cut < high:
+                        if _slope(cut, p, d, half) <= 0.0:
+                            low = cut
+                        else:
+                            high = cut
+        middle = 0.5 * (low + high)
         num, den = 0.0, 0.0
         for k in range(3):
-            x = pa[k] + middle * d[k]
-            if x > half[k]:
-                alpha = pa[k] - half[k]
-            elif x < -half[k]:
-                alpha = pa[k] + half[k]
-            else:
-                continue
-            num += alpha * d[k]
-            den += d[k] * d[k]
-        t = min(max(-num / den, t0), t1) if den > 0.0 else t0
-        for k in range(3):
-            point[k] = pa[k] + t * d[k]
-        gap = _box_gap(point, half)
-        if gap < best_gap:
-            best_t, best_gap = t, gap
+            x = p[k] + middle * d[k]
+            if x > half[k] or x < -half[k]:  # outside this face's slab all along the piece
+                num += (p[k] - (half[k] if x > 0 else -half[k])) * d[k]
+                den += d[k] * d[k]
+        t = min(max(-num / den, low), high) if den > 0.0 else low
+    gap = 0.0
     for k in range(3):
-        point[k] = pa[k] + best_t * d[k]
-        point[k] = min(max(point[k], -half[k]), half[k])
-    for r in range(3):
-        on_box[r] = center[r] + (
-            rotation[r, 0] * point[0] + rotation[r, 1] * point[1] + rotation[r, 2] * point[2]
-        )
-    dist = 0.0
-    for r in range(3):
-        gap_r = a[r] + best_t * (b[r] - a[r]) - on_box[r]
-        dist += gap_r * gap_r
-    return np.sqrt(dist), best_t
+        x = p[k] + t * d[k]
+        inside = min(max(x, -half[k]), half[k])
+        gap += (x - inside) * (x - inside)
+        p_world = inside
+        for row in range(3):
+            if k == 0:
+                on_box[row] = center[row]
+            on_box[row] += r[row, k] * p_world
+    return np.sqrt(gap), t
 
 
 @njit(cache=True)
