@@ -138,7 +138,7 @@ def main() -> None:
             f"python benchmarks/shapes_step.py --runs {args.runs}",
             "```",
             "",
-            f"* Date: {time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime())}; code: commit `{commit}`.",
+            f"* Date: {time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime())}; commit `{commit}`.",
             f"* Machine: {_machine()} (shared with other work while measured).",
             "",
             *rows,

@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sidestep.geometry.obstacles import Motion, Obstacles, SphereArrays
-from sidestep.geometry.proxies import proxy_count, with_proxies
+from sidestep.geometry.proxies import REACH, proxy_count, with_proxies
 from sidestep.geometry.shape_distance import segment_box, segment_half_space
 from sidestep.geometry.shapes import Box, Plane, normal_frame
 from sidestep.planning.sweep import capsule_segments, clearances, first_collision_between
@@ -132,33 +132,38 @@ def test_each_capsule_sees_its_true_distance_and_direction(q, center, quat, halv
     obstacles = _scene(center, _rotation(quat), halves)
     shapes = obstacles.shapes_at(0.0)
     none = SphereArrays(np.empty((0, 3)), np.empty((0, 3)), np.empty(0), np.empty(0), np.empty(0))
-    proxies = with_proxies(chain.arrays(), q, none, shapes)
+    proxies, owner = with_proxies(chain.arrays(), q, none, shapes)
     starts, ends = capsule_segments(chain, q)
     n_bodies, n_shapes = len(starts), len(obstacles.shapes)
-    assert len(proxies.centers) == proxy_count(n_bodies, n_shapes)
+    assert len(proxies.centers) <= proxy_count(n_bodies, n_shapes)
     assert np.all(proxies.radii == 0.0)
+    assert np.array_equal(proxies.safety_radii, shapes.safety_margins[owner])
     coal_shapes = [
         (coal.Box(*(2 * halves)), coal.Transform3s(_rotation(quat), center)),
         (coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0), coal.Transform3s()),
     ]
+    radii = chain.collision.radii
     for b in range(n_bodies):
         a, e = starts[b], ends[b]
         capsule, pose = _coal_capsule(a, e, 1e-9)
         for k, (shape, shape_pose) in enumerate(coal_shapes):
             true, on_capsule, on_shape = _coal_distance(capsule, pose, shape, shape_pose)
-            own = proxies.centers[b * n_shapes + k]
-            seen = [_point_segment(a, e, p)[0] for p in proxies.centers[k::n_shapes]]
+            seen = [(*_point_segment(a, e, p), p) for p in proxies.centers[owner == k]]
+            if true >= REACH * shapes.safety_margins[k] + radii[b] + 1e-6:
+                # no proxy of its own: every proxy of the shape is farther (a point of it)
+                assert all(d >= true - 1e-6 for d, _, _ in seen)
+                continue
+            assert seen, "a capsule near a shape has a proxy of it"
+            distance, x0, own = min(seen, key=lambda item: item[0])
             if true > 1e-6:
-                assert min(seen) == pytest.approx(true, abs=1e-6)
-                distance, x0 = _point_segment(a, e, own)
                 assert distance == pytest.approx(true, abs=1e-6)
-                n0 = (x0 - own) / distance
+                n0 = (x0 - own) / distance  # the law's escape direction for this pair
                 direction = (on_capsule - on_shape) / np.linalg.norm(on_capsule - on_shape)
                 assert n0 @ direction == pytest.approx(1.0, abs=1e-5)
                 if k == 1:  # the plane's normal
                     assert n0 == pytest.approx([0.0, 0.0, 1.0], abs=1e-9)
             else:
-                assert min(seen) <= 1e-6
+                assert distance <= 1e-6
 
 
 def _point_segment(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray]:

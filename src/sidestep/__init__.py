@@ -27,8 +27,8 @@ from sidestep.errors import (
     RobotModelError,
     RobotModelWarning,
     ScenarioError,
-    SidestepError,
     ShapeUnsupportedError,
+    SidestepError,
     SidestepWarning,
 )
 from sidestep.export.timed import RecheckError

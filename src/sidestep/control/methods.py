@@ -596,7 +596,8 @@ class Controller:
         if shapes is not None and n_shapes:
             if not all(np.all(np.isfinite(a)) for a in shapes):
                 raise ControllerInputError("shapes: every number must be finite")
-            arrays = tuple(with_proxies(self._arrays, q, SphereArrays(*arrays), shapes))
+            augmented, owner = with_proxies(self._arrays, q, SphereArrays(*arrays), shapes)
+            arrays = tuple(augmented)
         out = joint_velocity_from_tuples(
             self._arrays_tuple,
             q,
@@ -609,7 +610,7 @@ class Controller:
         )
         qd, clearance, closest, total_priority, n_active, tip_in_zone, scale, joint, kind = out
         if n_shapes:
-            owner_of_proxies(closest, s, n_shapes)
+            owner_of_proxies(closest, s, owner)
         return VelocityCommand(
             qd,
             clearance,

@@ -91,6 +91,7 @@ def _first_contact(
     velocities = np.empty((radii.shape[0], 3))
     shape_centers = np.empty((geometry[0].shape[0], 3))
     shape_velocities = np.empty_like(shape_centers)
+    every_shape = np.arange(geometry[0].shape[0])
     least = np.inf
     for k in range(t.shape[0]):
         spheres_at(motions.times, motions.points, motions.first, t[k], centers, velocities)
@@ -102,7 +103,9 @@ def _first_contact(
             shape_centers,
             shape_velocities,
         )
-        clearance = obstacle_clearance(chain, q[k], centers, radii, shape_centers, geometry)
+        clearance = obstacle_clearance(
+            chain, q[k], centers, radii, shape_centers, geometry, every_shape
+        )
         least = min(least, clearance)
         if clearance <= 0:
             return k, t[k], q[k].copy(), least

@@ -2,9 +2,11 @@
 
 The law (`sidestep.control.law.joint_velocity`) takes spheres. Each cycle, for every collision
 capsule b and shape k, the point of the shape closest to the capsule's segment becomes a sphere
-of radius 0 there (slot ``b * S + k`` after the real spheres), and one more per shape is the
-shape's point closest to the tip (slot ``n_bodies * S + k``), with the shape's velocity and its
-margins as the zones (measured from a radius-0 centre, a margin from the surface is a radius).
+of radius 0 there, and one more per shape is the shape's point closest to the tip, with the
+shape's velocity and its margins as the zones (measured from a radius-0 centre, a margin from
+the surface is a radius). Of the (k + 1) S slots, allocated once, only the proxies of capsules
+near their shape (`REACH`) are written, one after another after the real spheres, and passed
+on; ``owner`` says which shape each one stands for.
 A proxy is a real point of the obstacle, so every other capsule seeing it is kept at least as far
 from the shape; the capsule it was made for sees exactly its distance to the shape and, from the
 closest points, the shape's normal there.
@@ -22,123 +24,146 @@ from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import body_segments, joint_poses
 
 
+@njit(cache=True)
 def proxy_count(n_bodies: int, n_shapes: int) -> int:
     """Proxy slots for ``n_shapes`` shapes and an arm of ``n_bodies`` capsules (0 without
     shapes)."""
     return (n_bodies + 1) * n_shapes
 
 
+#: A proxy is passed to the law only while its capsule (or the tip) is within this many safety
+#: margins of the shape (plus its radius): one zone width beyond the zone, as
+#: `sidestep.planning.loop.moving_sphere_near` counts a sphere as near. The law's pairs, damper
+#: rows and one-period check only ever act inside the zone, and in one step no capsule comes
+#: near crossing a zone width (the sweep between steps checks every step regardless).
+REACH = 2.0
+
+
 @njit(cache=True)
 def fill_proxies(
     starts: FloatArray,
     ends: FloatArray,
+    body_radii: FloatArray,
     tip: FloatArray,
-    kinds: IntArray,
-    centers: FloatArray,
-    velocities: FloatArray,
-    rotations: FloatArray,
-    half_extents: FloatArray,
+    tip_radius: float,
+    shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
     first: int,
-    out_centers: FloatArray,
-    out_velocities: FloatArray,
-) -> None:
-    """Write the proxies' centres and velocities from row ``first`` on.
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    owner: IntArray,
+) -> int:
+    """Write the proxies near the arm from row ``first`` on, one after another, and return how
+    many: for capsule b (then the tip) and shape k, the shape's point closest to the segment,
+    kept while the distance is below `REACH` safety margins plus the capsule's radius.
 
     Args:
-        starts, ends: the capsules' world segments, each shape (k, 3).
-        tip: the tip's world position, shape (3,).
-        kinds, centers, velocities, rotations, half_extents: the shapes at this instant
-            (`ShapeArrays`' fields, S shapes).
+        starts, ends: the capsules' world segments, each shape (k, 3); body_radii: (k,).
+        tip: the tip's world position, shape (3,); tip_radius: its envelope's radius.
+        shapes: the shapes at this instant: kinds, centres, velocities, rotations, half extents,
+            safety margins, full-priority margins (`ShapeArrays`' fields, S shapes).
         first: the first proxy row (the number of real spheres).
-        out_centers, out_velocities: shape (first + (k + 1) S, 3), written in rows first on.
+        out: centres and velocities (each (first + (k + 1) S, 3)), safety and full-priority
+            radii (each (first + (k + 1) S,)), written from row ``first`` on.
+        owner: shape ((k + 1) S,), int64: the shape of each proxy written (index k).
     """
-    n_shapes = kinds.shape[0]
+    kinds, centers, velocities, rotations, halves, margins, full_margins = shapes
+    out_centers, out_velocities, out_safety, out_full = out
     n_bodies = starts.shape[0]
+    row = first
     for b in range(n_bodies + 1):
         a = tip if b == n_bodies else starts[b]
         e = tip if b == n_bodies else ends[b]
-        for k in range(n_shapes):
-            row = first + b * n_shapes + k
-            segment_shape(
-                kinds[k], a, e, centers[k], rotations[k], half_extents[k], out_centers[row]
+        radius = tip_radius if b == n_bodies else body_radii[b]
+        for k in range(kinds.shape[0]):
+            d, _ = segment_shape(
+                kinds[k], a, e, centers[k], rotations[k], halves[k], out_centers[row]
             )
+            if d >= REACH * margins[k] + radius:
+                continue
             out_velocities[row] = velocities[k]
+            out_safety[row] = margins[k]
+            out_full[row] = full_margins[k]
+            owner[row - first] = k
+            row += 1
+    return row - first
 
 
 @njit(cache=True)
-def fill_proxies_at(
-    chain: ChainArrays,
-    q: FloatArray,
-    kinds: IntArray,
-    centers: FloatArray,
-    velocities: FloatArray,
-    rotations: FloatArray,
-    half_extents: FloatArray,
-    first: int,
-    out_centers: FloatArray,
-    out_velocities: FloatArray,
-) -> None:
-    """`fill_proxies` for the arm at joint positions q (its capsules and tip from the
-    kinematics)."""
-    rotations_q, origins, _ = joint_poses(chain, q)
-    starts, ends = body_segments(chain, rotations_q, origins)
-    fill_proxies(
-        starts,
-        ends,
-        origins[q.shape[0]],
-        kinds,
-        centers,
-        velocities,
-        rotations,
-        half_extents,
-        first,
-        out_centers,
-        out_velocities,
-    )
-
-
-@njit(cache=True)
-def owner_of_proxies(closest: IntArray, n_spheres: int, n_shapes: int) -> None:
+def owner_of_proxies(closest: IntArray, n_spheres: int, owner: IntArray) -> None:
     """Turn proxy rows in ``closest`` (per link, shape (n,)) into obstacle indices in place:
-    row ``n_spheres + b S + k`` is shape k, obstacle ``n_spheres + k``."""
+    row ``n_spheres + i`` is shape ``owner[i]``, obstacle ``n_spheres + owner[i]``."""
     for i in range(closest.shape[0]):
         if closest[i] >= n_spheres:
-            closest[i] = n_spheres + (closest[i] - n_spheres) % n_shapes
+            closest[i] = n_spheres + owner[closest[i] - n_spheres]
+
+
+@njit(cache=True)
+def _with_proxies(
+    chain: ChainArrays,
+    q: FloatArray,
+    spheres: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, IntArray]:
+    """`with_proxies` over arrays: the five sphere arrays with the proxies appended, and each
+    proxy's shape."""
+    centers, velocities, radii, safety, full = spheres
+    s = centers.shape[0]
+    n_bodies = chain.body_links.shape[0]
+    total = s + proxy_count(n_bodies, shapes[0].shape[0])
+    out = (np.empty((total, 3)), np.empty((total, 3)), np.empty(total), np.empty(total))
+    out[0][:s] = centers
+    out[1][:s] = velocities
+    out[2][:s] = safety
+    out[3][:s] = full
+    owner = np.empty(total - s, dtype=np.int64)
+    rotations, origins, _ = joint_poses(chain, q)
+    starts, ends = body_segments(chain, rotations, origins)
+    tip = origins[q.shape[0]]
+    count = fill_proxies(
+        starts, ends, chain.body_radii, tip, chain.tip_radius, shapes, s, out, owner
+    )
+    n = s + count
+    all_radii = np.zeros(n)
+    all_radii[:s] = radii
+    return (
+        out[0][:n].copy(),
+        out[1][:n].copy(),
+        all_radii,
+        out[2][:n].copy(),
+        out[3][:n].copy(),
+        owner[:count].copy(),
+    )
 
 
 def with_proxies(
     chain: ChainArrays, q: FloatArray, spheres: SphereArrays, shapes: ShapeArrays
-) -> SphereArrays:
-    """The spheres followed by the shapes' proxies for the arm at q (fresh arrays; the spheres
-    alone, unchanged, without shapes)."""
-    n_shapes = shapes.kinds.shape[0]
-    if n_shapes == 0:
-        return spheres
-    s = spheres.centers.shape[0]
-    slots = proxy_count(chain.body_links.shape[0], n_shapes)
-    centers = np.empty((s + slots, 3))
-    velocities = np.empty((s + slots, 3))
-    centers[:s] = spheres.centers
-    velocities[:s] = spheres.velocities
-    fill_proxies_at(
+) -> tuple[SphereArrays, IntArray]:
+    """The spheres followed by the shapes' proxies near the arm at q (fresh arrays), and the
+    shape each proxy stands for (for `owner_of_proxies`); the spheres alone, unchanged, without
+    shapes."""
+    if len(shapes.kinds) == 0:
+        return spheres, np.empty(0, dtype=np.int64)
+
+    def dense(array: FloatArray) -> FloatArray:
+        return np.ascontiguousarray(array, dtype=np.float64)
+
+    centers, velocities, radii, safety, full, owner = _with_proxies(
         chain,
-        np.ascontiguousarray(q, dtype=float),
-        shapes.kinds,
-        np.ascontiguousarray(shapes.centers, dtype=float),
-        np.ascontiguousarray(shapes.velocities, dtype=float),
-        np.ascontiguousarray(shapes.rotations, dtype=float),
-        np.ascontiguousarray(shapes.half_extents, dtype=float),
-        s,
-        centers,
-        velocities,
-    )
-    repeats = slots // n_shapes
-    return SphereArrays(
-        centers,
-        velocities,
-        np.concatenate([spheres.radii, np.zeros(slots)]),
-        np.concatenate([spheres.safety_radii, np.tile(shapes.safety_margins, repeats)]),
-        np.concatenate(
-            [spheres.full_priority_radii, np.tile(shapes.full_priority_margins, repeats)]
+        dense(q),
+        (
+            dense(spheres[0]),
+            dense(spheres[1]),
+            dense(spheres[2]),
+            dense(spheres[3]),
+            dense(spheres[4]),
+        ),
+        (
+            np.ascontiguousarray(shapes.kinds, dtype=np.int64),
+            dense(shapes.centers),
+            dense(shapes.velocities),
+            dense(shapes.rotations),
+            dense(shapes.half_extents),
+            dense(shapes.safety_margins),
+            dense(shapes.full_priority_margins),
         ),
     )
+    return SphereArrays(centers, velocities, radii, safety, full), owner

@@ -19,7 +19,7 @@ from numba import njit
 from sidestep.control.law import LawParams, joint_velocity
 from sidestep.geometry.distance import point_segment_distance
 from sidestep.geometry.obstacles import MotionArrays, SphereArrays, spheres_at
-from sidestep.geometry.proxies import fill_proxies, owner_of_proxies
+from sidestep.geometry.proxies import fill_proxies, owner_of_proxies, proxy_count
 from sidestep.geometry.shape_distance import segment_shape
 from sidestep.planning.path import next_target, position_command, position_remaining
 from sidestep.planning.sweep import sweep_obstacles
@@ -267,35 +267,53 @@ def _shape_proxies(
     q: FloatArray,
     t: float,
     motions: MotionArrays,
-    geometry: tuple[IntArray, FloatArray, FloatArray],
+    shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
     first: int,
-    shape_centers: FloatArray,
-    shape_velocities: FloatArray,
-    centers: FloatArray,
-    velocities: FloatArray,
-) -> tuple[FloatArray, FloatArray]:
-    """The shapes moved to time t (into ``shape_centers``, ``shape_velocities``, each (S, 3))
-    and their proxies for the arm at q written from row ``first`` of ``centers`` and
-    ``velocities`` (`sidestep.geometry.proxies.fill_proxies`); returns the capsules' world
-    segments at q. ``geometry``: the shapes' kinds, rotations and half extents."""
-    kinds, rotations, halves = geometry
-    spheres_at(motions.times, motions.points, motions.first, t, shape_centers, shape_velocities)
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    owner: IntArray,
+) -> tuple[FloatArray, FloatArray, int]:
+    """The shapes moved to time t (into ``shapes``' centres and velocities, each (S, 3)) and
+    their proxies near the arm at q written from row ``first`` of ``out``
+    (`sidestep.geometry.proxies.fill_proxies`); returns the capsules' world segments at q and
+    how many proxies were written."""
+    centers, velocities = shapes[1], shapes[2]
+    spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
     rotations_q, origins, _ = joint_poses(chain, q)
     starts, ends = body_segments(chain, rotations_q, origins)
-    fill_proxies(
+    count = fill_proxies(
         starts,
         ends,
+        chain.body_radii,
         origins[q.shape[0]],
-        kinds,
-        shape_centers,
-        shape_velocities,
-        rotations,
-        halves,
+        chain.tip_radius,
+        shapes,
         first,
-        centers,
-        velocities,
+        out,
+        owner,
     )
-    return starts, ends
+    return starts, ends, count
+
+
+@njit(cache=True)
+def _law_with_proxies(
+    chain: ChainArrays,
+    q: FloatArray,
+    xd: FloatArray,
+    slots: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    radii: FloatArray,
+    rows: int,
+    law: LawParams,
+    law_state: FloatArray,
+    bias: FloatArray,
+    waypoint: FloatArray,
+) -> tuple:  # type: ignore[type-arg]
+    """`joint_velocity` over the first ``rows`` rows of the spheres and proxies (``slots``:
+    centres, velocities, safety and full-priority radii; ``radii``)."""
+    centers, velocities, safety, full = slots
+    spheres = SphereArrays(
+        centers[:rows], velocities[:rows], radii[:rows], safety[:rows], full[:rows]
+    )
+    return joint_velocity(chain, q, xd, spheres, law, law_state, bias, waypoint)
 
 
 @njit(cache=True)
@@ -364,7 +382,7 @@ def run_steps(
     n_waypoints = points.shape[0] - 1
     min_progress = 0.25 * step_length
     # the spheres, then the shapes' proxy slots (`sidestep.geometry.proxies`; none without shapes)
-    total = s + (chain.body_links.shape[0] + 1) * n_shapes
+    total = s + proxy_count(chain.body_links.shape[0], n_shapes)
     centers = np.empty((total, 3))
     velocities = np.empty((total, 3))
     all_radii = np.zeros(total)
@@ -373,11 +391,11 @@ def run_steps(
     all_radii[:s] = radii
     all_safety[:s] = safety_radii
     all_full[:s] = full_priority_radii
-    for row in range(s, total):
-        all_safety[row] = margins[(row - s) % n_shapes]
-        all_full[row] = full_margins[(row - s) % n_shapes]
+    slots = (centers, velocities, all_safety, all_full)
+    owner = np.empty(total - s, dtype=np.int64)
     shape_centers = np.empty((n_shapes, 3))
     shape_velocities = np.empty((n_shapes, 3))
+    at_t = (kinds, shape_centers, shape_velocities, rotations, halves, margins, full_margins)
     waypoint = np.zeros(3)
     target = state[TARGET]
     row = state[ROWS]
@@ -402,18 +420,7 @@ def run_steps(
             chain, q, centers[:s], safety_radii, motion_ends, t
         )
         if n_shapes > 0:
-            starts, ends = _shape_proxies(
-                chain,
-                q,
-                t,
-                shape_motions,
-                geometry,
-                s,
-                shape_centers,
-                shape_velocities,
-                centers,
-                velocities,
-            )
+            starts, ends, live = _shape_proxies(chain, q, t, shape_motions, at_t, s, slots, owner)
             obstacle_moving = obstacle_moving or moving_shape_near(
                 starts,
                 ends,
@@ -426,10 +433,14 @@ def run_steps(
                 shape_ends,
                 t,
             )
-        spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
-        out = joint_velocity(chain, q, xd, spheres, law, law_state, bias, waypoint)
         if n_shapes > 0:
-            owner_of_proxies(out[2], s, n_shapes)
+            out = _law_with_proxies(
+                chain, q, xd, slots, all_radii, s + live, law, law_state, bias, waypoint
+            )
+            owner_of_proxies(out[2], s, owner)
+        else:
+            spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
+            out = joint_velocity(chain, q, xd, spheres, law, law_state, bias, waypoint)
         qd = out[0]
         clearance = out[1].min() if total > 0 else np.inf
         _record(records, row, t, q, tip, rotation, out, aim)
@@ -473,24 +484,27 @@ def run_steps(
                 tip_hit, rotation_hit = _tip(chain, q_hit)
                 spheres_at(motions.times, motions.points, motions.first, t_hit, centers, velocities)
                 if n_shapes > 0:
-                    _shape_proxies(
+                    live = _shape_proxies(
+                        chain, q_hit, t_hit, shape_motions, at_t, s, slots, owner
+                    )[2]
+                    out = _law_with_proxies(
                         chain,
                         q_hit,
-                        t_hit,
-                        shape_motions,
-                        geometry,
-                        s,
-                        shape_centers,
-                        shape_velocities,
-                        centers,
-                        velocities,
+                        np.zeros(m),
+                        slots,
+                        all_radii,
+                        s + live,
+                        law,
+                        law_state,
+                        bias,
+                        waypoint,
                     )
-                spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
-                out = joint_velocity(
-                    chain, q_hit, np.zeros(m), spheres, law, law_state, bias, waypoint
-                )
-                if n_shapes > 0:
-                    owner_of_proxies(out[2], s, n_shapes)
+                    owner_of_proxies(out[2], s, owner)
+                else:
+                    spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
+                    out = joint_velocity(
+                        chain, q_hit, np.zeros(m), spheres, law, law_state, bias, waypoint
+                    )
                 _record(records, row, t_hit, q_hit, tip_hit, rotation_hit, out, aim)
                 row += 1
                 status = COLLISION_BETWEEN

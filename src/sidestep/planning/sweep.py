@@ -161,18 +161,20 @@ def obstacle_clearance(
     radii: FloatArray,
     shape_centers: FloatArray,
     geometry: tuple[IntArray, FloatArray, FloatArray],
+    near: IntArray,
 ) -> float:
-    """`min_clearance` to the spheres and to the shapes (``shape_centers`` (S, 3) and
-    ``geometry``: the shapes' kinds, rotations and half extents) at q (inf if none)."""
+    """`min_clearance` to the spheres and to the shapes ``near`` (indices; ``shape_centers``
+    (S, 3) and ``geometry``: the shapes' kinds, rotations and half extents) at q (inf if
+    none)."""
     least = min_clearance(chain, q, centers, radii)
     kinds, rotations, halves = geometry
-    if kinds.shape[0] == 0:
+    if near.shape[0] == 0:
         return least
     rotations_q, origins, _ = joint_poses(chain, q)
     starts, ends = body_segments(chain, rotations_q, origins)
     on_shape = np.empty(3)
     for b in range(starts.shape[0]):
-        for k in range(kinds.shape[0]):
+        for k in near:
             d = segment_shape(
                 kinds[k], starts[b], ends[b], shape_centers[k], rotations[k], halves[k], on_shape
             )[0]
@@ -287,6 +289,7 @@ def sweep_obstacles(
     arm = _displacement_bound(chain.joint_types, offsets, reach, q0, q1)
     if arm + longest < 0.5 * clearance0:
         return 0, np.nan, q1
+    near = _near_shapes(chain, q0, t0, t1, arm, shape_motions, geometry)
     arm_speed = arm / (t1 - t0)
     contact = CONTACT * (reach + np.sum(offsets))
     t, clearance = t0, clearance0
@@ -304,7 +307,16 @@ def sweep_obstacles(
             q[i] = q1[i] if t >= t1 else (1 - f) * q0[i] + f * q1[i]
         spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
         clearance = _clearance_at(
-            chain, q, t, centers, radii, shape_motions, geometry, shape_centers, shape_velocities
+            chain,
+            q,
+            t,
+            centers,
+            radii,
+            shape_motions,
+            geometry,
+            near,
+            shape_centers,
+            shape_velocities,
         )
         if clearance < 0:
             return sample + 1, t, q
@@ -328,6 +340,7 @@ def sweep_obstacles(
                 radii,
                 shape_motions,
                 geometry,
+                near,
                 shape_centers,
                 shape_velocities,
             )
@@ -346,16 +359,58 @@ def _clearance_at(
     radii: FloatArray,
     shape_motions: MotionArrays,
     geometry: tuple[IntArray, FloatArray, FloatArray],
+    near: IntArray,
     shape_centers: FloatArray,
     shape_velocities: FloatArray,
 ) -> float:
     """`obstacle_clearance` with the shapes moved to time t first (into ``shape_centers`` and
     ``shape_velocities``); the spheres' ``centers`` are already at t."""
-    if geometry[0].shape[0] == 0:
+    if near.shape[0] == 0:
         return min_clearance(chain, q, centers, radii)
     times, points, first = shape_motions
     spheres_at(times, points, first, t, shape_centers, shape_velocities)
-    return obstacle_clearance(chain, q, centers, radii, shape_centers, geometry)
+    return obstacle_clearance(chain, q, centers, radii, shape_centers, geometry, near)
+
+
+@njit(cache=True)
+def _near_shapes(
+    chain: ChainArrays,
+    q0: FloatArray,
+    t0: float,
+    t1: float,
+    arm: float,
+    shape_motions: MotionArrays,
+    geometry: tuple[IntArray, FloatArray, FloatArray],
+) -> IntArray:
+    """The shapes that can touch the arm on the step (the sweep's broad phase, as
+    `nearby_spheres`): those whose clearance at (q0, t0) is at most the arm's displacement bound
+    ``arm`` plus the length of the shape's own path within the step; indices, shape (S',)."""
+    kinds, rotations, halves = geometry
+    n_shapes = kinds.shape[0]
+    if n_shapes == 0:
+        return np.empty(0, dtype=np.int64)
+    times, points, first = shape_motions
+    centers = np.empty((n_shapes, 3))
+    velocities = np.empty((n_shapes, 3))
+    spheres_at(times, points, first, t0, centers, velocities)
+    rotations_q, origins, _ = joint_poses(chain, q0)
+    starts, ends = body_segments(chain, rotations_q, origins)
+    on_shape = np.empty(3)
+    keep = np.empty(n_shapes, dtype=np.int64)
+    count = 0
+    for k in range(n_shapes):
+        travel = _path_length(
+            times[first[k] : first[k + 1]], points[first[k] : first[k + 1]], t0, t1
+        )
+        for b in range(starts.shape[0]):
+            d = segment_shape(
+                kinds[k], starts[b], ends[b], centers[k], rotations[k], halves[k], on_shape
+            )[0]
+            if d - chain.body_radii[b] <= arm + travel:
+                keep[count] = k
+                count += 1
+                break
+    return keep[:count]
 
 
 @njit(cache=True)
