@@ -1,8 +1,9 @@
 """Every scenario in scenarios/robots/, planned with gp-wadv and checked from its trajectory alone.
 
 The arm's collision geometry is recomputed from the joint trajectory by Pinocchio (its own URDF
-parser, kinematics and collision placements; a rail is Pinocchio's prismatic root joint), so a
-bug in sidestep's loader or kernels cannot hide a collision. Joint positions are checked against
+parser, kinematics and collision placements; a rail is Pinocchio's prismatic root joint), and
+its distances to boxes and planes by coal, so a bug in sidestep's loader, kernels or shape
+distances cannot hide a collision. Joint positions are checked against
 the limits in the URDF file itself.
 """
 
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sidestep import builtin_scenarios, load_scenario, plan
+from sidestep import Obstacles, builtin_scenarios, load_scenario, plan
 from sidestep.robots.models import BUILTIN_ARMS
 
 pin = pytest.importorskip("pinocchio")
@@ -75,6 +76,37 @@ def segment_point_distances(a: np.ndarray, b: np.ndarray, points: np.ndarray) ->
     return np.linalg.norm(points[None] - closest, axis=-1)
 
 
+def coal_shape_clearance(
+    starts: np.ndarray, ends: np.ndarray, radii: np.ndarray, obstacles: Obstacles, t: float
+) -> float:
+    """The least distance from the capsules to the boxes and planes at time t, by coal (its own
+    GJK and half-space code, not sidestep's distances)."""
+    coal = pytest.importorskip("coal")
+    request = coal.DistanceRequest()
+    scene = []
+    for shape in obstacles.shapes:
+        if shape.kind == "box":
+            pose = coal.Transform3s(shape.rotation, shape.motion.position(t))
+            scene.append((coal.Box(*(2 * shape.half_extents)), pose))
+        else:
+            offset = float(shape.normal @ shape.motion.position(t))
+            scene.append((coal.Halfspace(shape.normal, offset), coal.Transform3s()))
+    least = np.inf
+    for a, b, radius in zip(starts, ends, radii, strict=True):
+        length = float(np.linalg.norm(b - a))
+        axis = (b - a) / length if length > 0 else np.array([0.0, 0.0, 1.0])
+        helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        x = np.cross(helper, axis)
+        x /= np.linalg.norm(x)
+        frame = np.column_stack([x, np.cross(axis, x), axis])
+        capsule = coal.Capsule(float(radius), length)
+        pose = coal.Transform3s(frame, 0.5 * (a + b))
+        for shape, shape_pose in scene:
+            result = coal.DistanceResult()
+            least = min(least, coal.distance(capsule, pose, shape, shape_pose, request, result))
+    return float(least)
+
+
 @pytest.fixture(scope="module", params=ROBOTS)
 def planned(request: pytest.FixtureRequest):  # type: ignore[no-untyped-def]
     scenario = load_scenario(request.param)
@@ -108,7 +140,9 @@ def test_positive_clearance_everywhere_by_pinocchio(planned) -> None:  # type: i
                 - radii[:, None]
                 - spheres.radii[None, :]
             )
-            worst = min(worst, float(clearance.min()))
+            worst = min(worst, float(clearance.min(initial=np.inf)))
+            if obstacles.shapes:
+                worst = min(worst, coal_shape_clearance(starts, ends, radii, obstacles, float(t)))
     assert worst > 0.0, (name, worst)
     # sidestep's own record agrees with the independent check to the resolution of the samples
     assert trajectory.min_clearance.min() >= worst - 5e-3

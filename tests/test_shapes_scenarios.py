@@ -1,16 +1,13 @@
-"""The shape scenarios: the plain pseudo-inverse collides, gp-wadv passes, re-checked by Pinocchio
-and coal (not sidestep's own kinematics or distances) at every step and between steps; the
-methods that cannot take shapes refuse them; the scenario file's errors name their field."""
+"""The shape scenarios: the plain pseudo-inverse collides, gp-wadv passes (the Panda's plan is
+re-checked by Pinocchio and coal in tests/test_robot_scenarios.py); the methods that cannot take
+shapes refuse them; the scenario file's errors name their field."""
 
 from __future__ import annotations
 
 import re
-from importlib import resources
 from pathlib import Path
 
-import coal
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from sidestep.cli import main
@@ -19,55 +16,6 @@ from sidestep.errors import ScenarioError, ShapeUnsupportedError
 from sidestep.planning.metrics import summarize
 from sidestep.planning.planner import plan, plan_stepwise
 from sidestep.scenario import Scenario, load_scenario, read_document
-
-#: States re-checked between two planned states (q interpolated linearly, as the planner moves).
-SUBSTEPS = 4
-
-
-def _coal_scene(scenario: Scenario) -> list[tuple[object, object]]:
-    """The scenario's boxes and planes as coal objects with their poses."""
-    out: list[tuple[object, object]] = []
-    for shape in scenario.problem.obstacles.shapes:
-        if shape.kind == "box":
-            box = coal.Box(*(2 * shape.half_extents))
-            out.append((box, coal.Transform3s(shape.rotation, shape.motion.points[0])))
-        else:
-            offset = float(shape.normal @ shape.motion.points[0])
-            out.append((coal.Halfspace(shape.normal, offset), coal.Transform3s()))
-    return out
-
-
-def _panda_capsules() -> tuple[pin.Model, list[tuple[int, coal.Capsule, pin.SE3]]]:
-    """Pinocchio's Panda from the built-in URDF, each moving link's cylinders as the capsules
-    sidestep reads them as (same radius and length), placed by Pinocchio."""
-    urdf = resources.files("sidestep.robots") / "data" / "panda.urdf"
-    model = pin.buildModelFromUrdf(str(urdf))
-    geometry = pin.buildGeomFromUrdf(model, str(urdf), pin.COLLISION)
-    capsules = []
-    for item in geometry.geometryObjects:
-        if item.parentJoint == 0:  # the base stands on the table: not a moving link
-            continue
-        shape = item.geometry
-        if isinstance(shape, coal.Cylinder):
-            shape = coal.Capsule(shape.radius, 2 * shape.halfLength)
-        capsules.append((item.parentJoint, shape, item.placement))
-    return model, capsules
-
-
-def _coal_clearance(model, capsules, scene, q) -> float:  # type: ignore[no-untyped-def]
-    data = model.createData()
-    pin.forwardKinematics(model, data, q)
-    request = coal.DistanceRequest()
-    least = np.inf
-    for joint, shape, placement in capsules:
-        pose = data.oMi[joint] * placement
-        transform = coal.Transform3s(pose.rotation, pose.translation)
-        for obstacle, obstacle_pose in scene:
-            result = coal.DistanceResult()
-            least = min(
-                least, coal.distance(shape, transform, obstacle, obstacle_pose, request, result)
-            )
-    return least
 
 
 def test_panda_table_shelf_pinv_collides_and_gp_wadv_passes() -> None:
@@ -79,18 +27,8 @@ def test_panda_table_shelf_pinv_collides_and_gp_wadv_passes() -> None:
     trajectory = plan(problem, "gp-wadv")
     assert trajectory.reached
     assert np.all(trajectory.min_clearance > 0)
-    model, capsules = _panda_capsules()
-    scene = _coal_scene(scenario)
-    least = np.inf
-    for k in range(len(trajectory.q) - 1):
-        for f in np.arange(SUBSTEPS) / SUBSTEPS:
-            q = (1 - f) * trajectory.q[k] + f * trajectory.q[k + 1]
-            least = min(least, _coal_clearance(model, capsules, scene, q))
-    least = min(least, _coal_clearance(model, capsules, scene, trajectory.q[-1]))
-    assert least > 0
-    # sidestep's least clearance over the steps is coal's, to the precision of coal's GJK
-    steps = min(_coal_clearance(model, capsules, scene, q) for q in trajectory.q)
-    assert float(trajectory.min_clearance.min()) == pytest.approx(steps, abs=1e-5)
+    # re-checked by Pinocchio and coal at every step and between steps:
+    # tests/test_robot_scenarios.py (every robots/ scenario)
 
 
 def test_planar_box_pinv_collides_and_gp_wadv_passes() -> None:
@@ -205,3 +143,11 @@ def test_a_moving_box_and_its_outputs(tmp_path: Path) -> None:
     listed = json.loads((folder / "obstacles.json").read_text())
     assert listed["boxes"][0]["motion"]["type"] == "piecewise_linear"
     assert (folder / "summary.json").exists()
+
+
+def test_a_bench_refuses_a_peer_on_shapes_up_front() -> None:
+    from sidestep.bench.tasks import collect_tasks
+
+    with pytest.raises(ScenarioError, match="method 'neo' cannot avoid box 0"):
+        collect_tasks(["paper/case1-box"], ["gp-wadv", "neo"])
+    assert len(collect_tasks(["paper/case1-box"], ["gp-wadv", "pinv"])) == 2

@@ -12,8 +12,9 @@ from pathlib import Path
 from typing import Any
 
 from sidestep.control.methods import get_method
-from sidestep.errors import ScenarioError
+from sidestep.errors import ScenarioError, ShapeUnsupportedError
 from sidestep.planning.problem import Problem
+from sidestep.planning.shape_support import check_shapes
 from sidestep.scenario import Scenario, read_document
 
 #: Scenario files a suite folder holds.
@@ -120,8 +121,8 @@ def collect_tasks(
     (samples per path point), else at the scenario's.
 
     Raises:
-        ScenarioError: a scenario that does not load, or two scenarios of one suite with the
-            same name.
+        ScenarioError: a scenario that does not load, two scenarios of one suite with the
+            same name, or a scenario with boxes or planes for a method that cannot take them.
         KeyError: an unknown method.
     """
     for method in methods:
@@ -140,6 +141,11 @@ def collect_tasks(
             )
         seen[suite, scenario.name] = source
         digest = _digest(data)
+        for method in methods:
+            try:
+                check_shapes(scenario.problem.obstacles, method)
+            except ShapeUnsupportedError as error:
+                raise ScenarioError(source, "", f"method {method!r} {error.reason}") from None
         for method in methods:
             resolutions: Sequence[int | None] = (None,)
             if get_method(method).plans_whole_path and global_samples:

@@ -290,6 +290,8 @@ def sweep_obstacles(
     if arm + longest < 0.5 * clearance0:
         return 0, np.nan, q1
     near = _near_shapes(chain, q0, t0, t1, arm, shape_motions, geometry)
+    scene = (motions, radii, shape_motions, geometry, near)
+    buffers = (centers, velocities, shape_centers, shape_velocities)
     arm_speed = arm / (t1 - t0)
     contact = CONTACT * (reach + np.sum(offsets))
     t, clearance = t0, clearance0
@@ -305,19 +307,7 @@ def sweep_obstacles(
         f = (t - t0) / (t1 - t0)
         for i in range(q.shape[0]):
             q[i] = q1[i] if t >= t1 else (1 - f) * q0[i] + f * q1[i]
-        spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
-        clearance = _clearance_at(
-            chain,
-            q,
-            t,
-            centers,
-            radii,
-            shape_motions,
-            geometry,
-            near,
-            shape_centers,
-            shape_velocities,
-        )
+        clearance = _clearance_at(chain, q, t, scene, buffers)
         if clearance < 0:
             return sample + 1, t, q
         if t >= t1:
@@ -330,22 +320,7 @@ def sweep_obstacles(
         t = (1 - f) * t0 + f * t1
         for i in range(q.shape[0]):
             q[i] = (1 - f) * q0[i] + f * q1[i]
-        spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
-        if (
-            _clearance_at(
-                chain,
-                q,
-                t,
-                centers,
-                radii,
-                shape_motions,
-                geometry,
-                near,
-                shape_centers,
-                shape_velocities,
-            )
-            < 0
-        ):
+        if _clearance_at(chain, q, t, scene, buffers) < 0:
             return MAX_SAMPLES + k, t, q
     return MAX_SAMPLES + SCAN_SAMPLES, stopped, q_stopped
 
@@ -355,16 +330,18 @@ def _clearance_at(
     chain: ChainArrays,
     q: FloatArray,
     t: float,
-    centers: FloatArray,
-    radii: FloatArray,
-    shape_motions: MotionArrays,
-    geometry: tuple[IntArray, FloatArray, FloatArray],
-    near: IntArray,
-    shape_centers: FloatArray,
-    shape_velocities: FloatArray,
+    scene: tuple[
+        MotionArrays, FloatArray, MotionArrays, tuple[IntArray, FloatArray, FloatArray], IntArray
+    ],
+    buffers: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
 ) -> float:
-    """`obstacle_clearance` with the shapes moved to time t first (into ``shape_centers`` and
-    ``shape_velocities``); the spheres' ``centers`` are already at t."""
+    """The least clearance at (q, t) to the spheres and the shapes ``near`` (``scene``: the
+    spheres' motions and radii, the shapes' motions, geometry and the indices of those near),
+    the obstacles first moved to time t into ``buffers`` (the spheres' centres and velocities,
+    the shapes')."""
+    motions, radii, shape_motions, geometry, near = scene
+    centers, velocities, shape_centers, shape_velocities = buffers
+    spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
     if near.shape[0] == 0:
         return min_clearance(chain, q, centers, radii)
     times, points, first = shape_motions
