@@ -596,7 +596,8 @@ class Controller:
         if shapes is not None and n_shapes:
             if not all(np.all(np.isfinite(a)) for a in shapes):
                 raise ControllerInputError("shapes: every number must be finite")
-            augmented, owner = with_proxies(self._arrays, q, SphereArrays(*arrays), shapes)
+            horizon = self._law.lookahead + self._law.period
+            augmented, owner = with_proxies(self._arrays, q, SphereArrays(*arrays), shapes, horizon)
             arrays = tuple(augmented)
         out = joint_velocity_from_tuples(
             self._arrays_tuple,

@@ -32,10 +32,11 @@ def proxy_count(n_bodies: int, n_shapes: int) -> int:
 
 
 #: A proxy is passed to the law only while its capsule (or the tip) is within this many safety
-#: margins of the shape (plus its radius): one zone width beyond the zone, as
-#: `sidestep.planning.loop.moving_sphere_near` counts a sphere as near. The law's pairs, damper
-#: rows and one-period check only ever act inside the zone, and in one step no capsule comes
-#: near crossing a zone width (the sweep between steps checks every step regardless).
+#: margins of the shape (plus its radius, plus how far the shape moves within the law's horizon):
+#: one zone width beyond the zone, as `sidestep.planning.loop.moving_sphere_near` counts a
+#: sphere as near. The law's pairs, damper rows and one-period check only ever act inside the
+#: zone, and in one step no capsule comes near crossing a zone width (the sweep between steps
+#: checks every step regardless).
 REACH = 2.0
 
 
@@ -47,13 +48,15 @@ def fill_proxies(
     tip: FloatArray,
     tip_radius: float,
     shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    horizon: float,
     first: int,
     out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
     owner: IntArray,
 ) -> int:
     """Write the proxies near the arm from row ``first`` on, one after another, and return how
     many: for capsule b (then the tip) and shape k, the shape's point closest to the segment,
-    kept while the distance is below `REACH` safety margins plus the capsule's radius.
+    kept while the distance is below `REACH` safety margins plus the capsule's radius plus the
+    shape's travel in ``horizon`` seconds (the law's look-ahead and period).
 
     Args:
         starts, ends: the capsules' world segments, each shape (k, 3); body_radii: (k,).
@@ -77,7 +80,8 @@ def fill_proxies(
             d, _ = segment_shape(
                 kinds[k], a, e, centers[k], rotations[k], halves[k], out_centers[row]
             )
-            if d >= REACH * margins[k] + radius:
+            speed = np.sqrt(np.sum(velocities[k] ** 2))
+            if d >= REACH * margins[k] + radius + speed * horizon:
                 continue
             out_velocities[row] = velocities[k]
             out_safety[row] = margins[k]
@@ -102,6 +106,7 @@ def _with_proxies(
     q: FloatArray,
     spheres: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
     shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    horizon: float,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, IntArray]:
     """`with_proxies` over arrays: the five sphere arrays with the proxies appended, and each
     proxy's shape."""
@@ -119,7 +124,7 @@ def _with_proxies(
     starts, ends = body_segments(chain, rotations, origins)
     tip = origins[q.shape[0]]
     count = fill_proxies(
-        starts, ends, chain.body_radii, tip, chain.tip_radius, shapes, s, out, owner
+        starts, ends, chain.body_radii, tip, chain.tip_radius, shapes, horizon, s, out, owner
     )
     n = s + count
     all_radii = np.zeros(n)
@@ -135,11 +140,15 @@ def _with_proxies(
 
 
 def with_proxies(
-    chain: ChainArrays, q: FloatArray, spheres: SphereArrays, shapes: ShapeArrays
+    chain: ChainArrays,
+    q: FloatArray,
+    spheres: SphereArrays,
+    shapes: ShapeArrays,
+    horizon: float = 0.0,
 ) -> tuple[SphereArrays, IntArray]:
     """The spheres followed by the shapes' proxies near the arm at q (fresh arrays), and the
     shape each proxy stands for (for `owner_of_proxies`); the spheres alone, unchanged, without
-    shapes."""
+    shapes. ``horizon``: the law's look-ahead and period, s (`fill_proxies`)."""
     if len(shapes.kinds) == 0:
         return spheres, np.empty(0, dtype=np.int64)
 
@@ -165,5 +174,6 @@ def with_proxies(
             dense(shapes.safety_margins),
             dense(shapes.full_priority_margins),
         ),
+        float(horizon),
     )
     return SphereArrays(centers, velocities, radii, safety, full), owner

@@ -268,6 +268,7 @@ def _shape_proxies(
     t: float,
     motions: MotionArrays,
     shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    horizon: float,
     first: int,
     out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
     owner: IntArray,
@@ -287,6 +288,7 @@ def _shape_proxies(
         origins[q.shape[0]],
         chain.tip_radius,
         shapes,
+        horizon,
         first,
         out,
         owner,
@@ -396,6 +398,7 @@ def run_steps(
     shape_centers = np.empty((n_shapes, 3))
     shape_velocities = np.empty((n_shapes, 3))
     at_t = (kinds, shape_centers, shape_velocities, rotations, halves, margins, full_margins)
+    horizon = law.lookahead + law.period
     waypoint = np.zeros(3)
     target = state[TARGET]
     row = state[ROWS]
@@ -420,7 +423,9 @@ def run_steps(
             chain, q, centers[:s], safety_radii, motion_ends, t
         )
         if n_shapes > 0:
-            starts, ends, live = _shape_proxies(chain, q, t, shape_motions, at_t, s, slots, owner)
+            starts, ends, live = _shape_proxies(
+                chain, q, t, shape_motions, at_t, horizon, s, slots, owner
+            )
             obstacle_moving = obstacle_moving or moving_shape_near(
                 starts,
                 ends,
@@ -485,7 +490,7 @@ def run_steps(
                 spheres_at(motions.times, motions.points, motions.first, t_hit, centers, velocities)
                 if n_shapes > 0:
                     live = _shape_proxies(
-                        chain, q_hit, t_hit, shape_motions, at_t, s, slots, owner
+                        chain, q_hit, t_hit, shape_motions, at_t, horizon, s, slots, owner
                     )[2]
                     out = _law_with_proxies(
                         chain,
