@@ -625,7 +625,10 @@ class Scenario:
             elif box.angle is not None:
                 raise ScenarioError(src, f"{field}.angle", "in space, give rpy or quaternion")
             else:
-                rotation = _rotation(box.quaternion, box.rpy)
+                try:
+                    rotation = _rotation(box.quaternion, box.rpy)
+                except ValueError as error:  # a quaternion whose norm underflows
+                    raise ScenarioError(src, f"{field}.quaternion", str(error)) from None
             safety, full = self._margins(box, field)
             motion = self._motion(box.motion, center, field, dim)
             out.append((field, Box(motion, rotation, half, safety, full)))

@@ -101,6 +101,7 @@ def _builtin(name: str) -> dict[str, Any]:
 
 BASES: dict[str, dict[str, Any]] = {
     "case1": _builtin("paper/case1"),
+    "case1-box": _builtin("paper/case1-box"),
     "dynamic": _builtin("paper/dynamic"),
     "sliding": _builtin("paper/sliding-two-holes"),
     "panda": _builtin("robots/panda-spheres"),

@@ -151,13 +151,16 @@ def _clearance(result: ResultFolder) -> dict[str, Any]:
 
 def closest_approach(result: ResultFolder) -> dict[str, Any] | None:
     """Where the plan came closest to an obstacle: the row, the capsule's and the sphere's
-    nearest surface points (world frame) and the clearance; None without obstacles."""
+    nearest surface points (world frame) and the clearance; None without obstacles (or when the
+    closest is a box or a plane, which the replay does not draw)."""
     summary = result.summary
     step, link = summary.get("min_clearance_step"), summary.get("min_clearance_link")
     if step is None or link is None or not result.spheres:
         return None
     arrays = result.arrays
     sphere = int(arrays["closest_sphere"][step, link - 1])
+    if not 0 <= sphere < len(result.spheres):  # a box or a plane: the replay draws spheres only
+        return None
     center = result.centers_at(arrays["t"][step : step + 1])[0, sphere]
     best: tuple[float, FloatArray, float] | None = None
     for b in np.flatnonzero(arrays["capsule_link"] == link - 1):
