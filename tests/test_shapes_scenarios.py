@@ -4,6 +4,7 @@ shapes refuse them; the scenario file's errors name their field."""
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import pytest
 from sidestep.cli import main
 from sidestep.control.methods import Controller
 from sidestep.errors import ScenarioError, ShapeUnsupportedError
+from sidestep.outputs import write_results
 from sidestep.planning.metrics import summarize
 from sidestep.planning.planner import plan, plan_stepwise
 from sidestep.scenario import Scenario, load_scenario, read_document
@@ -132,16 +134,23 @@ def test_a_moving_box_and_its_outputs(tmp_path: Path) -> None:
     """A box moving through the planar scene: planned, written, listed in obstacles.json."""
     doc, _, _ = read_document("paper/case1-box")
     doc["boxes"][0]["motion"] = {"to": [2.0, 1.5], "duration": 5.0}
+    doc["planes"] = [{"point": [0.0, -1.5], "normal": [0.0, 1.0]}]  # a floor line below the arm
     scenario = Scenario.from_dict(doc)
     trajectory = plan(scenario.problem, "gp-wadv")
     assert trajectory.status in ("reached", "stalled")
-    from sidestep.outputs import write_results
-
     folder = write_results(scenario.problem, trajectory, tmp_path, figures=True)
-    import json
-
     listed = json.loads((folder / "obstacles.json").read_text())
     assert listed["boxes"][0]["motion"]["type"] == "piecewise_linear"
+    assert listed["planes"][0] == {
+        "index": 1,
+        "kind": "plane",
+        "point": [0.0, -1.5],
+        "normal": [0.0, 1.0],
+        "safety_margin": 0.5,
+        "full_priority_margin": 0.1,
+        "motion": {"type": "static"},
+    }
+    assert (folder / "snapshots.png").exists()
     assert (folder / "summary.json").exists()
 
 

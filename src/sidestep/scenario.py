@@ -538,7 +538,10 @@ class Scenario:
                         f"gives {count} spheres; a scenario may hold at most {MAX_SPHERES}",
                     )
                 center = _vector(src, f"{field}.ring.center", ring.center, 3)
-                centers = sphere_ring(center, normal, ring.ring_radius, count)
+                try:
+                    centers = sphere_ring(center, normal, ring.ring_radius, count)
+                except ValueError as error:  # a normal too short to give the ring's plane
+                    raise ScenarioError(src, f"{field}.ring.normal", str(error)) from None
                 motions = [Motion.static(c) for c in centers]
                 radius = ring.sphere_radius
             if safety <= radius:
