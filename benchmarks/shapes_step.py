@@ -5,10 +5,12 @@ Usage: python benchmarks/shapes_step.py [--runs 7] [--out benchmarks/results/sha
 Two measurements, each the median (and min-max) of ``--runs`` runs after a warm-up:
 
 * **planning**: `plan(problem, "gp-wadv")`'s ``wall_time_s / steps`` (the compiled loop, the sweep
-  between steps included) on `robots/panda-spheres` (3 spheres) as shipped, and with 1, 2, 4 and 8
-  boxes and a table plane added far below the arm (out of every zone: the same motion, so the
-  difference is the proxies' own cost), and on `robots/panda-table-shelf` (3 boxes and a plane
-  the arm works between) against the same path with no obstacles.
+  between steps included) on `robots/panda-spheres` (3 spheres) with its stall recovery off
+  (`avoidance.recovery: false`: a recovery runs many trial steps that are not recorded, which
+  would multiply any per-step cost), as shipped and with 1, 2, 4 and 8 boxes and a table plane
+  added far below the arm (out of every zone: the trajectory is bit for bit the same, so the
+  difference is the shapes' own cost), and on `robots/panda-table-shelf` (3 boxes and a plane
+  the arm works between, as shipped) against the same path with no obstacles.
 * **controller**: one `Controller.evaluate` call at `panda-table-shelf`'s start, with its shapes
   and without them.
 """
@@ -88,9 +90,9 @@ def main() -> None:
     rows = ["| case | median µs/step | min-max | steps, least clearance |", "|---|---|---|---|"]
     table = {"point": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}
     margins = {"safety_margin": 0.06, "full_priority_margin": 0.02}
-    spheres = read_document("robots/panda-spheres")[0]["avoidance"]
+    spheres = {**read_document("robots/panda-spheres")[0]["avoidance"], "recovery": False}
     for count in (0, 1, 2, 4, 8):
-        changes: dict[str, object] = {}
+        changes: dict[str, object] = {"avoidance": spheres}
         if count:
             changes = {
                 "boxes": _far_boxes(count),
@@ -100,7 +102,7 @@ def main() -> None:
         values, steps, clearance = _per_step(
             _scenario("robots/panda-spheres", **changes), args.runs
         )
-        label = "panda-spheres" + (f" + {count} far boxes + table plane" if count else "")
+        label = "panda-spheres, no recovery" + (f", + {count} far boxes + plane" if count else "")
         rows.append(_row(label, values, f"{steps}, {clearance:.4f} m"))
     shelf = _scenario("robots/panda-table-shelf")
     values, steps, clearance = _per_step(shelf, args.runs)
@@ -118,7 +120,7 @@ def main() -> None:
     with_shapes = _per_call(
         lambda: controller.evaluate(problem.q0, xd, spheres_now, shapes=shapes_now), args.runs
     )
-    rows.append(_row("3 boxes + plane (68 proxies)", with_shapes))
+    rows.append(_row("3 boxes + plane (68 proxy slots, the near ones passed on)", with_shapes))
     rows.append(
         _row(
             "no obstacles",
