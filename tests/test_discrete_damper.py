@@ -120,7 +120,7 @@ def test_a_static_sphere_is_never_given_up_for_a_moving_one() -> None:
     0.09 m/s drives the forearm toward a static one, and no slowed step keeps both bounds. The
     one-period check once took the step with the largest least slack over all pairs, which gave
     up the static sphere (contact at t = 7.9 s); it now keeps every static sphere out of the inner
-    half of the damper's margin, and only the moving sphere may reach the arm."""
+    tenth of the damper's margin, and only the moving sphere may reach the arm."""
     from sidestep.planning.sweep import clearances
 
     problem = load_scenario(Path(__file__).parent / "data" / "panda-cluttered-0049.yaml").problem

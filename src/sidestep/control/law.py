@@ -644,7 +644,7 @@ def _damped_step(
     moving spheres make it fall short (slowing down does not keep a sphere that comes at the arm
     off; it only holds the arm in its way: measured, 10 collisions fewer in 100 Panda scenarios of
     spheres crossing the elbow); else, of the trials that keep every static sphere out of the
-    inner half of the damper's margin (d_s), the one with the largest least slack; if none does,
+    inner tenth of the damper's margin (d_s), the one with the largest least slack; if none does,
     the one that keeps the static spheres furthest. A static sphere's bound may give a little
     for a moving one's, never its contact (tests/data/panda-cluttered-0049.yaml).
 
@@ -680,14 +680,14 @@ def _damped_step(
     d_stop = np.empty((n_bodies, n_spheres))
     h_start = np.empty((n_bodies, n_spheres))
     gamma = np.empty((n_bodies, n_spheres))
-    d_hard = np.empty((n_bodies, n_spheres))  # a static sphere's: half way from d_s to contact
+    d_hard = np.empty((n_bodies, n_spheres))  # a static sphere's: a tenth of d_s's margin
     inside = np.empty((n_bodies, n_spheres), dtype=np.bool_)
     for b in range(n_bodies):
         for j in range(n_spheres):
             d_safe[b, j] = spheres.safety_radii[j] + chain.body_radii[b]
             contact = spheres.radii[j] + chain.body_radii[b]
             d_stop[b, j] = contact + DAMPER_MARGIN * (d_safe[b, j] - contact)
-            d_hard[b, j] = contact + 0.5 * DAMPER_MARGIN * (d_safe[b, j] - contact)
+            d_hard[b, j] = contact + 0.1 * DAMPER_MARGIN * (d_safe[b, j] - contact)
             d = distances[b, j]
             inside[b, j] = d < d_safe[b, j]
             h_start[b, j] = d - d_stop[b, j]

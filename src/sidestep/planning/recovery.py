@@ -118,7 +118,7 @@ def recover(
     """Search and keep a self-motion from which progress resumes (the module docstring).
 
     Args:
-        arguments: `run_steps`'s first eight arguments for the problem.
+        arguments: `run_steps`'s first nine arguments (`LoopArguments`) for the problem.
         plan: the recovery's numbers.
         q, law_state, state, fstate: the loop's state, advanced in place past the kept
             self-motion (left as they were if none is kept).
