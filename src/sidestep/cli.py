@@ -13,6 +13,7 @@ import time
 import warnings
 from collections.abc import Iterator, Sequence
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
@@ -28,6 +29,7 @@ from sidestep.errors import (
     ScenarioError,
     SidestepWarning,
 )
+from sidestep.warmup import compile_notice
 
 if TYPE_CHECKING:
     from sidestep.planning.trajectory import Trajectory
@@ -100,6 +102,15 @@ def _parser() -> argparse.ArgumentParser:
         help="plan this many scenarios at once in worker processes (default 1)",
     )
     commands.add_parser("scenarios", help="list the built-in scenarios")
+    warmup = commands.add_parser(
+        "warmup",
+        help="compile the kernels now (once per machine), so that no later run waits for them",
+        description="Compile every numba kernel a run or benchmark of the built-in scenarios "
+        "needs (numba keeps them in its cache: __pycache__ beside sidestep's sources, or "
+        "NUMBA_CACHE_DIR), by planning each built-in scenario with every method into a "
+        "temporary folder, and print how long it took. With a warm cache it only loads them.",
+    )
+    warmup.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     _add_bench(commands)
     _add_suite(commands)
     _add_export(commands)
@@ -536,6 +547,20 @@ def _export(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _warmup(args: argparse.Namespace) -> int:
+    from sidestep.warmup import warm_up
+
+    report = warm_up()
+    if not args.quiet:
+        what = (
+            f"compiled {report.compiled} kernel signatures"
+            if report.compiled
+            else "nothing to compile: every kernel loaded from numba's cache"
+        )
+        print(f"sidestep warmup: {what}; {report.plans} plans in {report.seconds:.1f} s")
+    return EXIT_OK
+
+
 def _list() -> int:
     from sidestep.scenario import builtin_scenarios
 
@@ -567,13 +592,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         "export": _export,
         "play": _export,
         "view": _view,
+        "warmup": _warmup,
     }
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning
         warnings.simplefilter("always", OutputWarning)
         warnings.simplefilter("default", RobotModelWarning)  # once per URDF and link
         try:
-            return commands[args.command](args) if args.command in commands else _list()
+            with nullcontext() if getattr(args, "quiet", False) else compile_notice():
+                return commands[args.command](args) if args.command in commands else _list()
         except (
             ScenarioError,
             OutputError,
