@@ -2,14 +2,23 @@
 
 from __future__ import annotations
 
+import hashlib
+import os
 import pickle
+import shutil
+import subprocess
+import sys
+from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
 
+import sidestep
 from sidestep import load_scenario, plan
 from sidestep.cli import EXIT_BAD_INPUT, main
 from sidestep.planning.batch import plan_many
+from sidestep.warmup import NOTICE
 
 NAMES = ["paper/case1", "paper/case2", "paper/dynamic"]
 
@@ -79,3 +88,60 @@ def test_cli_jobs(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
         main(["run", NAMES[0], "-j", "0", "-o", str(out)])
     assert exit_info.value.code == EXIT_BAD_INPUT
     assert "not >= 1" in capsys.readouterr().err
+
+
+def _seed_cache(cache: Path) -> None:
+    """Copy the compiled kernels this session has into ``cache`` (laid out as numba lays out a
+    ``NUMBA_CACHE_DIR``), so that the subprocesses load rather than compile: only a speed-up,
+    whatever is missing they compile."""
+    from numba.core.caching import _CacheLocator
+
+    package = Path(sidestep.__file__).parent
+    for source in package.rglob("*.py"):
+        if numba.config.CACHE_DIR:
+            found = Path(numba.config.CACHE_DIR) / _CacheLocator.get_suitable_cache_subpath(source)
+        else:
+            found = source.parent / "__pycache__"
+        target = cache / _CacheLocator.get_suitable_cache_subpath(source)
+        for file in found.glob(f"{source.stem}.*.nb[ic]") if found.is_dir() else ():
+            target.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(file, target / file.name)
+
+
+def _cache_files(cache: Path) -> dict[str, str]:
+    """Every index and data file of the cache, by path, with a hash of its bytes."""
+    return {
+        str(path.relative_to(cache)): hashlib.sha256(path.read_bytes()).hexdigest()
+        for path in sorted(cache.rglob("*.nb[ic]"))
+    }
+
+
+def test_a_pooled_run_after_a_serial_one_compiles_nothing(tmp_path: Path) -> None:
+    # issue 14: a worker that typed its problem apart from the parent's compiled every kernel
+    # again and wrote a second cache file for each; a planar and a 3-D arm, one sphere moving
+    cache = tmp_path / "numba"
+    _seed_cache(cache)
+    env = os.environ | {
+        "NUMBA_CACHE_DIR": str(cache),
+        "PYTHONPATH": os.pathsep.join(
+            [str(Path(sidestep.__file__).parents[1]), os.environ.get("PYTHONPATH", "")]
+        ),
+    }
+    names = ["paper/case1", "paper/dynamic", "robots/panda-moving-sphere"]
+    run = [sys.executable, "-m", "sidestep.cli", "run", *names, "--no-figures", "-o"]
+    serial = subprocess.run(
+        [*run, str(tmp_path / "serial")], env=env, capture_output=True, text=True, check=True
+    )
+    warm = _cache_files(cache)
+    assert warm, serial.stderr
+    pooled = subprocess.run(
+        [*run, str(tmp_path / "pooled"), "-j", "2"],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert _cache_files(cache) == warm
+    assert NOTICE not in pooled.stderr
+    for name in ("paper-case1", "paper-dynamic", "panda-moving-sphere"):
+        assert (tmp_path / "pooled" / name / "summary.json").is_file()

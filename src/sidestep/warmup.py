@@ -31,23 +31,22 @@ NOTICE = (
     "machine; `sidestep warmup` does it up front)..."
 )
 
-#: Methods `warm_up` plans every built-in scenario with, besides the scenario's own: every
-#: method of the velocity-law kernel, and the whole-path planner (``global``, ``sidestep bench
-#: --feasibility``) and its fallback.
+#: Methods `warm_up` plans every built-in position-path scenario with, besides the scenario's own:
+#: every method of the velocity-law kernel (one compiled loop serves them all, but each sets its
+#: own branches of the step-by-step checks) and gp-wadv with the global planner's fallback.
 WARMUP_METHODS = ("gp-wadv", "paper-literal", "pinv", "mk85", "gp-gradient", "gp-wadv+global")
 
-#: The built-in scenarios `warm_up` also plans with the global planner and writes with figures:
-#: a planar and a 3-D arm, static and moving spheres, a position and a full-pose path.
-WARMUP_FULL = (
-    "paper/case1",
-    "paper/dynamic",
-    "robots/panda-spheres",
-    "robots/panda-moving-sphere",
-    "robots/panda-rail-pose",
-)
+#: The built-in scenarios `warm_up` also plans with the whole-path planner (``global``, as
+#: ``sidestep bench --feasibility`` does): a planar and a 3-D arm with a moving sphere, and the
+#: full-pose path.
+WARMUP_GLOBAL = ("paper/dynamic", "robots/panda-moving-sphere", "robots/panda-rail-pose")
+
+#: The built-in scenarios whose results `warm_up` writes with their figures and replay (which
+#: call the kinematics from Python): a planar and a 3-D arm with a moving sphere.
+WARMUP_FIGURES = ("paper/dynamic", "robots/panda-moving-sphere")
 
 
-class _Compiles(event.Listener):  # type: ignore[misc]
+class _Compiles(event.Listener):
     """Counts the compiles of sidestep's own kernels; calls ``first`` when the first starts."""
 
     def __init__(self, first: Callable[[], None] | None = None) -> None:
@@ -94,19 +93,16 @@ class WarmupReport:
     plans: int
 
 
-def warm_up(progress: Callable[[str], None] | None = None) -> WarmupReport:
+def warm_up() -> WarmupReport:
     """Compile (or load) every kernel a ``sidestep run`` or ``sidestep bench`` of the built-in
     paper, robot and robustness scenarios needs, so that none of them compiles later.
 
-    Plans every built-in scenario with each of `WARMUP_METHODS` (the compiled loop and the
-    step-by-step one, every kernel the planner and its checks call from Python), writes each
-    result without figures, and the scenarios of `WARMUP_FULL` also with the global planner and
-    with their figures and replay (which call the kinematics from Python), all into a temporary
-    folder.
-
-    Args:
-        progress: called with each scenario's name before it is planned.
+    Plans every built-in scenario with each of `WARMUP_METHODS` (a full-pose one with its own
+    method only: its step-by-step loop is the same for every method), writes each result without
+    figures (those of `WARMUP_FIGURES` with them and with the replay), and plans those of
+    `WARMUP_GLOBAL` also with the global planner, all into a temporary folder.
     """
+    from sidestep.control.methods import DEFAULT_METHOD
     from sidestep.outputs import write_results
     from sidestep.planning.planner import plan
     from sidestep.scenario import builtin_scenarios, load_scenario
@@ -119,17 +115,18 @@ def warm_up(progress: Callable[[str], None] | None = None) -> WarmupReport:
         tempfile.TemporaryDirectory(prefix="sidestep-warmup-") as folder,
     ):
         for name in builtin_scenarios():
-            if progress is not None:
-                progress(name)
             scenario = load_scenario(name)
-            full = name in WARMUP_FULL
-            methods = dict.fromkeys(
-                [*([scenario.method] if scenario.method else []), *WARMUP_METHODS]
-                + (["global"] if full else [])
-            )
-            for k, method in enumerate(methods):
+            figures = name in WARMUP_FIGURES
+            methods = [scenario.method or DEFAULT_METHOD]
+            if not scenario.problem.path.has_orientation:
+                methods += WARMUP_METHODS
+            if name in WARMUP_GLOBAL:
+                methods.append("global")
+            for k, method in enumerate(dict.fromkeys(methods)):
                 trajectory = plan(scenario.problem, method)
                 plans += 1
                 if k == 0:
-                    write_results(scenario.problem, trajectory, Path(folder), full, replay=full)
+                    write_results(
+                        scenario.problem, trajectory, Path(folder), figures, replay=figures
+                    )
     return WarmupReport(time.perf_counter() - started, counter.count, plans)

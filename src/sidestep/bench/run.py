@@ -166,14 +166,17 @@ def load_records(out: Path, tasks: Sequence[BenchTask]) -> dict[str, Record]:
 
 
 def _local(tasks: Sequence[BenchTask], jobs: int) -> Iterator[Record]:
-    if jobs == 1:
+    """The runs here, or the first here and the rest on ``jobs`` processes, which inherit (or,
+    spawned, load) the kernels it compiled: a cold cache is compiled once, not in every worker."""
+    if jobs == 1 or len(tasks) <= 1:
         yield from map(run_task, tasks)
         return
     from sidestep.planning.batch import process_pool
 
-    pool = process_pool(jobs)
+    yield run_task(tasks[0])
+    pool = process_pool(min(jobs, len(tasks) - 1))
     try:
-        futures = [pool.submit(run_task, task) for task in tasks]
+        futures = [pool.submit(run_task, task) for task in tasks[1:]]
         for future in as_completed(futures):
             yield future.result()
     finally:

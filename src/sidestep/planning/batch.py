@@ -60,8 +60,10 @@ def plan_many(
 ) -> Iterator[tuple[int, Trajectory]]:
     """Plan every problem, yielding ``(index, trajectory)`` in the problems' order.
 
-    With ``jobs`` > 1 the plans run in that many worker processes (forked on Linux, so they
-    share the compiled kernels; spawned elsewhere); with 1 they run here. A failed plan is a
+    With ``jobs`` > 1 the first plan runs here, then the others in that many worker processes
+    (forked on Linux, so they share the kernels the first plan compiled or loaded; spawned
+    elsewhere, where they load them from the cache it filled): on a cold cache the kernels are
+    compiled once, not once per worker. With 1 every plan runs here. A failed plan is a
     trajectory status like any other; an exception in a worker (a bug) is raised here.
 
     Args:
@@ -83,6 +85,8 @@ def plan_many(
         for task in tasks:
             yield _plan_one(task)
         return
-    with process_pool(min(jobs, len(tasks))) as pool:
-        chunk = max(1, len(tasks) // (8 * jobs))
-        yield from pool.map(_plan_one, tasks, chunksize=chunk)
+    yield _plan_one(tasks[0])
+    rest = tasks[1:]
+    with process_pool(min(jobs, len(rest))) as pool:
+        chunk = max(1, len(rest) // (8 * jobs))
+        yield from pool.map(_plan_one, rest, chunksize=chunk)
