@@ -13,7 +13,7 @@ import time
 import warnings
 from collections.abc import Iterator, Sequence
 from concurrent.futures.process import BrokenProcessPool
-from contextlib import nullcontext
+from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
@@ -29,7 +29,7 @@ from sidestep.errors import (
     ScenarioError,
     SidestepWarning,
 )
-from sidestep.warmup import compile_notice
+from sidestep.warmup import WARMUP_COMPILE_SECONDS, compile_notice, notice
 
 if TYPE_CHECKING:
     from sidestep.planning.trajectory import Trajectory
@@ -582,6 +582,15 @@ def _show_warning(message: Warning | str, category: type[Warning], *args: Any, *
 _python_show_warning = warnings.showwarning
 
 
+def _compile_notice(args: argparse.Namespace) -> AbstractContextManager[None]:
+    """A one-line notice on stderr when the kernels compile (a cold cache), except with -q."""
+    if getattr(args, "quiet", False):
+        return nullcontext()
+    if args.command == "warmup":
+        return compile_notice(notice(WARMUP_COMPILE_SECONDS))
+    return compile_notice()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sidestep`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
@@ -599,7 +608,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         warnings.simplefilter("always", OutputWarning)
         warnings.simplefilter("default", RobotModelWarning)  # once per URDF and link
         try:
-            with nullcontext() if getattr(args, "quiet", False) else compile_notice():
+            with _compile_notice(args):
                 return commands[args.command](args) if args.command in commands else _list()
         except (
             ScenarioError,

@@ -22,18 +22,26 @@ from typing import TextIO
 
 from numba.core import event
 
-#: What the first compile costs: ``sidestep run paper/case1`` on an empty cache compiles for
-#: about this long on a 2-core machine (`benchmarks/results/compile_time.md`), s.
-COMPILE_SECONDS = 60
+#: What ``sidestep run paper/case1`` on an empty cache compiles for, and what ``sidestep warmup``
+#: does, on a 2-core machine, s of CPU (`benchmarks/results/compile_time.md`).
+RUN_COMPILE_SECONDS = 60
+WARMUP_COMPILE_SECONDS = 120
 
-NOTICE = (
-    f"sidestep: compiling sidestep's kernels (up to about {COMPILE_SECONDS} s, once per "
-    "machine; `sidestep warmup` does it up front)..."
-)
+
+def notice(seconds: int) -> str:
+    """The line `compile_notice` prints, for a compile of about ``seconds``."""
+    return (
+        f"sidestep: compiling sidestep's kernels (about {seconds} s, once per machine; "
+        "`sidestep warmup` compiles them all)..."
+    )
+
+
+#: The notice of a run (`compile_notice`'s default).
+NOTICE = notice(RUN_COMPILE_SECONDS)
 
 #: Methods `warm_up` plans every built-in position-path scenario with, besides the scenario's own:
-#: every method of the velocity-law kernel (one compiled loop serves them all, but each sets its
-#: own branches of the step-by-step checks) and gp-wadv with the global planner's fallback.
+#: those ``sidestep bench`` compares by default (the methods of the velocity-law kernel), and
+#: gp-wadv with the global planner's fallback.
 WARMUP_METHODS = ("gp-wadv", "paper-literal", "pinv", "mk85", "gp-gradient", "gp-wadv+global")
 
 #: The built-in scenarios `warm_up` also plans with the whole-path planner (``global``, as
@@ -65,15 +73,14 @@ class _Compiles(event.Listener):
 
 
 @contextmanager
-def compile_notice(stream: TextIO | None = None) -> Iterator[None]:
-    """Within the block, print `NOTICE` on ``stream`` (default stderr) once, when numba starts
+def compile_notice(message: str = NOTICE, stream: TextIO | None = None) -> Iterator[None]:
+    """Within the block, print ``message`` on ``stream`` (default stderr) once, when numba starts
     compiling one of sidestep's kernels (a cold cache); with a warm cache, nothing."""
 
-    def notice() -> None:
-        out = sys.stderr if stream is None else stream
-        print(NOTICE, file=out, flush=True)
+    def speak() -> None:
+        print(message, file=sys.stderr if stream is None else stream, flush=True)
 
-    with event.install_listener("numba:compile", _Compiles(notice)):
+    with event.install_listener("numba:compile", _Compiles(speak)):
         yield
 
 
