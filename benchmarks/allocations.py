@@ -30,8 +30,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from dispatch import controller_and_arguments, kernel_loop
 from numba.core.runtime import rtsys
+
+from dispatch import controller_and_arguments, kernel_loop
 from peer_step import Q_READY, XD
 from sidestep.control.law import joint_velocity_from_tuples
 from step_time import code_version, machine_info
