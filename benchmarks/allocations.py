@@ -32,9 +32,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from numba.core.runtime import rtsys
 
-from dispatch import controller_and_arguments, kernel_loop
-from peer_step import Q_READY, XD
-from sidestep.control.law import joint_velocity_from_tuples
+from dispatch import controller_and_arguments, runners
 from step_time import code_version, machine_info
 
 FIELDS = ("alloc", "free", "mi_alloc", "mi_free")
@@ -56,21 +54,10 @@ def main() -> None:
     args = parser.parse_args()
     controller, spheres, arguments = controller_and_arguments()
 
-    def evaluate(calls: int) -> None:
-        for _ in range(calls):
-            controller.evaluate(Q_READY, XD, spheres)
-
-    def kernel(calls: int) -> None:
-        for _ in range(calls):
-            joint_velocity_from_tuples(*arguments)
-
-    def compiled(calls: int) -> None:
-        kernel_loop(calls, *arguments)
-
+    table = runners(controller, spheres, arguments)
     rows = {
-        "evaluate": per_call(evaluate, args.calls),
-        "kernel from Python": per_call(kernel, args.calls),
-        "kernel in a compiled loop": per_call(compiled, args.calls),
+        name: per_call(table[name], args.calls)
+        for name in ("evaluate", "kernel from Python", "kernel in a compiled loop")
     }
     info, version = machine_info(), code_version()
     lines = [
