@@ -18,7 +18,6 @@ import sidestep
 from sidestep import load_scenario, plan
 from sidestep.cli import EXIT_BAD_INPUT, main
 from sidestep.planning.batch import plan_many
-from sidestep.warmup import NOTICE
 
 NAMES = ["paper/case1", "paper/case2", "paper/dynamic"]
 
@@ -134,14 +133,9 @@ def test_a_pooled_run_after_a_serial_one_compiles_nothing(tmp_path: Path) -> Non
     )
     warm = _cache_files(cache)
     assert warm, serial.stderr
-    pooled = subprocess.run(
-        [*run, str(tmp_path / "pooled"), "-j", "2"],
-        env=env,
-        capture_output=True,
-        text=True,
-        check=True,
+    subprocess.run(
+        [*run, str(tmp_path / "pooled"), "-j", "2"], env=env, capture_output=True, check=True
     )
     assert _cache_files(cache) == warm
-    assert NOTICE not in pooled.stderr
     for name in ("paper-case1", "paper-dynamic", "panda-moving-sphere"):
         assert (tmp_path / "pooled" / name / "summary.json").is_file()

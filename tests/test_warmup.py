@@ -3,15 +3,18 @@ after `warm_up` a run of the built-in scenarios compiles nothing."""
 
 from __future__ import annotations
 
+import io
 import os
 import re
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from numba.core import event
 
 import sidestep
+from sidestep import cli
 from sidestep.cli import main
 from sidestep.warmup import NOTICE, _Compiles
 
@@ -48,6 +51,31 @@ def test_the_notice_is_printed_once_on_a_cold_cache_and_not_on_a_warm_one(tmp_pa
     cold = _run_script(tmp_path)
     assert cold.count(NOTICE) == 1
     assert _run_script(tmp_path).count(NOTICE) == 0
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.mark.parametrize("terminal", [True, False])
+def test_the_cli_prints_the_notice_on_a_terminal_only(
+    monkeypatch: pytest.MonkeyPatch, terminal: bool
+) -> None:
+    from sidestep.geometry.distance import segment_parameter
+
+    def compiling() -> int:  # numba's event of two compiles of a sidestep kernel, as numba sends
+        data = {"dispatcher": segment_parameter, "args": (), "return_type": None}
+        for _ in range(2):
+            with event.trigger_event("numba:compile", data=data):
+                pass
+        return 0
+
+    stream = _Terminal() if terminal else io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+    monkeypatch.setattr(cli, "_list", compiling)
+    assert main(["scenarios"]) == 0
+    assert stream.getvalue() == (NOTICE + "\n" if terminal else "")
 
 
 def test_after_warmup_the_built_in_scenarios_compile_nothing(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]

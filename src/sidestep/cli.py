@@ -583,8 +583,9 @@ _python_show_warning = warnings.showwarning
 
 
 def _compile_notice(args: argparse.Namespace) -> AbstractContextManager[None]:
-    """A one-line notice on stderr when the kernels compile (a cold cache), except with -q."""
-    if getattr(args, "quiet", False):
+    """A one-line notice when the kernels compile (a cold cache), on stderr if it is a terminal
+    (as `_Progress`: a successful run writes nothing to a redirected stderr), except with -q."""
+    if getattr(args, "quiet", False) or not sys.stderr.isatty():
         return nullcontext()
     if args.command == "warmup":
         return compile_notice(notice(WARMUP_COMPILE_SECONDS))
