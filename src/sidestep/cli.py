@@ -13,6 +13,7 @@ import time
 import warnings
 from collections.abc import Iterator, Sequence
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
@@ -28,6 +29,7 @@ from sidestep.errors import (
     ScenarioError,
     SidestepWarning,
 )
+from sidestep.warmup import WARMUP_COMPILE_SECONDS, compile_notice, notice
 
 if TYPE_CHECKING:
     from sidestep.planning.trajectory import Trajectory
@@ -100,6 +102,15 @@ def _parser() -> argparse.ArgumentParser:
         help="plan this many scenarios at once in worker processes (default 1)",
     )
     commands.add_parser("scenarios", help="list the built-in scenarios")
+    warmup = commands.add_parser(
+        "warmup",
+        help="compile the kernels now (once per machine), so that no later run waits for them",
+        description="Compile every numba kernel a run or benchmark of the built-in scenarios "
+        "needs (numba keeps them in its cache: __pycache__ beside sidestep's sources, or "
+        "NUMBA_CACHE_DIR), by planning each built-in scenario with every method into a "
+        "temporary folder, and print how long it took. With a warm cache it only loads them.",
+    )
+    warmup.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     _add_bench(commands)
     _add_suite(commands)
     _add_export(commands)
@@ -536,6 +547,20 @@ def _export(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _warmup(args: argparse.Namespace) -> int:
+    from sidestep.warmup import warm_up
+
+    report = warm_up()
+    if not args.quiet:
+        what = (
+            f"compiled {report.compiled} kernel signatures"
+            if report.compiled
+            else "nothing to compile: every kernel loaded from numba's cache"
+        )
+        print(f"sidestep warmup: {what}; {report.plans} plans in {report.seconds:.1f} s")
+    return EXIT_OK
+
+
 def _list() -> int:
     from sidestep.scenario import builtin_scenarios
 
@@ -557,6 +582,16 @@ def _show_warning(message: Warning | str, category: type[Warning], *args: Any, *
 _python_show_warning = warnings.showwarning
 
 
+def _compile_notice(args: argparse.Namespace) -> AbstractContextManager[None]:
+    """A one-line notice when the kernels compile (a cold cache), on stderr if it is a terminal
+    (as `_Progress`: a successful run writes nothing to a redirected stderr), except with -q."""
+    if getattr(args, "quiet", False) or not sys.stderr.isatty():
+        return nullcontext()
+    if args.command == "warmup":
+        return compile_notice(notice(WARMUP_COMPILE_SECONDS))
+    return compile_notice()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sidestep`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
@@ -567,13 +602,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         "export": _export,
         "play": _export,
         "view": _view,
+        "warmup": _warmup,
     }
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning
         warnings.simplefilter("always", OutputWarning)
         warnings.simplefilter("default", RobotModelWarning)  # once per URDF and link
         try:
-            return commands[args.command](args) if args.command in commands else _list()
+            with _compile_notice(args):
+                return commands[args.command](args) if args.command in commands else _list()
         except (
             ScenarioError,
             OutputError,
