@@ -112,6 +112,7 @@ def warm_up() -> WarmupReport:
     from sidestep.control.methods import DEFAULT_METHOD
     from sidestep.outputs import write_results
     from sidestep.planning.planner import plan
+    from sidestep.planning.shape_support import takes_shapes
     from sidestep.scenario import builtin_scenarios, load_scenario
 
     counter = _Compiles()
@@ -129,6 +130,8 @@ def warm_up() -> WarmupReport:
                 methods += WARMUP_METHODS
             if name in WARMUP_GLOBAL:
                 methods.append("global")
+            if scenario.problem.obstacles.shapes:  # boxes, planes: the kernel's methods only
+                methods = [m for m in methods if takes_shapes(m)]
             for k, method in enumerate(dict.fromkeys(methods)):
                 trajectory = plan(scenario.problem, method)
                 plans += 1
