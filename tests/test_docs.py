@@ -43,7 +43,11 @@ def test_all_names_exist_and_are_unique() -> None:
 def test_every_docs_page_in_the_docs_folder_is_in_the_navigation() -> None:
     nav = (DOCS.parent / "mkdocs.yml").read_text()
     # the benchmark's own tables, linked from comparison.md rather than pages of their own
-    bench_tables = {"comparison/summary.md", "comparison/feasibility_summary.md"}
+    bench_tables = {
+        "comparison/summary.md",
+        "comparison/feasibility_summary.md",
+        "comparison/cluttered_summary.md",
+    }
     pages = {str(p.relative_to(DOCS)) for p in DOCS.rglob("*.md")} - bench_tables
     assert sorted(page for page in pages if f": {page}" not in nav) == []
 
