@@ -161,6 +161,10 @@ class AvoidanceParams:
 #: moving links through the null space would cost 100 times more.
 TIP_WEIGHT = 100.0
 
+#: `Controller.evaluate`'s default gain toward a preferred posture, 1/s: the null-space part of
+#: the posture error closes in about a second (as a posture task's gain in mink or pink).
+POSTURE_GAIN = 1.0
+
 #: The safety filter's sweeps at most (`sidestep.control.filter`).
 FILTER_SWEEPS = 100
 
@@ -559,6 +563,8 @@ class Controller:
         spheres: SphereArrays,
         waypoint: FloatArray | None = None,
         shapes: ShapeArrays | None = None,
+        posture: FloatArray | None = None,
+        posture_gain: float = POSTURE_GAIN,
     ) -> VelocityCommand:
         """The joint velocity and its diagnostics for joint positions q (n,) and tip velocity (m,).
 
@@ -569,6 +575,12 @@ class Controller:
         e.g. `Obstacles.shapes_at`), are avoided as well, through their proxies
         (`sidestep.geometry.proxies`); ``closest_sphere`` then counts them after the spheres
         (shape k is ``s + k``).
+
+        ``posture``, joint positions to move toward (shape (n,), e.g. a global plan's state at
+        this instant, `sidestep.planning.global_plan`), adds ``posture_gain`` (1/s) times
+        (posture - q) through the null space (in the law's joint metric): the arm drifts toward
+        it without moving the tip, and never against a damper or limit, since the safety filter
+        comes after it. None adds nothing.
 
         The controller remembers which way the tip goes round the safety zones it is in, until it
         leaves them, and the velocity it last commanded: where the robot has acceleration limits
@@ -598,6 +610,9 @@ class Controller:
         if code:
             item = "sphere" if code in SPHERE_PROBLEMS else "element"
             raise ControllerInputError(f"{PROBLEMS[code]} ({item} {where})")
+        bias = self._no_bias
+        if posture is not None:
+            bias = self._posture_bias(q, posture, posture_gain)
         n_shapes = 0 if shapes is None else len(shapes.kinds)
         if shapes is not None and n_shapes:
             if not all(np.all(np.isfinite(a)) for a in shapes):
@@ -612,7 +627,7 @@ class Controller:
             arrays,
             self._law_tuple,
             self._law_state,
-            self._no_bias,
+            bias,
             point,
         )
         qd, clearance, closest, total_priority, n_active, tip_in_zone, scale, joint, kind = out
@@ -629,6 +644,18 @@ class Controller:
             joint,
             LIMIT_KINDS[kind],
         )
+
+    def _posture_bias(self, q: FloatArray, posture: FloatArray, gain: float) -> FloatArray:
+        """``gain * (posture - q)``, shape (n,), rad/s or length/s; `ControllerInputError` for a
+        posture of the wrong shape or not finite, or a gain that is not a finite number >= 0."""
+        target = np.asarray(posture, dtype=float)
+        if target.shape != q.shape or not np.all(np.isfinite(target)):
+            raise ControllerInputError(
+                f"posture must be {q.shape[0]} finite joint positions, got shape {target.shape}"
+            )
+        if isinstance(gain, bool) or not self._finite_at_least_zero(gain):
+            raise ControllerInputError(f"posture_gain must be a finite number >= 0, got {gain!r}")
+        return float(gain) * (target - q)
 
     def _waypoint(self, waypoint: FloatArray | None) -> FloatArray:
         """The waypoint as the kernel takes it: shape (3,), NaN if None."""
