@@ -179,6 +179,21 @@ def test_a_mesh_arm_plans_with_clearance_to_its_meshes_capsules(tmp_path: Path) 
     assert math.isclose(least, float(result.link_clearance.min()), abs_tol=1e-9)
 
 
+def test_the_summary_lists_the_fitted_capsules(tmp_path: Path) -> None:
+    """summary.json's robot.capsules: every capsule the plan was checked with, fitted to the
+    meshes (not the centre line: radius > 0), with the joint that moves it."""
+    from sidestep.planning.metrics import summarize
+
+    problem = load_scenario(str(_mesh_arm_scenario(tmp_path))).problem
+    capsules = summarize(problem, plan(problem))["robot"]["capsules"]
+    bodies = problem.chain.collision
+    assert [c["radius"] for c in capsules] == [float(r) for r in bodies.radii]
+    assert [c["moved_by"] for c in capsules] == [
+        problem.chain.joint_names[int(link)] for link in bodies.links
+    ]
+    assert all(c["radius"] > 0 and c["length"] >= 0 for c in capsules)
+
+
 def _one_mesh_urdf(folder: Path, uri: str) -> Path:
     text = MESH_ARM.read_text().replace("meshes/cube.stl", uri)
     path = folder / "arm.urdf"

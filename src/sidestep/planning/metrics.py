@@ -277,6 +277,7 @@ def _summary(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
                 "velocity_limits": [float(v) for v in problem.chain.velocity_limits],
                 "acceleration_limits": [float(v) for v in problem.chain.acceleration_limits],
                 "length_unit": problem.chain.length_unit,
+                "capsules": _capsules(problem),
             },
             "parameters": {
                 "safety_radius": params.safety_radius,
@@ -298,3 +299,21 @@ def _summary(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
             },
         }
     )
+
+
+def _capsules(problem: Problem) -> list[dict[str, Any]]:
+    """The collision capsules the plan was checked with (fitted to a URDF's meshes, its spheres
+    and cylinders, or the default segments), each with the joint that moves it, its radius and
+    its segment's length (the chain's length unit)."""
+    bodies = problem.chain.collision
+    names = problem.chain.joint_names
+    return [
+        {
+            "moved_by": names[int(link)],
+            "radius": float(radius),
+            "length": float(np.linalg.norm(end - start)),
+        }
+        for link, start, end, radius in zip(
+            bodies.links, bodies.starts, bodies.ends, bodies.radii, strict=True
+        )
+    ]
