@@ -159,7 +159,11 @@ def safety_filter(
                     change = max(change, abs(step) * Hinv[j, j])
         if change <= tolerance:
             break
-    return _polish(u_ref, H, G, h, delta, lo, hi, u, mu, mu_lo - mu_hi, tolerance)
+    u, mu, bound_mu = _polish(u_ref, H, G, h, delta, lo, hi, u, mu, mu_lo - mu_hi, tolerance)
+    # the bounds are hard: where the sweeps stop short of them (a stiff H makes the dual ascent
+    # slow: seen with rho 10^4 / reach^2, 2.4 times a joint's acceleration step), the nearest
+    # velocity within them
+    return np.minimum(np.maximum(u, lo), hi), mu, bound_mu
 
 
 @njit(cache=True)

@@ -69,6 +69,12 @@ from sidestep.robots.kinematics import body_segments, distance_gradient, joint_p
 #: contact, so the discrete steps' second-order error cannot carry it across.
 DAMPER_MARGIN = 0.05
 
+#: Where no slowed step keeps every pair's one-period bound, the check keeps static spheres out
+#: of this share of the damper's margin next to contact (`_damped_step`): a static sphere's bound
+#: may give a little for a moving one's, never its contact (at 0.5, two planar plans met the
+#: moving circle instead of letting a static one come to 4.5 mm).
+STATIC_FLOOR = 0.1
+
 #: a^+ of a pair is damped by at least this fraction of its gradient's length |J_d|: the
 #: algorithmic singularity is a row a = J_d P that is short against J_d itself (the null space
 #: can hardly move the point along its normal), and one damping for every pair (a fraction of the
@@ -596,10 +602,6 @@ def _filter(
     filtered, mu, bound_mu = safety_filter(
         u, J, params.tip_weight, G, h, delta, lo, hi, params.filter_sweeps, tolerance
     )
-    # the box is hard: where the sweeps stop short of it (a stiff H makes the dual ascent slow:
-    # seen with a tip weight of 1e4, 2.4 times a joint's acceleration step), the nearest
-    # velocity inside it
-    filtered = np.minimum(np.maximum(filtered, lo), hi)
     joint, kind, strongest = -1, NO_LIMIT, 0.0
     for k in range(c):
         if mu[p + k] > strongest:
@@ -680,14 +682,14 @@ def _damped_step(
     d_stop = np.empty((n_bodies, n_spheres))
     h_start = np.empty((n_bodies, n_spheres))
     gamma = np.empty((n_bodies, n_spheres))
-    d_hard = np.empty((n_bodies, n_spheres))  # a static sphere's: a tenth of d_s's margin
+    d_hard = np.empty((n_bodies, n_spheres))  # a static sphere's floor (`STATIC_FLOOR`)
     inside = np.empty((n_bodies, n_spheres), dtype=np.bool_)
     for b in range(n_bodies):
         for j in range(n_spheres):
             d_safe[b, j] = spheres.safety_radii[j] + chain.body_radii[b]
             contact = spheres.radii[j] + chain.body_radii[b]
             d_stop[b, j] = contact + DAMPER_MARGIN * (d_safe[b, j] - contact)
-            d_hard[b, j] = contact + 0.1 * DAMPER_MARGIN * (d_safe[b, j] - contact)
+            d_hard[b, j] = contact + STATIC_FLOOR * DAMPER_MARGIN * (d_safe[b, j] - contact)
             d = distances[b, j]
             inside[b, j] = d < d_safe[b, j]
             h_start[b, j] = d - d_stop[b, j]

@@ -133,8 +133,8 @@ def _load_builtin(
     name: str, rail: Rail | None, collision: CollisionModel, link_radius: float
 ) -> Chain:
     """`builtin_arm`'s chain, parsed once per process and argument set: a `Chain` is frozen and
-    its arrays read-only, so one can be shared (a bench of 500 Panda scenarios parsed the URDF
-    500 times, 2.7 s of a 6.8 s resume with nothing left to plan)."""
+    its arrays read-only, so one can be shared (a bench of many Panda scenarios would parse the
+    same URDF once per scenario)."""
     filename, base_link, tip_link = BUILTIN_ARMS[name]
     with resources.as_file(resources.files("sidestep.robots") / "data" / filename) as path:
         chain = load_urdf(path, base_link, tip_link, link_radius, collision, rail)
