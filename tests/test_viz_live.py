@@ -118,7 +118,8 @@ def test_page_shows_the_arm_move(view: LiveView) -> None:
         page.goto(view.url)
         page.wait_for_selector("canvas", timeout=60_000)
         deadline = time.monotonic() + 60
-        while not connected and time.monotonic() < deadline:
+        # the page logs its connection before the server has registered the client: wait for both
+        while (not connected or not view.server.get_clients()) and time.monotonic() < deadline:
             page.wait_for_timeout(200)
         assert connected and len(view.server.get_clients()) >= 1
         page.wait_for_timeout(2000)
