@@ -143,6 +143,7 @@ def test_a_stall_is_reported_alike(monkeypatch: pytest.MonkeyPatch) -> None:
     data = load_scenario("paper/case1").spec.model_dump()
     data |= {"name": "far", "stall_steps": 20}
     data["path"]["waypoints"] = [[20.0, 0.0]]
+    data["avoidance"]["recovery"] = False  # the restarts are the compiled planner's alone
     problem = Scenario.from_dict(data).problem
     compiled = _compiled(problem, "gp-wadv", monkeypatch)
     assert compiled.status == "stalled"
@@ -152,6 +153,9 @@ def test_a_stall_is_reported_alike(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_the_step_limit_is_reported_alike(monkeypatch: pytest.MonkeyPatch) -> None:
     problem = dataclasses.replace(_problem("paper/dynamic"), max_steps=12)
+    problem = dataclasses.replace(  # the restarts are the compiled planner's alone
+        problem, params=dataclasses.replace(problem.params, recovery=False)
+    )
     compiled = _compiled(problem, "gp-wadv", monkeypatch)
     assert (compiled.status, compiled.reason) == ("step_limit", "step limit of 12 reached")
     assert compiled.steps == 12

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,8 +13,10 @@ from sidestep.planning.planner import plan as plan_one
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import clearances, first_collision_between
 from sidestep.planning.trajectory import Trajectory
+from sidestep.scenario import Scenario
+from sidestep.suites.generate import generate_scenario
+from sidestep.suites.panda import PANDA
 
-DATA = Path(__file__).parent / "data"
 
 
 def test_where_gp_wadv_gets_through_it_is_gp_wadv() -> None:
@@ -85,9 +86,11 @@ def _assert_clear(problem: Problem, trajectory: Trajectory) -> None:
 
 
 def test_a_rescued_panda_plan_keeps_the_acceleration_limits_through_the_handover() -> None:
-    """panda-beside-path-0000 of the comparison (gp-wadv stalls after step 86; before the
-    global planner kept acceleration limits, the rescued plan peaked at 3.1 times Franka's)."""
-    problem = load_scenario(DATA / "panda-beside-path-0000.yaml").problem
+    """panda-0291 of the comparison (seed 0): gp-wadv stalls after step 141, and its restarts
+    from the first step stall too. (The test was on panda-beside-path-0000, whose rescued plan
+    peaked at 3.1 times Franka's before the global planner kept acceleration limits, until
+    gp-wadv's tip-on-path restart reached it alone.)"""
+    problem = Scenario.from_dict(generate_scenario(PANDA, 0, 291), "panda-0291").problem
     both = plan(problem, "gp-wadv+global")
     assert both.status == "reached", both.reason
     (_, _), (second, switch) = both.segments

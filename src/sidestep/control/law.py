@@ -57,6 +57,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from sidestep.control.criteria import add_criteria
 from sidestep.control.filter import safety_filter
 from sidestep.control.pinv import pinv_and_projector
 from sidestep.control.unfold import add_unfolding
@@ -148,6 +149,9 @@ class LawParams(NamedTuple):
             path alone would close it (0 where the path moves the point away or along).
         tip_weight: rho of the safety filter, 1 / length^2: how much dearer a change of the tip's
             velocity is than the same change in the null space.
+        manipulability_gain, centering_gain: the gradient projection's secondary criteria
+            (`sidestep.control.criteria.add_criteria`; 0: off), added through the null space
+            before the safety filter: rad^2/s and 1/s.
         joint_scales: shape (n,), the joint metric (METHOD.md section 7): the law works in
             u = qd / joint_scales, so J^+ and P are the weighted pseudo-inverse and projector of
             the metric W = diag(joint_scales)^-2 (a prismatic joint's scale is a length: the
@@ -181,6 +185,8 @@ class LawParams(NamedTuple):
     gradient_gain: float = 0.0
     directional_blend: bool = False
     tip_weight: float = 0.0
+    manipulability_gain: float = 0.0
+    centering_gain: float = 0.0
 
 
 def initial_law_state(n: int) -> FloatArray:
@@ -927,6 +933,18 @@ def joint_velocity(
         if bias[i] != 0.0:
             for r in range(n):
                 qd[r] += P[r, i] * (bias[i] / scales[i])
+    if params.manipulability_gain > 0.0 or params.centering_gain > 0.0:
+        add_criteria(
+            chain,
+            q,
+            J,
+            P,
+            scales,
+            params.manipulability_gain,
+            params.centering_gain,
+            params.sigma0,
+            qd,
+        )
 
     # Joints near a position limit: pushed off it through the null space.
     limited, limit_rows, limit_gradients, limit_targets, limit_floors = _limit_rows(

@@ -16,6 +16,7 @@ why.
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
@@ -86,7 +87,7 @@ def _joined(
             after = after + offset
         return np.concatenate([before, after])
 
-    arrays = {
+    arrays: dict[str, Any] = {
         field.name: joined(field.name)
         for field in dataclasses.fields(Trajectory)
         if isinstance(getattr(local, field.name), np.ndarray)

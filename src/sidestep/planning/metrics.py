@@ -203,7 +203,9 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
     waypoints_total, steps_in_zone (steps begun with some capsule inside some sphere's safety
     zone), time_in_zone (their duration, s), steps_tip_in_zone, joint_limits (see
     `joint_limit_report`), wall_time_s, wall_time_per_step_s, segments (each part's method and
-    first step, `Trajectory.segments`: empty for a plan of one method), after_arrival (see
+    first step, `Trajectory.segments`: empty for a plan of one method), restart (the criterion
+    of the restart from the first step that made the plan, `Trajectory.restart`, or None),
+    after_arrival (see
     `hold_report`), and the robot (with its
     acceleration_limits, None where unknown) and method parameters. Speeds are in each joint's
     unit per second (rad/s or length/s).
@@ -268,6 +270,7 @@ def _summary(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
             "segments": [
                 {"method": method, "first_step": first} for method, first in trajectory.segments
             ],
+            "restart": trajectory.restart or None,
             "robot": {
                 "name": problem.chain.name,
                 "joints": list(problem.chain.joint_names),

@@ -50,6 +50,7 @@ from sidestep.planning.loop import (
 )
 from sidestep.planning.problem import Problem, tip_pose
 from sidestep.planning.recovery import MAX_RECOVERIES, RecoveryPlan, recover, stuck
+from sidestep.planning.restart import plan_restarts, restart_laws
 from sidestep.planning.shape_support import check_shapes
 from sidestep.planning.sweep import first_collision_between, levers
 from sidestep.planning.trajectory import Status, Trajectory
@@ -98,7 +99,9 @@ def plan(
     `sidestep.planning.sweep.first_collision_between`), a stall (no progress for
     ``problem.stall_steps`` steps, counted only once no sphere near the arm is still moving:
     `sidestep.planning.loop.step_outcome`) or the step limit; a non-finite joint velocity ends it as
-    ``diverged``. The failure is the trajectory's status, not an exception.
+    ``diverged``. The failure is the trajectory's status, not an exception. A recovering
+    method's plan that does not reach is planned again from the first step with other null-space
+    criteria (`sidestep.planning.restart`, the paper's Remark 1) where the compiled loop plans it.
 
     A position path with a method of the velocity-law kernel (every method but the peers) is
     planned in one compiled call (`sidestep.planning.loop.run_steps`); a full-pose path or a
@@ -131,7 +134,14 @@ def plan(
     ):
         return plan_stepwise(problem, method, progress)
     law = registered.configure(chain, problem.params, path.dt)
-    return _plan_compiled(problem, method, law, progress)
+    first = _plan_compiled(problem, method, law, progress)
+    if _recovery_plan(problem, method, law) is None:
+        return first
+    return plan_restarts(
+        first,
+        restart_laws(law, chain.lower, chain.upper),
+        lambda other: _plan_compiled(problem, method, other, progress),
+    )
 
 
 def plan_stepwise(

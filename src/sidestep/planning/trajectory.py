@@ -46,6 +46,8 @@ class Trajectory:
         wall_time_s: planning time, s.
         segments: for a plan made by more than one method (``gp-wadv+global``), each part's
             method and first row, in order; empty for a plan of one method.
+        restart: the null-space criterion of the restart from the first step that made this
+            plan (`sidestep.planning.restart`, the paper's Remark 1); empty for a first attempt.
     """
 
     method: str
@@ -68,6 +70,7 @@ class Trajectory:
     limit_kind: tuple[str, ...]
     wall_time_s: float
     segments: tuple[tuple[str, int], ...] = ()
+    restart: str = ""
 
     @property
     def reached(self) -> bool:
