@@ -18,7 +18,6 @@ from sidestep.suites.generate import generate_scenario
 from sidestep.suites.panda import PANDA
 
 
-
 def test_where_gp_wadv_gets_through_it_is_gp_wadv() -> None:
     problem = load_scenario("paper/case2").problem
     local, both = plan(problem, "gp-wadv"), plan(problem, "gp-wadv+global")
