@@ -86,7 +86,7 @@ def test_cli_jobs(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(SystemExit) as exit_info:
         main(["run", NAMES[0], "-j", "0", "-o", str(out)])
     assert exit_info.value.code == EXIT_BAD_INPUT
-    assert "not >= 1" in capsys.readouterr().err
+    assert "is not a whole number >= 1" in capsys.readouterr().err
 
 
 def _seed_cache(cache: Path) -> None:

@@ -87,4 +87,4 @@ def test_bench_feasibility_from_the_command_line(
     with pytest.raises(SystemExit) as exited:
         main([*argv, "--global-samples", "0", "-o", str(out)])
     assert exited.value.code == 2
-    assert "--global-samples: 0 is not >= 1" in capsys.readouterr().err
+    assert "--global-samples: 0 is not a whole number >= 1" in capsys.readouterr().err

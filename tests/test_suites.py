@@ -306,13 +306,15 @@ def test_a_smaller_suite_replaces_a_larger_one(tmp_path: Path) -> None:
 
 
 def test_command_line_suite(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from sidestep import suites
-    from sidestep.cli import SUITE_KINDS, main
+    from sidestep.cli import main
 
-    assert SUITE_KINDS == suites.SUITE_KINDS
     assert main(["suite", "planar", "--count", "2", "--seed", "3", "-o", str(tmp_path)]) == 0
     assert "wrote 2 scenarios" in capsys.readouterr().out
     with pytest.raises(SystemExit) as exit_info:
         main(["suite", "planar", "--count", "2", "--seed", "-1", "-o", str(tmp_path)])
     assert exit_info.value.code == 2
-    assert "-1 is not >= 0" in capsys.readouterr().err
+    assert "-1 is not a whole number >= 0" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_info:
+        main(["suite", "planar-nowhere", "--count", "2", "-o", str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert "planar-cluttered" in capsys.readouterr().err  # the choices, from suites.SUITE_KINDS

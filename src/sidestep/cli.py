@@ -29,6 +29,8 @@ from sidestep.errors import (
     ScenarioError,
     SidestepWarning,
 )
+from sidestep.suites import SUITE_KINDS
+from sidestep.suites.common import whole_number
 from sidestep.warmup import WARMUP_COMPILE_SECONDS, compile_notice, notice
 
 if TYPE_CHECKING:
@@ -48,13 +50,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _whole_number(text: str, least: int) -> int:
+    """``text`` as a whole number >= ``least`` (`sidestep.suites.common.whole_number`), else
+    argparse's error."""
     try:
-        value = int(text)
+        return whole_number(int(text), "value", least)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < least:
-        raise argparse.ArgumentTypeError(f"{value} is not >= {least}")
-    return value
+        raise argparse.ArgumentTypeError(f"{text} is not a whole number >= {least}") from None
 
 
 def _positive_int(text: str) -> int:
@@ -157,17 +158,6 @@ def _view(args: argparse.Namespace) -> int:
         webbrowser.open(path.resolve().as_uri())
     return EXIT_OK
 
-
-#: Kinds of `sidestep suite` (`sidestep.suites.SUITE_KINDS`, kept here so --help imports nothing).
-SUITE_KINDS = (
-    "planar",
-    "panda",
-    *(
-        f"{arm}-{hard}"
-        for arm in ("planar", "panda")
-        for hard in ("start-near", "wrist-cluster", "elbow-crossing", "beside-path", "cluttered")
-    ),
-)
 
 #: Methods `sidestep bench` compares unless told otherwise: every method of sidestep's kernel.
 BENCH_METHODS = ",".join(name for name, m in METHODS.items() if m.configure is not None)

@@ -15,14 +15,13 @@ passes; and the hard kinds of each arm, obstacles where avoiding was seen to fai
 from __future__ import annotations
 
 import json
-import numbers
 from pathlib import Path
 from typing import Any
 
 import yaml
 
 from sidestep.atomic import write_atomically
-from sidestep.suites.common import SuiteKind, load, meets_zone
+from sidestep.suites.common import SuiteKind, load, meets_zone, whole_number
 from sidestep.suites.generate import generate_scenario
 from sidestep.suites.panda import PANDA, PANDA_HARD
 from sidestep.suites.planar import PLANAR, PLANAR_HARD
@@ -42,15 +41,9 @@ def _check(kind: str, count: int, seed: int) -> SuiteKind:
     """The kind's definition; ValueError on an unknown kind, count < 1 or a negative seed."""
     if kind not in _KINDS:
         raise ValueError(f"unknown suite kind {kind!r} (known: {', '.join(SUITE_KINDS)})")
-    _whole(count, "count", 1)
-    _whole(seed, "seed", 0)
+    whole_number(count, "count", 1)
+    whole_number(seed, "seed", 0)
     return _KINDS[kind]
-
-
-def _whole(value: object, name: str, least: int) -> None:
-    """ValueError unless ``value`` is an integer (not a bool) >= ``least``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < least:
-        raise ValueError(f"{name} must be a whole number >= {least}, got {value!r}")
 
 
 def generate_suite(kind: str, count: int, seed: int) -> list[dict[str, Any]]:

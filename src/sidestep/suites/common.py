@@ -8,6 +8,7 @@ where it is known to be hard).
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
@@ -24,6 +25,15 @@ if TYPE_CHECKING:
     from sidestep.suites.placement import Placement
 
 Document = dict[str, Any]
+
+
+def whole_number(value: object, name: str, least: int) -> int:
+    """``value`` as an int; ValueError naming ``name`` unless it is an integer (not a bool) >=
+    ``least``. The one check of a count or seed, for `sidestep.suites` and the command line.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < least:
+        raise ValueError(f"{name} must be a whole number >= {least}, got {value!r}")
+    return int(value)
 
 
 class PlacementStrategy(Protocol):
