@@ -23,7 +23,7 @@ import difflib
 import io
 import stat
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -41,6 +41,9 @@ if TYPE_CHECKING:
 CollisionModel = Literal["urdf", "segments"]
 
 _MOVING = {"revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC}
+
+#: A collision capsule (start, end, radius) in the frame of the joint that carries it.
+_Capsule = tuple[FloatArray, FloatArray, float]
 
 
 @dataclass(frozen=True)
@@ -195,9 +198,7 @@ def _origin(T: np.ndarray | None) -> FloatArray:
     return np.eye(4) if T is None else np.asarray(T, dtype=float)
 
 
-def _capsules(
-    link: Any, T_frame_link: FloatArray, urdf: Path
-) -> list[tuple[FloatArray, FloatArray, float]]:
+def _capsules(link: Any, T_frame_link: FloatArray, urdf: Path) -> list[_Capsule]:
     """The link's sphere, cylinder and mesh collision elements as (start, end, radius) in the
     frame that carries the link (``T_frame_link``: that frame to the link's own); ``urdf`` is
     the file, which mesh paths are found from."""
@@ -232,7 +233,7 @@ def _capsules(
 def _warn_bare_links(
     robot: yourdfpy.URDF,
     frames: dict[str, tuple[int, FloatArray]],
-    capsules: list[list[tuple[FloatArray, FloatArray, float]]],
+    capsules: list[list[_Capsule]],
     urdf: Path,
     link_radius: float,
 ) -> None:
@@ -254,7 +255,7 @@ def _warn_bare_links(
             f"cylinder, capsule or mesh{unread}: its default segment of radius "
             f"{link_radius:g} is used",
             RobotModelWarning,
-            stacklevel=3,
+            stacklevel=4,  # _warn_bare_links <- _urdf_capsules <- load_urdf <- its caller
         )
 
 
@@ -286,25 +287,79 @@ def load_urdf(
             ``collision="urdf"``).
     """
     robot = _parse(Path(path))
-    joints = _joint_path(robot, base_link, tip_link)
-    types: list[int] = []
-    axes: list[FloatArray] = []
-    T_parents: list[FloatArray] = []
-    names: list[str] = []
-    lower: list[float] = []
-    upper: list[float] = []
-    speed: list[float] = []
-    # link name -> (index of the moving frame that carries it, -1 for the base; that frame to it)
-    frames: dict[str, tuple[int, FloatArray]] = {base_link: (-1, np.eye(4))}
+    joints = _walk(_joint_path(robot, base_link, tip_link), base_link, tip_link)
+    _attach_fixed(robot, joints.frames)
+    if rail is not None:
+        _mount_on_rail(joints, rail)
+    chain_types = np.array(joints.types, dtype=np.int64)
+    T_parent_joint = np.stack(joints.T_parents)
+    n = len(joints.types)
+    capsules = (
+        _urdf_capsules(robot, joints.frames, n, Path(path), float(link_radius))
+        if collision == "urdf"
+        else [[] for _ in range(n)]
+    )
+    defaults = link_segments(
+        chain_types, T_parent_joint, joints.T_tip, np.full(n, float(link_radius))
+    )
+    return Chain(
+        name=robot.robot.name + ("-on-rail" if rail is not None else ""),
+        joint_types=chain_types,
+        joint_axes=np.array(joints.axes),
+        T_parent_joint=T_parent_joint,
+        T_last_tip=joints.T_tip,
+        link_radii=np.full(n, float(link_radius)),
+        task_rows=np.array([0, 1, 2]),
+        joint_names=tuple(joints.names),
+        lower=np.array(joints.lower, dtype=float),
+        upper=np.array(joints.upper, dtype=float),
+        velocity_limits=np.array(joints.speed, dtype=float),
+        bodies=_bodies(capsules, defaults),
+        length_unit="m",
+    )
+
+
+@dataclass
+class _Joints:
+    """The moving joints of a base-to-tip path, base first, as `Chain`'s fields want them.
+
+    Attributes:
+        types: `REVOLUTE` or `PRISMATIC` per joint.
+        axes: each joint's axis in its own frame, shape (3,) each.
+        T_parents: each joint's frame in the previous joint's (the base for the first),
+            fixed joints before it folded in, shape (4, 4) each.
+        names, lower, upper, speed: the URDF's joint names and limits (length unit or rad;
+            length/s or rad/s).
+        frames: link name -> (index of the moving joint whose frame carries it, -1 for the
+            base; that frame to the link's, shape (4, 4)).
+        T_tip: the tip link's frame in the last joint's, shape (4, 4).
+    """
+
+    frames: dict[str, tuple[int, FloatArray]]
+    types: list[int] = field(default_factory=list)
+    axes: list[FloatArray] = field(default_factory=list)
+    T_parents: list[FloatArray] = field(default_factory=list)
+    names: list[str] = field(default_factory=list)
+    lower: list[float] = field(default_factory=list)
+    upper: list[float] = field(default_factory=list)
+    speed: list[float] = field(default_factory=list)
+    T_tip: FloatArray = field(default_factory=lambda: np.eye(4))
+
+
+def _walk(path_joints: list[Any], base_link: str, tip_link: str) -> _Joints:
+    """The moving joints along ``path_joints`` (base to tip), fixed joints folded into the
+    transforms around them; RobotModelError on a mimic, floating or planar joint, a zero axis
+    or no moving joint at all."""
+    joints = _Joints(frames={base_link: (-1, np.eye(4))})
     T_acc = np.eye(4)
-    for joint in joints:
+    for joint in path_joints:
         T_acc = T_acc @ _origin(joint.origin)
         if joint.mimic is not None:
             raise RobotModelError(
                 "file", f"joint {brief_repr(joint.name)} mimics another: not supported"
             )
         if joint.type == "fixed":
-            frames[joint.child] = (len(types) - 1, T_acc.copy())
+            joints.frames[joint.child] = (len(joints.types) - 1, T_acc.copy())
             continue
         if joint.type not in _MOVING:
             raise RobotModelError(
@@ -315,64 +370,65 @@ def load_urdf(
         axis = np.asarray(joint.axis, dtype=float)
         if not np.linalg.norm(axis) > 0:
             raise RobotModelError("file", f"joint {brief_repr(joint.name)} has a zero axis")
-        types.append(_MOVING[joint.type])
-        axes.append(axis)
-        T_parents.append(T_acc)
-        names.append(joint.name)
+        joints.types.append(_MOVING[joint.type])
+        joints.axes.append(axis)
+        joints.T_parents.append(T_acc)
+        joints.names.append(joint.name)
         low, high, top = _limits(joint)
-        lower.append(low)
-        upper.append(high)
-        speed.append(top)
-        frames[joint.child] = (len(types) - 1, np.eye(4))
+        joints.lower.append(low)
+        joints.upper.append(high)
+        joints.speed.append(top)
+        joints.frames[joint.child] = (len(joints.types) - 1, np.eye(4))
         T_acc = np.eye(4)
-    if not types:
+    if not joints.types:
         raise RobotModelError(
             "tip_link", f"no movable joint between {brief_repr(base_link)} and it"
         )
-    _attach_fixed(robot, frames)
+    joints.T_tip = T_acc
+    return joints
 
-    if rail is not None:
-        types.insert(0, PRISMATIC)
-        axes.insert(0, np.asarray(rail.axis, dtype=float))
-        T_parents.insert(0, np.eye(4))
-        names.insert(0, "rail")
-        lower.insert(0, rail.travel[0])
-        upper.insert(0, rail.travel[1])
-        speed.insert(0, rail.speed)
-        frames = {name: (index + 1, T) for name, (index, T) in frames.items()}
 
-    chain_types = np.array(types, dtype=np.int64)
-    T_parent_joint = np.stack(T_parents)
-    n = len(types)
-    capsules: list[list[tuple[FloatArray, FloatArray, float]]] = [[] for _ in range(n)]
-    if collision == "urdf":
-        for name, (index, T) in frames.items():
-            if index >= 0:
-                capsules[index].extend(_capsules(robot.link_map[name], T, Path(path)))
-        _warn_bare_links(robot, frames, capsules, Path(path), float(link_radius))
-    defaults = link_segments(chain_types, T_parent_joint, T_acc, np.full(n, float(link_radius)))
+def _mount_on_rail(joints: _Joints, rail: Rail) -> None:
+    """Put the rail's prismatic joint first in ``joints``; the base's links ride its carriage."""
+    joints.types.insert(0, PRISMATIC)
+    joints.axes.insert(0, np.asarray(rail.axis, dtype=float))
+    joints.T_parents.insert(0, np.eye(4))
+    joints.names.insert(0, "rail")
+    joints.lower.insert(0, rail.travel[0])
+    joints.upper.insert(0, rail.travel[1])
+    joints.speed.insert(0, rail.speed)
+    joints.frames = {name: (index + 1, T) for name, (index, T) in joints.frames.items()}
+
+
+def _urdf_capsules(
+    robot: yourdfpy.URDF,
+    frames: dict[str, tuple[int, FloatArray]],
+    n: int,
+    urdf: Path,
+    link_radius: float,
+) -> list[list[_Capsule]]:
+    """Per moving joint (``n`` of them), the capsules of every link its frame carries
+    (`_capsules`); warns for each joint that carries none (`_warn_bare_links`)."""
+    capsules: list[list[_Capsule]] = [[] for _ in range(n)]
+    for name, (index, T) in frames.items():
+        if index >= 0:
+            capsules[index].extend(_capsules(robot.link_map[name], T, urdf))
+    _warn_bare_links(robot, frames, capsules, urdf, link_radius)
+    return capsules
+
+
+def _bodies(capsules: list[list[_Capsule]], defaults: Bodies) -> Bodies:
+    """The chain's collision bodies: each joint's capsules, or its default segment
+    (``defaults``, one per joint) where it has none."""
     links, starts, ends, radii = [], [], [], []
-    for i in range(n):
-        own = capsules[i] or [(defaults.starts[i], defaults.ends[i], float(defaults.radii[i]))]
-        for start, end, radius in own:
+    for i, own in enumerate(capsules):
+        for start, end, radius in own or [
+            (defaults.starts[i], defaults.ends[i], float(defaults.radii[i]))
+        ]:
             links.append(i)
             starts.append(start)
             ends.append(end)
             radii.append(radius)
-    return Chain(
-        name=robot.robot.name + ("-on-rail" if rail is not None else ""),
-        joint_types=chain_types,
-        joint_axes=np.array(axes),
-        T_parent_joint=T_parent_joint,
-        T_last_tip=T_acc,
-        link_radii=np.full(n, float(link_radius)),
-        task_rows=np.array([0, 1, 2]),
-        joint_names=tuple(names),
-        lower=np.array(lower, dtype=float),
-        upper=np.array(upper, dtype=float),
-        velocity_limits=np.array(speed, dtype=float),
-        bodies=Bodies(
-            np.array(links, dtype=np.int64), np.array(starts), np.array(ends), np.array(radii)
-        ),
-        length_unit="m",
+    return Bodies(
+        np.array(links, dtype=np.int64), np.array(starts), np.array(ends), np.array(radii)
     )
