@@ -215,20 +215,8 @@ def summarize(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
 
 
 def _summary(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
-    dt = problem.path.dt
-    clearance = trajectory.link_clearance
-    step, link = (int(i) for i in np.unravel_index(int(np.argmin(clearance)), clearance.shape))
-    min_clearance = float(clearance[step, link])
-    speed = np.abs(trajectory.qd).max(axis=0)
-    accel = joint_accelerations(trajectory, dt)
-    jerk = joint_jerks(trajectory, dt)
-    chatter, reversals = chatter_report(trajectory)
-    # a step begins at every row but the last; the last step may end early at a contact
-    in_zone = trajectory.n_active[:-1] > 0
-    steps_in_zone = int(np.count_nonzero(in_zone))
-    time_in_zone = float(np.diff(trajectory.t)[in_zone].sum())
-    deviation = problem.path.deviation(trajectory.tip)
-    params = problem.params
+    """`summarize`'s mapping, in summary.json's key order: what ran, clearance, joint motion,
+    path following and zones, limits and timing, the robot and the parameters."""
     return _json_safe(
         {
             "scenario": problem.name,
@@ -238,29 +226,11 @@ def _summary(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
             "reason": trajectory.reason,
             "reached": trajectory.reached,
             "steps": trajectory.steps,
-            "dt": dt,
+            "dt": problem.path.dt,
             "duration": float(trajectory.t[-1]),
-            "min_clearance": min_clearance,
-            "min_clearance_link": int(link) + 1 if np.isfinite(min_clearance) else None,
-            "min_clearance_step": int(step) if np.isfinite(min_clearance) else None,
-            "min_clearance_by_kind": clearance_by_kind(problem, trajectory),
-            "max_joint_speed": float(speed.max()),
-            "max_joint_speed_per_joint": [float(v) for v in speed],
-            "max_joint_accel": float(np.abs(accel).max()) if accel.size else 0.0,
-            "max_interior_accel_ratio": interior_accel_ratio(
-                trajectory, dt, problem.chain.acceleration_limits
-            ),
-            "start_stop_joint_accel": float(np.abs(start_stop_accelerations(trajectory, dt)).max()),
-            "max_joint_jerk": float(np.abs(jerk).max()) if jerk.size else 0.0,
-            "chatter": chatter,
-            "reversals": reversals,
-            "max_path_deviation": float(deviation.max()),
-            "rms_path_deviation": float(np.sqrt(np.mean(deviation**2))),
-            "waypoints_reached": trajectory.waypoints_reached,
-            "waypoints_total": problem.path.n_waypoints,
-            "steps_in_zone": steps_in_zone,
-            "time_in_zone": time_in_zone,
-            "steps_tip_in_zone": int(np.count_nonzero(trajectory.tip_in_zone)),
+            **_clearance_entries(problem, trajectory),
+            **_motion_entries(problem, trajectory),
+            **_tracking_entries(problem, trajectory),
             "joint_limits": joint_limit_report(problem, trajectory),
             "wall_time_s": trajectory.wall_time_s,
             "wall_time_per_step_s": trajectory.wall_time_s / max(1, trajectory.steps),
@@ -268,37 +238,103 @@ def _summary(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
             "segments": [
                 {"method": method, "first_step": first} for method, first in trajectory.segments
             ],
-            "robot": {
-                "name": problem.chain.name,
-                "joints": list(problem.chain.joint_names),
-                "task_dim": problem.chain.task_dim,
-                "lower": [float(v) for v in problem.chain.lower],
-                "upper": [float(v) for v in problem.chain.upper],
-                "velocity_limits": [float(v) for v in problem.chain.velocity_limits],
-                "acceleration_limits": [float(v) for v in problem.chain.acceleration_limits],
-                "length_unit": problem.chain.length_unit,
-                "capsules": _capsules(problem),
-            },
-            "parameters": {
-                "safety_radius": params.safety_radius,
-                "full_priority_radius": params.full_priority_radius,
-                "escape_speed": params.escape_speed,
-                "nullspace_gain": params.nullspace_gain,
-                "nullspace_form": params.nullspace_form,
-                "damping": params.damping,
-                "feedforward": params.feedforward,
-                "tip_deviation": params.tip_deviation,
-                "lookahead_steps": params.lookahead_steps,
-                "damper": params.damper,
-                "limit_band": params.limit_band,
-                "limit_time": params.limit_time,
-                "global_samples": params.global_samples,
-                "step": problem.path.step,
-                "speed": problem.path.speed,
-                "tolerance": problem.path.tolerance,
-            },
+            "robot": _robot_entry(problem),
+            "parameters": _parameters_entry(problem),
         }
     )
+
+
+def _clearance_entries(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
+    """The smallest link clearance (length unit), the link (1-based) and step where it is, and
+    the smallest per kind of obstacle."""
+    clearance = trajectory.link_clearance
+    step, link = (int(i) for i in np.unravel_index(int(np.argmin(clearance)), clearance.shape))
+    min_clearance = float(clearance[step, link])
+    return {
+        "min_clearance": min_clearance,
+        "min_clearance_link": int(link) + 1 if np.isfinite(min_clearance) else None,
+        "min_clearance_step": int(step) if np.isfinite(min_clearance) else None,
+        "min_clearance_by_kind": clearance_by_kind(problem, trajectory),
+    }
+
+
+def _motion_entries(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
+    """Peak joint speeds (overall and per joint), accelerations and jerk (joint unit / s^k),
+    and the chatter of the joint velocities (`chatter_report`)."""
+    dt = problem.path.dt
+    speed = np.abs(trajectory.qd).max(axis=0)
+    accel = joint_accelerations(trajectory, dt)
+    jerk = joint_jerks(trajectory, dt)
+    chatter, reversals = chatter_report(trajectory)
+    return {
+        "max_joint_speed": float(speed.max()),
+        "max_joint_speed_per_joint": [float(v) for v in speed],
+        "max_joint_accel": float(np.abs(accel).max()) if accel.size else 0.0,
+        "max_interior_accel_ratio": interior_accel_ratio(
+            trajectory, dt, problem.chain.acceleration_limits
+        ),
+        "start_stop_joint_accel": float(np.abs(start_stop_accelerations(trajectory, dt)).max()),
+        "max_joint_jerk": float(np.abs(jerk).max()) if jerk.size else 0.0,
+        "chatter": chatter,
+        "reversals": reversals,
+    }
+
+
+def _tracking_entries(problem: Problem, trajectory: Trajectory) -> dict[str, Any]:
+    """How the tip followed the path (largest and RMS deviation, length unit; waypoints reached)
+    and how long the arm spent in safety zones (steps and s)."""
+    # a step begins at every row but the last; the last step may end early at a contact
+    in_zone = trajectory.n_active[:-1] > 0
+    deviation = problem.path.deviation(trajectory.tip)
+    return {
+        "max_path_deviation": float(deviation.max()),
+        "rms_path_deviation": float(np.sqrt(np.mean(deviation**2))),
+        "waypoints_reached": trajectory.waypoints_reached,
+        "waypoints_total": problem.path.n_waypoints,
+        "steps_in_zone": int(np.count_nonzero(in_zone)),
+        "time_in_zone": float(np.diff(trajectory.t)[in_zone].sum()),
+        "steps_tip_in_zone": int(np.count_nonzero(trajectory.tip_in_zone)),
+    }
+
+
+def _robot_entry(problem: Problem) -> dict[str, Any]:
+    """The chain: name, joint names, task dimension, limits and collision capsules."""
+    chain = problem.chain
+    return {
+        "name": chain.name,
+        "joints": list(chain.joint_names),
+        "task_dim": chain.task_dim,
+        "lower": [float(v) for v in chain.lower],
+        "upper": [float(v) for v in chain.upper],
+        "velocity_limits": [float(v) for v in chain.velocity_limits],
+        "acceleration_limits": [float(v) for v in chain.acceleration_limits],
+        "length_unit": chain.length_unit,
+        "capsules": _capsules(problem),
+    }
+
+
+def _parameters_entry(problem: Problem) -> dict[str, Any]:
+    """The method parameters summary.json records (a fixed subset of `AvoidanceParams`, in its
+    order) and the path's step, speed and tolerance."""
+    params = problem.params
+    return {
+        "safety_radius": params.safety_radius,
+        "full_priority_radius": params.full_priority_radius,
+        "escape_speed": params.escape_speed,
+        "nullspace_gain": params.nullspace_gain,
+        "nullspace_form": params.nullspace_form,
+        "damping": params.damping,
+        "feedforward": params.feedforward,
+        "tip_deviation": params.tip_deviation,
+        "lookahead_steps": params.lookahead_steps,
+        "damper": params.damper,
+        "limit_band": params.limit_band,
+        "limit_time": params.limit_time,
+        "global_samples": params.global_samples,
+        "step": problem.path.step,
+        "speed": problem.path.speed,
+        "tolerance": problem.path.tolerance,
+    }
 
 
 def _capsules(problem: Problem) -> list[dict[str, Any]]:

@@ -42,6 +42,7 @@ from sidestep.planning.loop import (
     TARGET,
     LoopArguments,
     Records,
+    _record,
     initial_state,
     moving_shape_near,
     moving_sphere_near,
@@ -267,6 +268,12 @@ def _moving_shape(arrays: ChainArrays, q: np.ndarray, obstacles: Obstacles, t: f
     )
 
 
+#: The compiled loop's row writer as plain Python (numba's ``py_func``; the function itself under
+#: NUMBA_DISABLE_JIT=1): one definition of a row for both loops, without a compiled call per
+#: Python step.
+_write_row = getattr(_record, "py_func", _record)
+
+
 def _store(
     records: Records,
     row: int,
@@ -277,69 +284,36 @@ def _store(
     command: VelocityCommand,
     aim: int,
 ) -> None:
-    """Write one state and the controller's result there into row ``row``."""
-    records.t[row] = t
-    records.q[row] = q
-    records.qd[row] = command.qd
-    records.tip[row] = tip
-    records.tip_rotation[row] = rotation
-    records.link_clearance[row] = command.link_clearance
-    records.closest_sphere[row] = command.closest_sphere
-    records.priority[row] = command.priority
-    records.n_active[row] = command.n_active
-    records.tip_in_zone[row] = int(command.tip_in_zone)
-    records.target[row] = aim
-    records.limit_scale[row] = command.limit_scale
-    records.limiting_joint[row] = command.limiting_joint
-    records.limit_kind[row] = _LIMIT_CODES[command.limit_kind]
+    """Write one state and the controller's result there into row ``row``, as
+    `sidestep.planning.loop.run_steps` writes a row (its ``_record``, `_write_row`)."""
+    out = (
+        command.qd,
+        command.link_clearance,
+        command.closest_sphere,
+        command.priority,
+        command.n_active,
+        command.tip_in_zone,
+        command.limit_scale,
+        command.limiting_joint,
+        _LIMIT_CODES[command.limit_kind],
+    )
+    _write_row(records, row, t, q, tip, rotation, out, aim)
 
 
 def _plan_compiled(
     problem: Problem, method: str, law: LawParams, progress: ProgressCallback | None
 ) -> Trajectory:
-    """`plan` for a position path and a kernel method, in `run_steps`."""
-    chain, path, obstacles = problem.chain, problem.path, problem.obstacles
+    """`plan` for a position path and a kernel method, in `run_steps`: the loop runs in chunks
+    (`CHUNK_STEPS`, a progress report or a due recovery ends one sooner), the records grown
+    between them, a stuck plan handed to `recover` where the method has a recovery."""
+    chain = problem.chain
     n = chain.n_joints
     q = np.array(problem.q0, dtype=np.float64)
     if q.shape != (n,):
         raise ValueError(f"q must have shape ({n},) for {chain.name}, got {q.shape}")
-    spheres = obstacles.at(0.0)
-    offsets, reach = levers(chain)
-    arguments: LoopArguments = (
-        tuple(chain.arrays()),
-        tuple(_law_field(kind, value) for kind, value in zip(_LAW_TYPES, law, strict=True)),
-        (
-            path.points,
-            path.rest,
-            float(path.step),
-            float(path.speed),
-            float(path.dt),
-            float(path.tolerance),
-        ),
-        tuple(obstacles.motion_arrays()),
-        (spheres.radii, spheres.safety_radii, spheres.full_priority_radii),
-        obstacles.motion_ends(),
-        (offsets, reach),
-        (int(problem.max_steps), int(problem.stall_steps)),
-        _shape_fields(obstacles),
-    )
+    arguments = _loop_arguments(problem, law)
     no_bias = np.zeros(n)
-    # compile (or load) it before timing, wall_time_s is planning (no dispatcher under
-    # NUMBA_DISABLE_JIT=1: nothing to compile)
-    if not getattr(run_steps, "signatures", True):
-        state, fstate = initial_state()
-        records = Records.allocate(1, n, chain.task_dim)
-        run_steps(
-            *arguments,
-            q.copy(),
-            initial_law_state(n),
-            state,
-            fstate,
-            tuple(records),
-            0,
-            no_bias,
-            False,
-        )
+    _compile_loop(arguments, q, n, chain.task_dim)
     recovery = _recovery_plan(problem, method, law)
     started = time.perf_counter()
     records = Records.allocate(min(problem.max_steps + 2, CHUNK_STEPS), n, chain.task_dim)
@@ -375,6 +349,52 @@ def _plan_compiled(
             progress(int(state[STEP]), problem.max_steps)
             next_report = (int(state[STEP]) // PROGRESS_STEPS + 1) * PROGRESS_STEPS
     return _trajectory(problem, method, records, state, fstate, started)
+
+
+def _loop_arguments(problem: Problem, law: LawParams) -> LoopArguments:
+    """`run_steps`'s fixed arguments for ``problem``: the chain's arrays, the law's parameters,
+    the path, the obstacles' motions and radii, the sweep's levers, the step limits and the
+    shapes."""
+    chain, path, obstacles = problem.chain, problem.path, problem.obstacles
+    spheres = obstacles.at(0.0)
+    offsets, reach = levers(chain)
+    return (
+        tuple(chain.arrays()),
+        tuple(_law_field(kind, value) for kind, value in zip(_LAW_TYPES, law, strict=True)),
+        (
+            path.points,
+            path.rest,
+            float(path.step),
+            float(path.speed),
+            float(path.dt),
+            float(path.tolerance),
+        ),
+        tuple(obstacles.motion_arrays()),
+        (spheres.radii, spheres.safety_radii, spheres.full_priority_radii),
+        obstacles.motion_ends(),
+        (offsets, reach),
+        (int(problem.max_steps), int(problem.stall_steps)),
+        _shape_fields(obstacles),
+    )
+
+
+def _compile_loop(arguments: LoopArguments, q: np.ndarray, n: int, task_dim: int) -> None:
+    """Compile (or load) `run_steps` for these argument types with a run of no steps, so that
+    the plan's wall_time_s is planning; nothing under NUMBA_DISABLE_JIT=1 (no dispatcher)."""
+    if not getattr(run_steps, "signatures", True):
+        state, fstate = initial_state()
+        records = Records.allocate(1, n, task_dim)
+        run_steps(
+            *arguments,
+            q.copy(),
+            initial_law_state(n),
+            state,
+            fstate,
+            tuple(records),
+            0,
+            np.zeros(n),
+            False,
+        )
 
 
 def _shape_fields(obstacles: Obstacles) -> tuple[Any, ...]:

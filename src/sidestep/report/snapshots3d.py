@@ -37,6 +37,7 @@ from sidestep.report.shape_draw import draw_shapes_3d, shape_bounds
 from sidestep.robots.chain import PRISMATIC, FloatArray, IntArray
 
 if TYPE_CHECKING:
+    from matplotlib.artist import Artist
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
@@ -396,14 +397,26 @@ def _draw_frames(
 
 def _legend(ax: Axes, problem: Problem, zoned: int, approach: bool) -> None:
     """Legend of the 3-D snapshot figure, below the plot; ``zoned`` spheres have their zones
-    drawn, ``approach`` whether the closest approach is."""
-    from matplotlib.artist import Artist
+    drawn, ``approach`` whether the closest approach is. Entries in the order arm, obstacles,
+    path, closest approach."""
+    handles = [*_arm_entries(problem), *_obstacle_entries(problem, zoned), *_path_entries(problem)]
+    if approach:
+        handles += _approach_entries()
+    ax.legend(
+        handles=handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, 0.0),
+        ncol=2,
+        fontsize="small",
+        frameon=False,
+    )
+
+
+def _arm_entries(problem: Problem) -> list[Artist]:
+    """Legend entries for the arm: its capsules, joint origins, and the base or the rail."""
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
 
     arm = style.shaded(style.ARM_COLORS)(0.7)
-    red = style.shaded(style.OBSTACLE_COLORS)(_SPHERE_TONES[1])
-    spheres = problem.obstacles.spheres
     handles: list[Artist] = [
         Line2D(
             [],
@@ -428,6 +441,18 @@ def _legend(ax: Axes, problem: Problem, zoned: int, approach: bool) -> None:
         handles.append(Line2D([], [], color="0.35", linewidth=5, alpha=0.5, label="rail (travel)"))
     else:
         handles.append(Line2D([], [], color="black", marker="s", linestyle="none", label="base"))
+    return handles
+
+
+def _obstacle_entries(problem: Problem, zoned: int) -> list[Artist]:
+    """Legend entries for the obstacles the problem has: static spheres, boxes and planes,
+    moving obstacles and their tracks, and the safety zones of the ``zoned`` spheres drawn."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    red = style.shaded(style.OBSTACLE_COLORS)(_SPHERE_TONES[1])
+    spheres = problem.obstacles.spheres
+    handles: list[Artist] = []
     if any(s.motion.is_static for s in spheres):
         handles.append(Patch(facecolor=red, edgecolor=red, label="obstacle (radius $r$)"))
     if problem.obstacles.shapes:
@@ -443,7 +468,15 @@ def _legend(ax: Axes, problem: Problem, zoned: int, approach: bool) -> None:
         if zoned < len(spheres):
             label += f": the {zoned} of {len(spheres)} spheres whose zone the arm entered"
         handles.append(Line2D([], [], color=red, linewidth=0.8, alpha=0.5, label=label))
-    handles += [
+    return handles
+
+
+def _path_entries(problem: Problem) -> list[Artist]:
+    """Legend entries for the paths: nominal, waypoints, taken, and the tip frames of a
+    full-pose path."""
+    from matplotlib.lines import Line2D
+
+    handles: list[Artist] = [
         Line2D(
             [], [], color="0.15", linestyle="--", marker="o", markevery=[0], label="nominal path"
         ),
@@ -460,33 +493,31 @@ def _legend(ax: Axes, problem: Problem, zoned: int, approach: bool) -> None:
                 label="tip frame x, y, z (red, green, blue); waypoints' dashed",
             )
         )
-    if approach:
-        ghost = style.shaded(style.ARM_COLORS)(1.0)
-        handles += [
-            Line2D(
-                [],
-                [],
-                color="black",
-                marker="o",
-                markersize=3,
-                linewidth=1.6,
-                label="closest approach (surface to surface)",
-            ),
-            Line2D(
-                [],
-                [],
-                color=ghost,
-                alpha=0.22,
-                linewidth=6,
-                solid_capstyle="round",
-                label="its capsule at true width",
-            ),
-        ]
-    ax.legend(
-        handles=handles,
-        loc="upper center",
-        bbox_to_anchor=(0.5, 0.0),
-        ncol=2,
-        fontsize="small",
-        frameon=False,
-    )
+    return handles
+
+
+def _approach_entries() -> list[Artist]:
+    """Legend entries for the closest approach: its marker line and its capsule."""
+    from matplotlib.lines import Line2D
+
+    ghost = style.shaded(style.ARM_COLORS)(1.0)
+    return [
+        Line2D(
+            [],
+            [],
+            color="black",
+            marker="o",
+            markersize=3,
+            linewidth=1.6,
+            label="closest approach (surface to surface)",
+        ),
+        Line2D(
+            [],
+            [],
+            color=ghost,
+            alpha=0.22,
+            linewidth=6,
+            solid_capstyle="round",
+            label="its capsule at true width",
+        ),
+    ]
