@@ -25,15 +25,14 @@ import os
 os.environ["NUMBA_NRT_STATS"] = "1"
 
 import argparse
-import sys
 from collections.abc import Callable
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
 from numba.core.runtime import rtsys
 
+from _common import machine_info
 from dispatch import controller_and_arguments, runners
-from step_time import code_version, machine_info
+from step_time import code_version
 
 FIELDS = ("alloc", "free", "mi_alloc", "mi_free")
 

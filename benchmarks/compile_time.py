@@ -30,8 +30,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).parent))
-from step_time import machine_info
+from _common import machine_info
 
 SIDESTEP = [sys.executable, "-m", "sidestep.cli"]
 CASE1 = ["run", "paper/case1"]

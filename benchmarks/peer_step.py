@@ -47,26 +47,29 @@ sidestep's evaluate. A peer that is not installed is skipped with an install hin
 from __future__ import annotations
 
 import argparse
-import gc
 import json
 import math
-import os
-import platform
-import statistics
-import subprocess
 import sys
 import time
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
 
-import numba
 import numpy as np
 
 import sidestep
+from _common import (
+    Runner,
+    Timing,
+    cpu_ticks,
+    cpu_usage,
+    load_average,
+    loop_ns,
+    machine_info,
+    measure_in_turns,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 URDF = REPO / "src" / "sidestep" / "robots" / "data" / "panda.urdf"
@@ -149,32 +152,6 @@ class Method:
     step: Step
     setup: str
     checks: dict[str, object] = field(default_factory=dict)
-
-
-@dataclass
-class Timing:
-    """Per-call wall times of one method, one value per run (us), and its CPU share."""
-
-    calls: int
-    runs_us: list[float]
-    on_cpu: float
-
-    @property
-    def median(self) -> float:
-        return statistics.median(self.runs_us)
-
-    def to_dict(self) -> dict[str, object]:
-        q1, _, q3 = statistics.quantiles(self.runs_us, n=4) if len(self.runs_us) > 1 else [0] * 3
-        return {
-            "calls_per_run": self.calls,
-            "runs_us": self.runs_us,
-            "median_us": self.median,
-            "min_us": min(self.runs_us),
-            "max_us": max(self.runs_us),
-            "q1_us": q1,
-            "q3_us": q3,
-            "on_cpu": self.on_cpu,
-        }
 
 
 # --------------------------------------------------------------------------------------------
@@ -597,21 +574,24 @@ def neo_method(solver: str) -> Method:
 # Timing
 
 
-def loop(step: Step, qs: tuple[np.ndarray, np.ndarray], calls: int) -> tuple[int, int]:
-    """Wall and thread-CPU ns of ``calls`` steps, alternating between the two configurations."""
+def runner(step: Step, qs: tuple[np.ndarray, np.ndarray]) -> Runner:
+    """``calls`` steps, alternating between the two configurations."""
     q0, q1 = qs
-    wall, cpu = time.perf_counter_ns(), time.thread_time_ns()
-    for i in range(calls):
-        step(q1 if i & 1 else q0)
-    return time.perf_counter_ns() - wall, time.thread_time_ns() - cpu
+
+    def run(calls: int) -> None:
+        for i in range(calls):
+            step(q1 if i & 1 else q0)
+
+    return run
 
 
 def calls_for(step: Step, qs: tuple[np.ndarray, np.ndarray], run_seconds: float) -> int:
     """Warm up for WARMUP_SECONDS, then the call count that makes one run last run_seconds."""
+    run = runner(step, qs)
     calls, elapsed = 0, 0
     while elapsed < WARMUP_SECONDS * 1e9:
         batch = max(1, calls)
-        elapsed += loop(step, qs, batch)[0]
+        elapsed += loop_ns(run, batch)[0]
         calls += batch
     per_call = elapsed / calls
     wanted = math.ceil(run_seconds * 1e9 / per_call)
@@ -619,51 +599,15 @@ def calls_for(step: Step, qs: tuple[np.ndarray, np.ndarray], run_seconds: float)
 
 
 def measure(methods: list[Method], runs: int, run_seconds: float) -> list[Timing]:
-    """Timings of every method, taking turns within each run."""
+    """Timings of every method, taking turns within each run, the garbage collector off."""
     qs = (Q_READY.copy(), Q_READY + Q_NUDGE)
     calls = [calls_for(m.step, qs, run_seconds) for m in methods]
-    walls: list[list[int]] = [[] for _ in methods]
-    cpus: list[list[int]] = [[] for _ in methods]
-    for _ in range(runs):
-        for m, n, wall, cpu in zip(methods, calls, walls, cpus, strict=True):
-            gc.collect()
-            gc.disable()
-            try:
-                w, c = loop(m.step, qs, n)
-            finally:
-                gc.enable()
-            wall.append(w)
-            cpu.append(c)
-    return [
-        Timing(n, [w / n / 1e3 for w in wall], sum(cpu) / sum(wall))
-        for n, wall, cpu in zip(calls, walls, cpus, strict=True)
-    ]
+    runners = [runner(m.step, qs) for m in methods]
+    return measure_in_turns(runners, calls, runs, collect_garbage=True)
 
 
 # --------------------------------------------------------------------------------------------
 # Report
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def cpu_times() -> tuple[int, int, int] | None:
-    """Busy, stolen (by the hypervisor) and total jiffies of all CPUs (Linux), or None."""
-    try:
-        values = [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
-    except (OSError, ValueError):
-        return None
-    idle = values[3] + (values[4] if len(values) > 4 else 0)
-    steal = values[7] if len(values) > 7 else 0
-    total = sum(values[:8])  # guest time is already counted in user
-    return total - idle, steal, total
 
 
 def version(package: str) -> str | None:
@@ -673,32 +617,9 @@ def version(package: str) -> str | None:
         return None
 
 
-def git_commit() -> str | None:
-    try:
-        out = subprocess.run(
-            ["git", "-C", str(REPO), "describe", "--always", "--dirty"],
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-    except (OSError, subprocess.CalledProcessError):
-        return None
-    return out.stdout.strip() or None
-
-
-def machine_info() -> dict[str, object]:
-    return {
-        "cpu_model": cpu_model(),
-        "cpus": os.cpu_count(),
-        "platform": platform.platform(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "numba": numba.__version__,
-        "sidestep": sidestep.__version__,
-        "peers": {p: version(p) for p in PEER_PACKAGES},
-        "date": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
-        "commit": git_commit(),
-    }
+def peer_machine_info() -> dict[str, object]:
+    """`machine_info` and the installed peers' versions."""
+    return {**machine_info(), "peers": {p: version(p) for p in PEER_PACKAGES}}
 
 
 def behaviour(methods: list[Method]) -> dict[str, dict[str, object]]:
@@ -725,15 +646,15 @@ def fmt_us(value: float) -> str:
 
 
 def table(methods: list[Method], timings: list[Timing], runs: int) -> list[str]:
-    base = timings[0].median
+    base = timings[0].median_us
     lines = [
         f"| step | µs per call, median [min-max] of {runs} runs | calls per run | "
         "ratio to sidestep evaluate |",
         "|---|---:|---:|---:|",
     ]
     for m, t in zip(methods, timings, strict=True):
-        spread = f"{fmt_us(t.median)} [{fmt_us(min(t.runs_us))}-{fmt_us(max(t.runs_us))}]"
-        lines.append(f"| {m.label} | {spread} | {t.calls:,} | {t.median / base:.2f} |")
+        spread = f"{fmt_us(t.median_us)} [{fmt_us(t.min_us)}-{fmt_us(t.max_us)}]"
+        lines.append(f"| {m.label} | {spread} | {t.calls:,} | {t.median_us / base:.2f} |")
     return lines
 
 
@@ -753,7 +674,7 @@ def markdown(
         f"Generated by `python benchmarks/peer_step.py --runs {args.runs} --solver {args.solver}` "
         f"on {info['date']} (commit `{info['commit']}`).",
         "",
-        f"* Machine: {info['cpu_model']}, {info['cpus']} CPUs, {info['platform']}.",
+        f"* Machine: {info['cpu_model']}, {info['cpu_count']} CPUs, {info['platform']}.",
         f"* Python {info['python']}, NumPy {info['numpy']}, numba {info['numba']}, "
         f"sidestep {info['sidestep']}; {peers}.",
         f"* Load average (1 min) before, after: {conditions['load_average_1min']}; all CPUs busy "
@@ -817,27 +738,18 @@ def markdown(
     return "\n".join(lines) + "\n"
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=7)
-    parser.add_argument("--run-seconds", type=float, default=0.3, help="minimum length of a run")
-    parser.add_argument("--solver", default="daqp", help="qpsolvers name for every QP")
-    parser.add_argument("--out", type=Path, default=None, help="write the Markdown here too")
-    parser.add_argument(
-        "--json", type=Path, default=None, help="raw numbers (default: --out with .json)"
-    )
-    args = parser.parse_args()
-    started = time.perf_counter()
-
+def build_methods(solver: str) -> tuple[list[Method], list[str]]:
+    """sidestep's steps and every peer's that can be built, and the skipped peers (not
+    installed, or whose set-up failed: a peer's API changed), each with why."""
     methods = sidestep_methods()
     skipped: list[str] = []
     builders = [
         ("floor (pin)", floor_method),
         ("floor, dposv (pin, scipy)", floor_cholesky_method),
-        ("pink (pin-pink)", lambda: pink_method(args.solver)),
-        ("pink, closest pairs (pin-pink)", lambda: pink_method(args.solver, closest=True)),
-        ("mink (mink, mujoco)", lambda: mink_method(args.solver)),
-        ("rtb NEO (roboticstoolbox-python)", lambda: neo_method(args.solver)),
+        ("pink (pin-pink)", lambda: pink_method(solver)),
+        ("pink, closest pairs (pin-pink)", lambda: pink_method(solver, closest=True)),
+        ("mink (mink, mujoco)", lambda: mink_method(solver)),
+        ("rtb NEO (roboticstoolbox-python)", lambda: neo_method(solver)),
     ]
     for name, build in builders:
         try:
@@ -848,20 +760,19 @@ def main() -> None:
         except Exception as error:  # a peer's API changed: report it, time the others
             print(f"skipped {name}: set-up failed: {error.__class__.__name__}: {error}")
             skipped.append(f"{name} (set-up failed: {error.__class__.__name__})")
-    moves = behaviour(methods)
-    for m in methods:
-        m.step(Q_READY)
+    return methods, skipped
 
-    load_before = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
-    busy_before = cpu_times()
-    timings = measure(methods, args.runs, args.run_seconds)
-    busy_after = cpu_times()
-    load_after = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
-    busy = steal = None
-    if busy_before and busy_after and busy_after[2] > busy_before[2]:
-        total = busy_after[2] - busy_before[2]
-        busy = (busy_after[0] - busy_before[0]) / total
-        steal = (busy_after[1] - busy_before[1]) / total
+
+def measure_under_load(
+    methods: list[Method], runs: int, run_seconds: float
+) -> tuple[list[Timing], dict[str, object]]:
+    """`measure`, and the conditions it ran in: the load average before and after, the share
+    of all CPUs busy and stolen meanwhile, and the least CPU share of a timed loop."""
+    load_before, ticks_before = load_average(), cpu_ticks()
+    timings = measure(methods, runs, run_seconds)
+    usage = cpu_usage(ticks_before, cpu_ticks())
+    load_after = load_average()
+    busy, steal = usage.get("busy_share"), usage.get("steal_share")
     conditions = {
         "load_average_1min": [
             None if v is None else round(v, 2) for v in (load_before, load_after)
@@ -870,12 +781,21 @@ def main() -> None:
         "cpu_steal_share": None if steal is None else f"{steal:.0%}",
         "min_on_cpu": f"{min(t.on_cpu for t in timings):.0%}",
     }
+    return timings, conditions
 
-    info = machine_info()
-    text = markdown(methods, timings, info, conditions, moves, args, skipped)
-    print(text)
-    base = timings[0].median
-    report = {
+
+def json_report(
+    methods: list[Method],
+    timings: list[Timing],
+    info: dict[str, object],
+    conditions: dict[str, object],
+    moves: dict[str, dict[str, object]],
+    solver: str,
+    skipped: list[str],
+) -> dict[str, object]:
+    """The raw numbers: command, machine, conditions, scene, each method's timing and checks."""
+    base = timings[0].median_us
+    return {
         "command": " ".join([Path(sys.executable).name, *sys.argv]),
         "machine": info,
         "conditions": conditions,
@@ -888,7 +808,7 @@ def main() -> None:
             "centers": CENTERS.tolist(),
             "influence_distance": INFLUENCE,
             "min_distance": MIN_DISTANCE,
-            "solver": args.solver,
+            "solver": solver,
         },
         "methods": {
             m.key: {
@@ -897,13 +817,35 @@ def main() -> None:
                 "checks": m.checks,
                 **moves.get(m.key, {}),
                 **t.to_dict(),
-                "ratio_to_sidestep_evaluate": t.median / base,
+                "ratio_to_sidestep_evaluate": t.median_us / base,
             }
             for m, t in zip(methods, timings, strict=True)
         },
         "skipped": skipped,
-        "total_seconds": time.perf_counter() - started,
     }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=7)
+    parser.add_argument("--run-seconds", type=float, default=0.3, help="minimum length of a run")
+    parser.add_argument("--solver", default="daqp", help="qpsolvers name for every QP")
+    parser.add_argument("--out", type=Path, default=None, help="write the Markdown here too")
+    parser.add_argument(
+        "--json", type=Path, default=None, help="raw numbers (default: --out with .json)"
+    )
+    args = parser.parse_args()
+    started = time.perf_counter()
+    methods, skipped = build_methods(args.solver)
+    moves = behaviour(methods)
+    for m in methods:
+        m.step(Q_READY)
+    timings, conditions = measure_under_load(methods, args.runs, args.run_seconds)
+    info = peer_machine_info()
+    text = markdown(methods, timings, info, conditions, moves, args, skipped)
+    print(text)
+    report = json_report(methods, timings, info, conditions, moves, args.solver, skipped)
+    report["total_seconds"] = time.perf_counter() - started
     json_path = args.json or (args.out.with_suffix(".json") if args.out else None)
     if args.out is not None:
         args.out.write_text(text, encoding="utf-8")

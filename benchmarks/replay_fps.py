@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -23,11 +22,10 @@ from typing import Any
 
 from playwright.sync_api import sync_playwright
 
-sys.path.insert(0, str(Path(__file__).parent))
+from _common import machine_info
 from sidestep import load_scenario, plan, write_results
 from sidestep.viz import write_replay
 from sidestep.viz.headless import launch
-from step_time import machine_info
 
 SCENARIOS = ("robots/panda-spheres", "paper/case1", "paper/sliding-two-holes")
 

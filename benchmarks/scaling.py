@@ -18,20 +18,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).parent))
+from _common import machine_info
 from sidestep.control.methods import Controller
 from sidestep.robots.models import planar
 from step_time import (
     PARAMS,
     compiled_runner,
     evaluate_runner,
-    machine_info,
     make_scene,
     measure,
 )

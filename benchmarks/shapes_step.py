@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from _common import cpu_model
 from sidestep import Controller, Scenario, plan
 from sidestep.scenario import read_document
 
@@ -70,16 +71,11 @@ def _row(label: str, values: list[float], extra: str = "") -> str:
 
 
 def _machine() -> str:
-    model = next(
-        (
-            line.split(":", 1)[1].strip()
-            for line in Path("/proc/cpuinfo").read_text().splitlines()
-            if line.startswith("model name")
-        ),
-        platform.machine(),
-    )
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
-    return f"{model}, {os.cpu_count()} vCPUs, {platform.system()} {platform.release()}; load {load}"
+    return (
+        f"{cpu_model()}, {os.cpu_count()} vCPUs, {platform.system()} {platform.release()}; "
+        f"load {load}"
+    )
 
 
 def main() -> None:

@@ -33,21 +33,26 @@ import argparse
 import hashlib
 import json
 import os
-import platform
-import statistics
-import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
-from datetime import UTC, datetime
 from pathlib import Path
 
-import numba
 import numpy as np
-import scipy
 from numba import njit
 
+from _common import (
+    Runner,
+    Timing,
+    cpu_ticks,
+    cpu_usage,
+    git,
+    load_average,
+    loop_ns,
+    machine_info,
+    measure_in_turns,
+)
 from sidestep.control import law
 from sidestep.control.law import joint_velocity
 from sidestep.control.methods import AvoidanceParams, Controller, VelocityCommand
@@ -64,49 +69,6 @@ RADIUS_RANGE = (0.3, 0.8)
 ZONE_MARGIN = 0.5  # safety radius = radius + ZONE_MARGIN
 TIP_VELOCITY = (0.2, 0.0)  # commanded xd_ee, length/s
 MIN_LOOP_NS = 200_000_000  # every timed loop runs at least 0.2 s
-
-#: Runs a given number of steps.
-Runner = Callable[[int], object]
-
-
-@dataclass(frozen=True)
-class Timing:
-    """Per-call times of one timed quantity, one value per repeat.
-
-    Attributes:
-        calls_per_repeat: calls in each timed loop.
-        repeats_us: microseconds per call (wall time), one per repeat.
-        on_cpu: thread CPU time / wall time over the repeats; below 1 the process waited for a
-            CPU (other processes or the hypervisor took it), which inflates the wall times.
-    """
-
-    calls_per_repeat: int
-    repeats_us: tuple[float, ...]
-    on_cpu: float
-
-    @property
-    def median_us(self) -> float:
-        """Median over the repeats, us/call."""
-        return statistics.median(self.repeats_us)
-
-    @property
-    def min_us(self) -> float:
-        """Fastest repeat, us/call."""
-        return min(self.repeats_us)
-
-    @property
-    def max_us(self) -> float:
-        """Slowest repeat, us/call."""
-        return max(self.repeats_us)
-
-    def to_dict(self) -> dict[str, object]:
-        """JSON-ready: the fields plus median, min and max."""
-        return {
-            **asdict(self),
-            "median_us": self.median_us,
-            "min_us": self.min_us,
-            "max_us": self.max_us,
-        }
 
 
 @dataclass(frozen=True)
@@ -360,13 +322,6 @@ def compiled_runner(
     return run
 
 
-def loop_ns(run: Runner, calls: int) -> tuple[int, int]:
-    """Wall time and thread CPU time of ``run(calls)``, ns."""
-    wall, cpu = time.perf_counter_ns(), time.thread_time_ns()
-    run(calls)
-    return time.perf_counter_ns() - wall, time.thread_time_ns() - cpu
-
-
 def calibrate(run: Runner) -> int:
     """Number of calls that makes one loop take at least MIN_LOOP_NS.
 
@@ -382,23 +337,9 @@ def calibrate(run: Runner) -> int:
 
 
 def measure(runners: Sequence[Runner], repeats: int) -> list[Timing]:
-    """Per-call times of each runner over ``repeats`` loops of at least MIN_LOOP_NS each.
-
-    The runners take turns within every repeat, so a change of machine load during the
-    measurement affects them alike.
-    """
-    calls = [calibrate(run) for run in runners]
-    walls: list[list[int]] = [[] for _ in runners]
-    cpus: list[list[int]] = [[] for _ in runners]
-    for _ in range(repeats):
-        for run, n, wall, cpu in zip(runners, calls, walls, cpus, strict=True):
-            elapsed, on_cpu = loop_ns(run, n)
-            wall.append(elapsed)
-            cpu.append(on_cpu)
-    return [
-        Timing(n, tuple(w / n / 1e3 for w in wall), sum(cpu) / sum(wall))
-        for n, wall, cpu in zip(calls, walls, cpus, strict=True)
-    ]
+    """Per-call times of each runner over ``repeats`` loops of at least MIN_LOOP_NS each, the
+    runners taking turns within every repeat (`measure_in_turns`)."""
+    return measure_in_turns(runners, [calibrate(run) for run in runners], repeats)
 
 
 def measure_row(controller: Controller, scene: Scene, count: int, repeats: int) -> Row:
@@ -413,47 +354,8 @@ def measure_row(controller: Controller, scene: Scene, count: int, repeats: int) 
     return Row(count, command.n_active, command.tip_in_zone, *measure(runners, repeats))
 
 
-def machine_info() -> dict[str, object]:
-    """Processor, CPU count, Python, NumPy, numba and SciPy versions, and the date (UTC)."""
-    return {
-        "processor": platform.processor(),
-        "machine": platform.machine(),
-        "cpu_model": _cpu_model(),
-        "cpu_count": os.cpu_count(),
-        "platform": platform.platform(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "numba": numba.__version__,
-        "scipy": scipy.__version__,
-        "date": datetime.now(UTC).isoformat(timespec="seconds"),
-    }
-
-
-def _cpu_model() -> str | None:
-    """The "model name" line of /proc/cpuinfo (Linux; platform.processor() is often empty)."""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as cpuinfo:
-            for line in cpuinfo:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return None
-
-
 def code_version() -> dict[str, object]:
     """Git commit and dirty flag of the checkout, and the SHA-256 of the kernel's source file."""
-    root = Path(__file__).resolve().parent
-
-    def git(*args: str) -> str | None:
-        try:
-            done = subprocess.run(
-                ["git", *args], cwd=root, capture_output=True, text=True, check=True
-            )
-        except (OSError, subprocess.CalledProcessError):
-            return None
-        return done.stdout.strip()
-
     status = git("status", "--porcelain")
     return {
         "commit": git("rev-parse", "HEAD"),
@@ -515,37 +417,6 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     if min(args.obstacles) < 0:
         parser.error("--obstacles must be counts >= 0")
     return args
-
-
-def load_average() -> float | None:
-    """The 1-minute load average (None where the OS has none): other work competes for the CPU."""
-    try:
-        return os.getloadavg()[0]
-    except OSError:
-        return None
-
-
-def cpu_ticks() -> tuple[int, ...] | None:
-    """The machine's CPU time counters (Linux /proc/stat: user ... steal), None elsewhere."""
-    try:
-        with open("/proc/stat", encoding="utf-8") as stat:
-            fields = stat.readline().split()
-    except OSError:
-        return None
-    return tuple(int(v) for v in fields[1:9])
-
-
-def cpu_usage(before: tuple[int, ...] | None, after: tuple[int, ...] | None) -> dict[str, float]:
-    """Shares of all CPUs' time between two `cpu_ticks`: busy (not idle or waiting) and stolen.
-
-    "stolen" is time the hypervisor gave to other machines while this one wanted to run.
-    """
-    if before is None or after is None:
-        return {}
-    delta = [b - a for a, b in zip(before, after, strict=True)]
-    total = sum(delta) or 1
-    idle, iowait, steal = delta[3], delta[4], delta[7]
-    return {"busy_share": (total - idle - iowait) / total, "steal_share": steal / total}
 
 
 def run(args: argparse.Namespace) -> tuple[Report, Controller, Scene]:
