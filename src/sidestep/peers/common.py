@@ -1,18 +1,22 @@
-"""What both peer adapters share: input checks, the peers' influence and stop distances, the
-collision capsules as centred frames (sidestep's own geometry diagnostics for a peer's step are
-`sidestep.control.diagnostics`).
+"""What both peer adapters share: the step around a peer's solve (`PeerController`), input
+checks, the peers' influence and stop distances, the collision capsules as centred frames
+(sidestep's own geometry diagnostics for a peer's step are `sidestep.control.diagnostics`).
 
 Nothing here imports a peer library.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from sidestep.control.diagnostics import Diagnostics
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import Chain, FloatArray, IntArray
+
+if TYPE_CHECKING:
+    from sidestep.control.methods import AvoidanceParams, VelocityCommand
 
 #: A peer's collision constraint stops a pair at this fraction of its influence distance (the
 #: benchmark's 0.01 m of a 0.15 m band is 6.7%; relative, so that it scales with the scenario).
@@ -91,3 +95,50 @@ def check_inputs(chain: Chain, q: FloatArray, xd_ee: FloatArray) -> tuple[FloatA
     if xd_ee.shape != (chain.task_dim,):
         raise ValueError(f"xd_ee must have shape ({chain.task_dim},), got {xd_ee.shape}")
     return q, xd_ee
+
+
+class PeerController:
+    """The step of a peer method (`sidestep.control.methods.StepController`): check the inputs,
+    let the peer solve (`_solve`), and give its joint velocity with sidestep's own geometry
+    diagnostics, so that every method's records mean the same.
+
+    Args:
+        chain: the robot.
+        params: the scenario's parameters (only for the diagnostics: the peers' influence
+            distance comes from each sphere's safety radius).
+        period: the control period dt, s (the peer's time step).
+        solver: a qpsolvers solver name.
+    """
+
+    def __init__(self, chain: Chain, params: AvoidanceParams, period: float, solver: str) -> None:
+        if not period > 0:
+            raise ValueError("period must be > 0")
+        self.chain = chain
+        self.params = params
+        self.period = float(period)
+        self.solver = solver
+        self._diagnostics = Diagnostics(chain, params, period)
+
+    def reset(self) -> None:
+        """Forget state between plans (the peers keep none; the diagnostics do)."""
+        self._diagnostics.reset()
+
+    def evaluate(
+        self,
+        q: FloatArray,
+        xd_ee: FloatArray,
+        spheres: SphereArrays,
+        waypoint: FloatArray | None = None,
+    ) -> VelocityCommand:
+        """One step: the joint velocity for joint positions q (n,) and tip velocity xd_ee (m,),
+        with sidestep's geometry diagnostics; qd is NaN if the solve fails or is not finite
+        (``waypoint`` is not used: the peers have no notion of one)."""
+        q, xd_ee = check_inputs(self.chain, q, xd_ee)
+        qd = self._solve(q, xd_ee, spheres)
+        if qd is None or not np.all(np.isfinite(qd)):
+            return self._diagnostics.failed(q, spheres)
+        return self._diagnostics.command(qd, q, spheres)
+
+    def _solve(self, q: FloatArray, xd_ee: FloatArray, spheres: SphereArrays) -> FloatArray | None:
+        """The peer's joint velocity, shape (n,), for checked inputs; None if its solver fails."""
+        raise NotImplementedError

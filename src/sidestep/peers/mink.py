@@ -56,12 +56,11 @@ import mujoco
 import numpy as np
 import qpsolvers
 
-from sidestep.control.diagnostics import Diagnostics
-from sidestep.control.methods import AvoidanceParams, VelocityCommand
+from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.peers.common import (
+    PeerController,
     capsule_frames,
-    check_inputs,
     influence_distances,
     no_spheres,
 )
@@ -193,7 +192,7 @@ def chain_model(
     return model, capsules, spheres
 
 
-class MinkController:
+class MinkController(PeerController):
     """mink differential IK with collision avoidance on the chain (see the module docstring).
 
     Args:
@@ -222,15 +221,9 @@ class MinkController:
     ) -> None:
         if bound not in ("mink", "per-step"):
             raise ValueError("bound must be 'mink' or 'per-step'")
-        if not period > 0:
-            raise ValueError("period must be > 0")
-        self.chain = chain
-        self.params = params
-        self.period = float(period)
+        super().__init__(chain, params, period, solver)
         self.bound = bound
         self.damping = float(damping)
-        self.solver = solver
-        self._diagnostics = Diagnostics(chain, params, period)
         position = len(chain.position_rows) > 0
         self.task = mink.FrameTask(
             TIP_SITE,
@@ -301,10 +294,6 @@ class MinkController:
 
     # ---- the step -----------------------------------------------------------------------------
 
-    def reset(self) -> None:
-        """Forget state between plans (mink keeps none: the configuration is set every call)."""
-        self._diagnostics.reset()
-
     def update(self, q: FloatArray, spheres: SphereArrays) -> Scene:
         """Put the spheres' mocap bodies at their centres and run mink's forward kinematics at q."""
         scene = self._scene_for(spheres)
@@ -312,17 +301,9 @@ class MinkController:
         scene.configuration.update(q)
         return scene
 
-    def evaluate(
-        self,
-        q: FloatArray,
-        xd_ee: FloatArray,
-        spheres: SphereArrays,
-        waypoint: FloatArray | None = None,
-    ) -> VelocityCommand:
-        """One mink step: the joint velocity for joint positions q (n,) and tip velocity xd_ee (m,),
-        with sidestep's geometry diagnostics; qd is NaN if the QP fails (``waypoint`` is not used:
-        mink has no notion of one)."""
-        q, xd_ee = check_inputs(self.chain, q, xd_ee)
+    def _solve(self, q: FloatArray, xd_ee: FloatArray, spheres: SphereArrays) -> FloatArray | None:
+        """mink's ``solve_ik`` at q for the tip target xd_ee leads to in one period (mink keeps
+        no state: the configuration is set every call)."""
         scene = self.update(q, spheres)
         self.task.set_target(self._target(scene.configuration, xd_ee))
         try:
@@ -335,11 +316,8 @@ class MinkController:
                 limits=scene.limits,
             )
         except _SOLVE_ERRORS:
-            return self._diagnostics.failed(q, spheres)
-        qd = np.asarray(qd, dtype=float)
-        if not np.all(np.isfinite(qd)):
-            return self._diagnostics.failed(q, spheres)
-        return self._diagnostics.command(qd, q, spheres)
+            return None
+        return np.asarray(qd, dtype=float)
 
     def _target(self, configuration: Any, xd_ee: FloatArray) -> Any:
         """The tip's current pose T = (R, p) moved by the twist xd_ee for one period:

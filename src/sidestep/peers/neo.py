@@ -65,12 +65,11 @@ from roboticstoolbox import ET, Link
 from roboticstoolbox.robot.Robot import Robot
 from spatialgeometry.geom.Shape import aabb_corners
 
-from sidestep.control.diagnostics import Diagnostics
-from sidestep.control.methods import AvoidanceParams, VelocityCommand
+from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.peers.common import (
+    PeerController,
     capsule_frames,
-    check_inputs,
     influence_distances,
     z_to,
 )
@@ -194,7 +193,7 @@ def manipulability_applies(chain: Chain, robot: Any, samples: int = 3) -> bool:
     return False
 
 
-class NeoController:
+class NeoController(PeerController):
     """NEO on the chain: see the module docstring for the QP and its parameters.
 
     Args:
@@ -224,20 +223,14 @@ class NeoController:
     ) -> None:
         if damper not in ("closest-point", "rtb"):
             raise ValueError("damper must be 'closest-point' or 'rtb'")
-        if not period > 0:
-            raise ValueError("period must be > 0")
-        self.chain = chain
-        self.params = params
-        self.period = float(period)
+        super().__init__(chain, params, period, solver)
         self.damper = damper
-        self.solver = solver
         self.use_manipulability = manipulability
         self.robot, self._turns = chain_robot(chain)
         self._links = self.robot.links
         self._tip = self._links[-1]
         self.capsules = attach_capsules(chain, self.robot, self._turns)
         self._capsule_links = chain.collision.links
-        self._diagnostics = Diagnostics(chain, params, period)
         self._set_cost()
         self._set_limit_damper()
         self._obstacles: list[Any] = []
@@ -311,10 +304,6 @@ class NeoController:
 
     # ---- the step -----------------------------------------------------------------------------
 
-    def reset(self) -> None:
-        """Forget state between plans (NEO keeps none)."""
-        self._diagnostics.reset()
-
     def update(self, q: FloatArray, spheres: SphereArrays) -> list[Any]:
         """Move rtb's links and their capsules to q (what rtb's own simulator step does) and the
         obstacle spheres to this call's centres; returns the spheres (spatialgeometry)."""
@@ -324,17 +313,9 @@ class NeoController:
         self.robot.update()
         return obstacles
 
-    def evaluate(
-        self,
-        q: FloatArray,
-        xd_ee: FloatArray,
-        spheres: SphereArrays,
-        waypoint: FloatArray | None = None,
-    ) -> VelocityCommand:
-        """One NEO step: the joint velocity for joint positions q (n,) and tip velocity xd_ee (m,),
-        with sidestep's geometry diagnostics; qd is NaN if the QP fails (``waypoint`` is not used:
-        NEO has no notion of one)."""
-        q, xd_ee = check_inputs(self.chain, q, xd_ee)
+    def _solve(self, q: FloatArray, xd_ee: FloatArray, spheres: SphereArrays) -> FloatArray | None:
+        """NEO's QP at q for the tip velocity xd_ee (module docstring); sets `slack` (NaN when
+        the QP fails or is not finite, and then None)."""
         n = self.chain.n_joints
         obstacles = self.update(q, spheres)
         J0 = self.robot.jacob0(q, end=self._tip)
@@ -357,9 +338,9 @@ class NeoController:
             x = None
         if x is None or not np.all(np.isfinite(x)):
             self.slack = np.full(self.chain.task_dim, np.nan)
-            return self._diagnostics.failed(q, spheres)
+            return None
         self.slack = np.asarray(x[n:], dtype=float)
-        return self._diagnostics.command(np.asarray(x[:n], dtype=float), q, spheres)
+        return np.asarray(x[:n], dtype=float)
 
     def _gradient(self, q: FloatArray, J0: FloatArray) -> FloatArray:
         """rtb's ``jacobm`` of the task rows, scaled (module docstring); zero where it does not
