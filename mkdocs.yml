@@ -55,6 +55,7 @@ nav:
       - The method, as specified: METHOD.md
       - Method notes: method-notes.md
       - Methods compared: comparison.md
+      - The peer methods (NEO, mink): peers.md
       - The global planner: global-plan.md
       - Obstacle shapes: shapes.md
   - Playing a plan on a robot: playback.md

@@ -5,8 +5,8 @@ off the planner's straight steps, and with moving obstacles a new timing meets t
 elsewhere. So the samples are checked again, every sample's clearance and every step between
 two samples swept (`sidestep.planning.sweep.sweep_obstacles`, the planner's own: conservative
 advancement, q and the spheres moving linearly between the samples, no tunnelling). The loop over
-the samples is compiled with the planner's kernels (a timed path has thousands of samples; a
-Python loop cost about 0.3 ms per sample in call overhead).
+the samples is compiled with the planner's kernels: a timed path has thousands of samples, and a
+Python loop would spend most of its time in the calls into them.
 """
 
 from __future__ import annotations

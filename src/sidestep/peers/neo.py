@@ -9,52 +9,31 @@ Each step solves one QP in x = (qd, slack), n + m variables:
          collision damper rows, one per (capsule, sphere) pair within the influence distance
          -qd_max <= qd <= qd_max, |slack| <= slack_max
 
-solved by qpsolvers (daqp by default). ``g`` is rtb's manipulability Jacobian ``jacobm`` of the task
-rows, used only where it applies: a redundant task (m < n) whose Jacobian has full row rank (not
-the sliding arm's 3-D task, whose y row is always zero); where J J^T is singular it is left out.
+solved by qpsolvers (daqp by default). ``g`` is rtb's manipulability Jacobian ``jacobm`` of the
+task rows, used only where it applies: a redundant task (m < n) whose Jacobian has full row rank;
+where J J^T is singular it is left out.
 
 The robot is an rtb ``Robot`` of ``Link``s built from the chain's fixed transforms (`chain_robot`),
-so the planar arms, the paper's sliding arm, the Panda and arms on a rail all work; each collision
-capsule is a spatialgeometry shape on its rtb link. spatialgeometry has no capsule, so `Capsule`
-adds one on coal's capsule, coal being spatialgeometry's own collision backend: the same surface
-as sidestep's capsule, and one pair per (capsule, sphere) as in sidestep and mink.
+so every chain sidestep plans works; each collision capsule is a spatialgeometry shape on its rtb
+link (`Capsule`, on coal's capsule: the same surface as sidestep's, one pair per (capsule, sphere)
+as in sidestep and mink).
 
-Parameters (benchmarks/peer_step.py's, which are rtb's examples' for the Panda in metres):
-w_q = 0.01, w_s = 100, slack_max = 10, joint limit damper ps = 0.05 rad, pi = 0.9 rad, gain 1,
-collision damper gain xi = 1 at peer_step's 0.15 m band, 0.01 m stop and 0.01 s period. Here:
+The parameters are rtb's examples' for the Panda (w_q = 0.01, w_s = 100, slack_max = 10, limit
+damper ps = 0.05 rad, pi = 0.9 rad), made free of the length unit and the control period: the
+dampers keep their time constants, the cost and the slack bound are scaled by the reach and the
+period, so that on the Panda at 0.01 s this is exactly rtb's QP. The collision damper acts from
+sidestep's safety zone (as a surface distance) and stops a pair at
+`sidestep.peers.common.STOP_FRACTION` of it.
 
-* the collision damper acts from sidestep's safety zone as a surface distance (influence
-  ``safety_radii - radii``) and stops a pair at 5% of it (`sidestep.peers.common.STOP_FRACTION`);
-* both dampers keep peer_step's time constants T, the time in which the bound would close the
-  gap from the influence distance: the closing speed bound xi (d - ds)/(di - ds) uses
-  xi = (di - ds) / T with T = 0.14 s, the limit damper's gain is (pi - ps) / T with T = 0.85 s
-  (both gains are 1 at peer_step's values), free of the length unit; but T is never less than
-  2 control periods, so that no damper lets a pair close more than half its gap in one step
-  (the paper's 0.2 s and 10 s steps);
-* a prismatic joint's ps and pi are the fractions of its range that 0.05 and 0.9 rad are of a
-  full turn;
-* the cost is made free of the chain's length unit and of the control period: with l = reach /
-  the Panda's reach and tau = period / 0.01 s, the manipulability gradient of p position rows is
-  divided by l^p tau, the weights of prismatic joint velocities and of position slack by l^2, and
-  the slack bound is 10 l per s (10 rad/s for orientation rows). The null-space motion the
-  gradient drives is then the same per control step, relative to the reach, as for peer_step's
-  Panda at 0.01 s, whose QP this is exactly (l = tau = 1). (Scaling time by the period rather
-  than by reach / speed keeps NEO's linearised dampers valid over a step: at the paper's 0.2 s
-  step, rtb's weights in physical time turn the planar arm by ~1.7 rad in its first step.)
-
-Collision rows (``damper``): rtb's ``Robot.link_collision_damper`` (``damper="rtb"``) dots the
-world-frame normal with ``jacobe`` of the shape's origin, which is expressed in the shape's frame:
-neither the closest point nor the right frame, so its row is not the rate of the distance
-(checked against finite differences of coal's distance). The default ``damper="closest-point"``
-builds the row NEO's paper states, from rtb's pieces: the closest point and distance from
-spatialgeometry/coal (``closest_point``), the link's rtb ``jacob0`` moved to that point, the same
-bound xi (d - ds)/(di - ds) plus the sphere's velocity along the normal. Then -J_d qd, the closing
-speed in sidestep's sign (J_d = n0^T J0(x0), n0 from the sphere's centre to the link), is at most
-the bound.
+Collision rows (``damper``): the default ``"closest-point"`` builds the row NEO's paper states
+(the link's Jacobian at the closest point, along the normal); ``"rtb"`` is rtb's own
+``Robot.link_collision_damper``, whose row is not the rate of the distance. The derivation of
+the scaling and the check of rtb's row are in docs/peers.md.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any, Literal
 
 import coal
@@ -65,6 +44,7 @@ from roboticstoolbox import ET, Link
 from roboticstoolbox.robot.Robot import Robot
 from spatialgeometry.geom.Shape import aabb_corners
 
+from sidestep.control import law
 from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.peers.common import (
@@ -98,11 +78,9 @@ REFERENCE_PERIOD = 0.01
 _SOLVE_ERRORS = (qpsolvers.QPError, np.linalg.LinAlgError, ValueError)
 
 
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """a x b for 3-vectors (np.cross costs about 15 us a call)."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
+#: a x b for shape (3,) vectors: the velocity law's own, as plain Python (numba's ``py_func``;
+#: the function itself under NUMBA_DISABLE_JIT=1), cheaper than np.cross on 3-vectors.
+_cross: Callable[[FloatArray, FloatArray], FloatArray] = getattr(law._cross, "py_func", law._cross)
 
 
 class Capsule(sg.CollisionShape):  # type: ignore[misc]

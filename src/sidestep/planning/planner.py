@@ -271,7 +271,7 @@ def _moving_shape(arrays: ChainArrays, q: np.ndarray, obstacles: Obstacles, t: f
 #: The compiled loop's row writer as plain Python (numba's ``py_func``; the function itself under
 #: NUMBA_DISABLE_JIT=1): one definition of a row for both loops, without a compiled call per
 #: Python step.
-_write_row = getattr(_record, "py_func", _record)
+_write_row: Callable[..., None] = getattr(_record, "py_func", _record)
 
 
 def _store(
