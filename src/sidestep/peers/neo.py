@@ -80,7 +80,8 @@ _SOLVE_ERRORS = (qpsolvers.QPError, np.linalg.LinAlgError, ValueError)
 
 #: a x b for shape (3,) vectors: the velocity law's own, as plain Python (numba's ``py_func``;
 #: the function itself under NUMBA_DISABLE_JIT=1), cheaper than np.cross on 3-vectors.
-_cross: Callable[[FloatArray, FloatArray], FloatArray] = getattr(law._cross, "py_func", law._cross)
+_cross: Callable[[FloatArray, FloatArray], FloatArray]
+_cross = getattr(law._cross, "py_func", law._cross)
 
 
 class Capsule(sg.CollisionShape):  # type: ignore[misc]
