@@ -48,6 +48,8 @@ from sidestep.suites.placement import (
     AlongMotion,
     Placement,
     acceptable,
+    carried_by,
+    draw_on_capsule,
     random_normal,
 )
 
@@ -64,11 +66,6 @@ CLUTTER = AlongMotion(
 
 #: Class 5's path: this many straight segments (low, high).
 CLUTTER_LEGS = (2, 3)
-
-
-def _bodies(chain: Chain, links: tuple[int, ...]) -> IntArray:
-    """The collision capsules carried by ``links``."""
-    return np.flatnonzero(np.isin(chain.collision.links, links))
 
 
 def _count(rng: np.random.Generator, count: tuple[int, int]) -> int:
@@ -126,7 +123,7 @@ class StartNear:
     ) -> list[Placement] | None:
         """`count` spheres, each drawn as the class docstring says."""
         chain = problem.chain
-        bodies = _bodies(chain, kind.links)
+        bodies = carried_by(chain, kind.links)
         dim = len(chain.position_rows)
         starts, ends = capsule_segments(chain, problem.q0)
         last_starts, last_ends = capsule_segments(chain, free.q[-1])
@@ -172,7 +169,7 @@ class WristCluster:
         """`count` spheres at one state and on one side, redrawn (state, side) up to
         `MAX_CLUSTERS` times; each sphere has `MAX_PLACEMENTS` tries."""
         chain = problem.chain
-        bodies = _bodies(chain, kind.links)
+        bodies = carried_by(chain, kind.links)
         dim = len(chain.position_rows)
         count = _count(rng, self.count)
         for _ in range(MAX_CLUSTERS):
@@ -236,16 +233,11 @@ class ElbowCrossing:
     ) -> list[Placement] | None:
         """`count` spheres, each at its own state of ``free``."""
         chain = problem.chain
-        bodies = _bodies(chain, kind.links)
+        bodies = carried_by(chain, kind.links)
         dim = len(chain.position_rows)
 
         def draw() -> Placement:
-            state = int(rng.integers(1, len(free.t)))
-            body = int(rng.choice(bodies))
-            starts, ends = capsule_segments(chain, free.q[state])
-            axis = ends[body] - starts[body]
-            point = starts[body] + rng.uniform(0.0, 1.0) * axis
-            radius = float(rng.uniform(*kind.radius))
+            state, body, axis, point, radius = draw_on_capsule(kind, rng, chain, free, bodies)
             capsule = float(chain.collision.radii[body])
             offset = float(rng.uniform(0.0, kind.offset)) * (radius + capsule)
             center = point + random_normal(rng, axis, dim) * offset

@@ -11,6 +11,7 @@ waypoint nor the arm's fixed base, so the target stays reachable by a method tha
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -19,7 +20,7 @@ from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments, clearances
 from sidestep.planning.trajectory import Trajectory
-from sidestep.robots.chain import FloatArray
+from sidestep.robots.chain import Chain, FloatArray, IntArray
 from sidestep.suites.common import Document, SuiteKind, task_points_3d
 
 #: Attempts at placing one sphere against the plain motion before the scenario is redrawn.
@@ -144,15 +145,10 @@ def _place_one(
     """One sphere on or next to a capsule of ``kind.links`` at a random state of ``free`` that
     passes `acceptable`, or None after `MAX_PLACEMENTS` tries."""
     chain = problem.chain
-    bodies = np.flatnonzero(np.isin(chain.collision.links, kind.links))
+    bodies = carried_by(chain, kind.links)
     dim = len(chain.position_rows)
     for _ in range(MAX_PLACEMENTS):
-        state = int(rng.integers(1, len(free.t)))
-        body = int(rng.choice(bodies))
-        starts, ends = capsule_segments(chain, free.q[state])
-        axis = ends[body] - starts[body]
-        point = starts[body] + rng.uniform(0.0, 1.0) * axis
-        radius = float(rng.uniform(*kind.radius))
+        state, body, axis, point, radius = draw_on_capsule(kind, rng, chain, free, bodies)
         reach = radius + float(chain.collision.radii[body])
         center = point + random_normal(rng, axis, dim) * rng.uniform(0.0, kind.offset) * reach
         if moving:
@@ -163,6 +159,43 @@ def _place_one(
         if acceptable(kind, problem, free, placement):
             return placement
     return None
+
+
+def carried_by(chain: Chain, links: tuple[int, ...]) -> IntArray:
+    """The collision capsules (indices into ``chain.collision``) carried by ``links``."""
+    return np.flatnonzero(np.isin(chain.collision.links, links))
+
+
+class OnCapsule(NamedTuple):
+    """A point drawn on a capsule of the plain motion (`draw_on_capsule`).
+
+    Fields:
+        state: the row of the plain motion.
+        body: the capsule (index into ``chain.collision``).
+        axis: the capsule's axis there, start to end, shape (3,).
+        point: a point on the axis, shape (3,).
+        radius: a sphere radius drawn from ``kind.radius``.
+    """
+
+    state: int
+    body: int
+    axis: FloatArray
+    point: FloatArray
+    radius: float
+
+
+def draw_on_capsule(
+    kind: SuiteKind, rng: np.random.Generator, chain: Chain, free: Trajectory, bodies: IntArray
+) -> OnCapsule:
+    """A random state of ``free`` after the start, a random capsule of ``bodies``, a point
+    uniform along its axis there and a sphere radius, drawn from ``rng`` in that order."""
+    state = int(rng.integers(1, len(free.t)))
+    body = int(rng.choice(bodies))
+    starts, ends = capsule_segments(chain, free.q[state])
+    axis = ends[body] - starts[body]
+    point = starts[body] + rng.uniform(0.0, 1.0) * axis
+    radius = float(rng.uniform(*kind.radius))
+    return OnCapsule(state, body, axis, point, radius)
 
 
 def random_normal(rng: np.random.Generator, direction: FloatArray, dim: int) -> FloatArray:
