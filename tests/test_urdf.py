@@ -2,14 +2,21 @@
 
 Pinocchio reads the same files independently (urdfdom's parser, its own kinematics). For the
 built-in Panda and iiwa 14, and for a fixture with fixed joints before, between and after the
-moving ones, a continuous and a prismatic joint and a side branch (``data/urdf/folded.urdf``),
-at 1,000 random configurations within the joint limits every joint frame, the tip pose, the tip
-Jacobian (position task and full pose) and the Jacobian of random points on the collision
-capsules agree with Pinocchio's to 1e-9; the capsules agree with Pinocchio's collision model
-(spheres and cylinders, matched by parent joint and position). Shapes of links fixed to the
-chain off its base-to-tip path are not read (an expected failure, see
-`test_shapes_of_links_fixed_off_the_path`). Then limits, the rail, ``<capsule>`` elements, and
-bad input through `load_urdf`, `load_scenario` and the command line.
+moving ones, a continuous and a prismatic joint and a side branch (``data/urdf/folded.urdf``):
+
+* at `N_CONFIGS` random configurations within the joint limits, every joint frame and axis, the
+  tip pose, the tip Jacobian (position task and full pose) and the Jacobians of three random
+  points on the collision capsules agree with Pinocchio's to `TOL`, and the tip does move;
+* at 5 of them, the collision capsules agree with Pinocchio's collision model: its spheres and
+  cylinders matched to ours by link and position (midpoint, direction, length, radius), and a
+  link without either keeps the default segment from its joint to the next;
+* shapes of links fixed to a chain link off the base-to-tip path (a side branch, a hand past the
+  tip) ride that link, where Pinocchio puts them too (`test_shapes_of_links_fixed_off_the_path`);
+* the position and speed limits are Pinocchio's (no position limit for a continuous joint, none
+  given is no speed limit).
+
+Then the fixture's folded joints and limits, the rail, ``<capsule>`` elements, and bad input
+through `load_urdf`, `load_scenario` and the command line. Meshes: tests/test_urdf_meshes.py.
 """
 
 from __future__ import annotations
