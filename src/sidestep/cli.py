@@ -31,6 +31,7 @@ from sidestep.errors import (
 )
 from sidestep.suites import SUITE_KINDS
 from sidestep.suites.common import whole_number
+from sidestep.viz import COMPARE_FILE, REPLAY_FILE
 from sidestep.warmup import WARMUP_COMPILE_SECONDS, compile_notice, notice
 
 if TYPE_CHECKING:
@@ -85,7 +86,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     run.add_argument(
-        "--replay", action="store_true", help=f"also write {_REPLAY_FILE}, the HTML replay"
+        "--replay", action="store_true", help=f"also write {REPLAY_FILE}, the HTML replay"
     )
     run.add_argument(
         "--animate",
@@ -119,11 +120,6 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-# `sidestep.viz.REPLAY_FILE` and `COMPARE_FILE`, kept here so --help imports nothing
-_REPLAY_FILE = "replay.html"
-_COMPARE_FILE = "compare.html"
-
-
 def _add_view(commands: Any) -> None:
     view = commands.add_parser(
         "view",
@@ -141,7 +137,7 @@ def _add_view(commands: Any) -> None:
         "--out",
         type=Path,
         default=None,
-        help=f"HTML file (default FOLDER/{_REPLAY_FILE}; for several, {_COMPARE_FILE} beside "
+        help=f"HTML file (default FOLDER/{REPLAY_FILE}; for several, {COMPARE_FILE} beside "
         "the first)",
     )
     view.add_argument("--open", action="store_true", help="open it in the web browser")
