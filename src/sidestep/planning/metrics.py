@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -9,6 +10,12 @@ import numpy as np
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import clearances, first_collision_between
 from sidestep.planning.trajectory import Trajectory
+
+#: `AvoidanceParams` fields summary.json's ``parameters`` has never written; every other field
+#: is written, a new one included. Taking one off this list changes every summary.json.
+UNRECORDED_PARAMS = frozenset(
+    {"directional_blend", "joint_weights", "recovery", "acceleration_limits"}
+)
 
 
 def joint_accelerations(trajectory: Trajectory, dt: float) -> np.ndarray:
@@ -314,23 +321,15 @@ def _robot_entry(problem: Problem) -> dict[str, Any]:
 
 
 def _parameters_entry(problem: Problem) -> dict[str, Any]:
-    """The method parameters summary.json records (a fixed subset of `AvoidanceParams`, in its
+    """The method parameters (every `AvoidanceParams` field but `UNRECORDED_PARAMS`, in its
     order) and the path's step, speed and tolerance."""
     params = problem.params
     return {
-        "safety_radius": params.safety_radius,
-        "full_priority_radius": params.full_priority_radius,
-        "escape_speed": params.escape_speed,
-        "nullspace_gain": params.nullspace_gain,
-        "nullspace_form": params.nullspace_form,
-        "damping": params.damping,
-        "feedforward": params.feedforward,
-        "tip_deviation": params.tip_deviation,
-        "lookahead_steps": params.lookahead_steps,
-        "damper": params.damper,
-        "limit_band": params.limit_band,
-        "limit_time": params.limit_time,
-        "global_samples": params.global_samples,
+        **{
+            field.name: getattr(params, field.name)
+            for field in dataclasses.fields(params)
+            if field.name not in UNRECORDED_PARAMS
+        },
         "step": problem.path.step,
         "speed": problem.path.speed,
         "tolerance": problem.path.tolerance,
