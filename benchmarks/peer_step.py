@@ -658,15 +658,27 @@ def table(methods: list[Method], timings: list[Timing], runs: int) -> list[str]:
     return lines
 
 
-def markdown(
-    methods: list[Method],
-    timings: list[Timing],
-    info: dict[str, object],
-    conditions: dict[str, object],
-    moves: dict[str, dict[str, object]],
-    args: argparse.Namespace,
-    skipped: list[str],
-) -> str:
+@dataclass(frozen=True)
+class Results:
+    """What a run measured, for `markdown` and `json_report`.
+
+    Attributes:
+        methods: the timed steps, sidestep's evaluate first; ``timings``: theirs, in order.
+        info: `peer_machine_info`; ``conditions``: `measure_under_load`'s.
+        moves: `behaviour`; ``skipped``: the peers not timed, with why.
+    """
+
+    methods: list[Method]
+    timings: list[Timing]
+    info: dict[str, object]
+    conditions: dict[str, object]
+    moves: dict[str, dict[str, object]]
+    skipped: list[str]
+
+
+def markdown(results: Results, args: argparse.Namespace) -> str:
+    methods, timings, info = results.methods, results.timings, results.info
+    conditions, moves, skipped = results.conditions, results.moves, results.skipped
     peers = ", ".join(f"{k} {v}" for k, v in info["peers"].items() if v)  # type: ignore[union-attr]
     lines = [
         "# One obstacle-avoiding velocity step: sidestep and its peers",
@@ -773,7 +785,7 @@ def measure_under_load(
     usage = cpu_usage(ticks_before, cpu_ticks())
     load_after = load_average()
     busy, steal = usage.get("busy_share"), usage.get("steal_share")
-    conditions = {
+    conditions: dict[str, object] = {
         "load_average_1min": [
             None if v is None else round(v, 2) for v in (load_before, load_after)
         ],
@@ -784,21 +796,14 @@ def measure_under_load(
     return timings, conditions
 
 
-def json_report(
-    methods: list[Method],
-    timings: list[Timing],
-    info: dict[str, object],
-    conditions: dict[str, object],
-    moves: dict[str, dict[str, object]],
-    solver: str,
-    skipped: list[str],
-) -> dict[str, object]:
+def json_report(results: Results, solver: str) -> dict[str, object]:
     """The raw numbers: command, machine, conditions, scene, each method's timing and checks."""
+    methods, timings, moves = results.methods, results.timings, results.moves
     base = timings[0].median_us
     return {
         "command": " ".join([Path(sys.executable).name, *sys.argv]),
-        "machine": info,
-        "conditions": conditions,
+        "machine": results.info,
+        "conditions": results.conditions,
         "scene": {
             "q": Q_READY.tolist(),
             "q_nudge": Q_NUDGE,
@@ -821,7 +826,7 @@ def json_report(
             }
             for m, t in zip(methods, timings, strict=True)
         },
-        "skipped": skipped,
+        "skipped": results.skipped,
     }
 
 
@@ -841,10 +846,10 @@ def main() -> None:
     for m in methods:
         m.step(Q_READY)
     timings, conditions = measure_under_load(methods, args.runs, args.run_seconds)
-    info = peer_machine_info()
-    text = markdown(methods, timings, info, conditions, moves, args, skipped)
+    results = Results(methods, timings, peer_machine_info(), conditions, moves, skipped)
+    text = markdown(results, args)
     print(text)
-    report = json_report(methods, timings, info, conditions, moves, args.solver, skipped)
+    report = json_report(results, args.solver)
     report["total_seconds"] = time.perf_counter() - started
     json_path = args.json or (args.out.with_suffix(".json") if args.out else None)
     if args.out is not None:
