@@ -64,8 +64,12 @@ def scenario_labels() -> list[str]:
         "| scenario | path points | 16 samples | s | 32 samples | s |",
         "|---|---|---|---|---|---|",
     ]
+    unplanned = []
     for name in builtin_scenarios():
         problem = load_scenario(name).problem
+        if problem.obstacles.shapes:
+            unplanned.append(name)
+            continue
         cells = []
         for samples in (16, 32):
             trajectory = plan(_at(problem, samples), "global")
@@ -73,6 +77,11 @@ def scenario_labels() -> list[str]:
             cells += [label(record), f"{trajectory.wall_time_s:.2f}"]
         points = len(problem.path.nominal_points()[0])
         lines.append(f"| {name} | {points} | " + " | ".join(cells) + " |")
+    if unplanned:
+        lines += [
+            "",
+            f"Not planned (boxes or planes, which `global` refuses): {', '.join(unplanned)}.",
+        ]
     return lines
 
 
