@@ -29,6 +29,9 @@ from sidestep.errors import (
     ScenarioError,
     SidestepWarning,
 )
+from sidestep.suites import SUITE_KINDS
+from sidestep.suites.common import whole_number
+from sidestep.viz import COMPARE_FILE, REPLAY_FILE
 from sidestep.warmup import WARMUP_COMPILE_SECONDS, compile_notice, notice
 
 if TYPE_CHECKING:
@@ -48,13 +51,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _whole_number(text: str, least: int) -> int:
+    """``text`` as a whole number >= ``least`` (`sidestep.suites.common.whole_number`), else
+    argparse's error."""
     try:
-        value = int(text)
+        return whole_number(int(text), "value", least)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < least:
-        raise argparse.ArgumentTypeError(f"{value} is not >= {least}")
-    return value
+        raise argparse.ArgumentTypeError(f"{text} is not a whole number >= {least}") from None
 
 
 def _positive_int(text: str) -> int:
@@ -84,7 +86,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     run.add_argument(
-        "--replay", action="store_true", help=f"also write {_REPLAY_FILE}, the HTML replay"
+        "--replay", action="store_true", help=f"also write {REPLAY_FILE}, the HTML replay"
     )
     run.add_argument(
         "--animate",
@@ -118,11 +120,6 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-# `sidestep.viz.REPLAY_FILE` and `COMPARE_FILE`, kept here so --help imports nothing
-_REPLAY_FILE = "replay.html"
-_COMPARE_FILE = "compare.html"
-
-
 def _add_view(commands: Any) -> None:
     view = commands.add_parser(
         "view",
@@ -140,7 +137,7 @@ def _add_view(commands: Any) -> None:
         "--out",
         type=Path,
         default=None,
-        help=f"HTML file (default FOLDER/{_REPLAY_FILE}; for several, {_COMPARE_FILE} beside "
+        help=f"HTML file (default FOLDER/{REPLAY_FILE}; for several, {COMPARE_FILE} beside "
         "the first)",
     )
     view.add_argument("--open", action="store_true", help="open it in the web browser")
@@ -157,17 +154,6 @@ def _view(args: argparse.Namespace) -> int:
         webbrowser.open(path.resolve().as_uri())
     return EXIT_OK
 
-
-#: Kinds of `sidestep suite` (`sidestep.suites.SUITE_KINDS`, kept here so --help imports nothing).
-SUITE_KINDS = (
-    "planar",
-    "panda",
-    *(
-        f"{arm}-{hard}"
-        for arm in ("planar", "panda")
-        for hard in ("start-near", "wrist-cluster", "elbow-crossing", "beside-path", "cluttered")
-    ),
-)
 
 #: Methods `sidestep bench` compares unless told otherwise: every method of sidestep's kernel.
 BENCH_METHODS = ",".join(name for name, m in METHODS.items() if m.configure is not None)
