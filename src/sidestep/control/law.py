@@ -752,6 +752,309 @@ def _damped_step(
     return kept if kept_slack > -np.inf else best
 
 
+class PairsInZone(NamedTuple):
+    """The capsule-sphere distances of one cycle (eq 1-2) and the pairs the law acts on
+    (`_pairs_in_zone`): k capsules, s spheres, the first ``n_acting`` rows of the pair arrays.
+
+    Fields:
+        body, sphere: shape (k s,), int64: each acting pair's capsule and sphere.
+        t, d: shape (k s,): its closest point's parameter on the capsule's segment, in [0, 1],
+            and its distance to the sphere's zone centre (length).
+        n_acting: how many pairs the law acts on (inside their zone, at the look-ahead centre;
+            none where the method does not avoid, one with `CLOSEST_PAIR`).
+        n_in_zone: pairs inside their zone at the true centres, whatever the method does.
+        distances: shape (k, s), each capsule's segment to each true centre.
+        zone_centers: shape (s, 3), the centres the zones are taken about (``lookahead`` ahead).
+        link_clearance: shape (n,), per link the least d - r - r_capsule (inf if none).
+        closest_sphere: shape (n,), int64, the sphere that sets it (-1 if none).
+    """
+
+    body: IntArray
+    sphere: IntArray
+    t: FloatArray
+    d: FloatArray
+    n_acting: int
+    n_in_zone: int
+    distances: FloatArray
+    zone_centers: FloatArray
+    link_clearance: FloatArray
+    closest_sphere: IntArray
+
+
+@njit(cache=True)
+def _pairs_in_zone(
+    chain: ChainArrays,
+    starts: FloatArray,
+    ends: FloatArray,
+    spheres: SphereArrays,
+    params: LawParams,
+) -> PairsInZone:
+    """Distances of every capsule (segments ``starts``/``ends``, shape (k, 3)) to every sphere
+    (eq 1-2), the links' clearances, and the pairs in a safety zone (`PairsInZone`)."""
+    n = chain.joint_types.shape[0]
+    n_spheres = spheres.centers.shape[0]
+    n_bodies = chain.body_links.shape[0]
+    link_clearance = np.full(n, np.inf)
+    closest_sphere = np.full(n, -1, dtype=np.int64)
+    pairs = n_bodies * n_spheres
+    pair_body = np.empty(pairs, dtype=np.int64)
+    pair_sphere = np.empty(pairs, dtype=np.int64)
+    pair_t = np.empty(pairs)
+    pair_d = np.empty(pairs)
+    n_active = 0
+    n_in_zone = 0
+    distances = np.empty((n_bodies, n_spheres))
+    zone_centers = spheres.centers + params.lookahead * spheres.velocities
+    for b in range(n_bodies):
+        link = chain.body_links[b]
+        radius = chain.body_radii[b]
+        for j in range(n_spheres):
+            t, d = segment_distance(starts[b], ends[b], spheres.centers[j])
+            distances[b, j] = d
+            if d < spheres.safety_radii[j] + radius:
+                n_in_zone += 1
+            clearance = d - spheres.radii[j] - radius
+            if clearance < link_clearance[link]:
+                link_clearance[link] = clearance
+                closest_sphere[link] = j
+            if params.lookahead > 0.0:
+                t, d = segment_distance(starts[b], ends[b], zone_centers[j])
+            if 0.0 < d < spheres.safety_radii[j] + radius:
+                pair_body[n_active] = b
+                pair_sphere[n_active] = j
+                pair_t[n_active] = t
+                pair_d[n_active] = d
+                n_active += 1
+    if not params.avoid:
+        n_active = 0
+    elif params.pair_weighting == CLOSEST_PAIR and n_active > 1:
+        best, least = 0, np.inf
+        for k in range(n_active):
+            clearance = pair_d[k] - spheres.radii[pair_sphere[k]] - chain.body_radii[pair_body[k]]
+            if clearance < least:
+                best, least = k, clearance
+        pair_body[0], pair_sphere[0] = pair_body[best], pair_sphere[best]
+        pair_t[0], pair_d[0] = pair_t[best], pair_d[best]
+        n_active = 1
+    return PairsInZone(
+        pair_body,
+        pair_sphere,
+        pair_t,
+        pair_d,
+        n_active,
+        n_in_zone,
+        distances,
+        zone_centers,
+        link_clearance,
+        closest_sphere,
+    )
+
+
+@njit(cache=True)
+def _pair_rows(
+    chain: ChainArrays,
+    origins: FloatArray,
+    axes: FloatArray,
+    starts: FloatArray,
+    ends: FloatArray,
+    spheres: SphereArrays,
+    params: LawParams,
+    pairs: PairsInZone,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Each acting pair's J_d (eq 12, the distance's gradient in the law's metric u), its
+    velocity damper's floor on J_d u and its escape target alpha v0 (eq 13-14, plus the sphere's
+    approach speed with feed-forward): shapes (p, n), (p,), (p,), p = ``pairs.n_acting``."""
+    n = chain.joint_types.shape[0]
+    scales = params.joint_scales
+    count = pairs.n_acting
+    gradients = np.zeros((count, n))
+    floors = np.zeros(count)
+    targets = np.zeros(count)
+    x0 = np.empty(3)
+    n0 = np.empty(3)
+    for k in range(count):
+        b = pairs.body[k]
+        j = pairs.sphere[k]
+        for r in range(3):
+            x0[r] = starts[b, r] + pairs.t[k] * (ends[b, r] - starts[b, r])
+            n0[r] = (x0[r] - pairs.zone_centers[j, r]) / pairs.d[k]
+        link = chain.body_links[b]
+        distance_gradient(chain.joint_types, origins, axes, link, x0, n0, gradients[k])
+        for i in range(n):
+            gradients[k, i] *= scales[i]
+        d_safe = spheres.safety_radii[j] + chain.body_radii[b]
+        d_stop = spheres.radii[j] + chain.body_radii[b]
+        d_stop += DAMPER_MARGIN * (d_safe - d_stop)
+        approach = _dot(n0, spheres.velocities[j])  # > 0: the sphere closes in
+        floors[k] = approach - params.escape_speed * (pairs.d[k] - d_stop) / (d_safe - d_stop)
+        targets[k] = escape_gain(pairs.d[k], d_safe) * params.escape_speed
+        if params.feedforward:
+            targets[k] += max(0.0, approach)
+    return gradients, floors, targets
+
+
+@njit(cache=True)
+def _blend(
+    chain: ChainArrays,
+    spheres: SphereArrays,
+    params: LawParams,
+    pairs: PairsInZone,
+    gradients: FloatArray,
+    u_path: FloatArray,
+) -> tuple[FloatArray, float]:
+    """Each acting pair's weight (eq 19) times its priority (eq 17), shape (p,), and the blend
+    Lambda (their sum; with the directional blend each counts in proportion to the rate, up to
+    v0, at which the path's joint velocity ``u_path`` (n,) alone would close the pair)."""
+    count = pairs.n_acting
+    depth_sum = 0.0
+    for k in range(count):
+        depth_sum += (
+            spheres.safety_radii[pairs.sphere[k]] + chain.body_radii[pairs.body[k]] - pairs.d[k]
+        )
+    weighted_priority = np.zeros(count)
+    total_priority = 0.0
+    for k in range(count):
+        radius = chain.body_radii[pairs.body[k]]
+        d_safe = spheres.safety_radii[pairs.sphere[k]] + radius
+        d_full = full_priority_radius(spheres, pairs.sphere[k], params) + radius
+        weight = (d_safe - pairs.d[k]) / depth_sum
+        weighted_priority[k] = weight * priority(pairs.d[k], d_full, d_safe)
+        if params.directional_blend:
+            closing = -_dot(gradients[k], u_path) / params.escape_speed
+            total_priority += weighted_priority[k] * min(1.0, max(0.0, closing))
+        else:
+            total_priority += weighted_priority[k]
+    return weighted_priority, total_priority
+
+
+@njit(cache=True)
+def _add_deviations(
+    P: FloatArray,
+    params: LawParams,
+    gradients: FloatArray,
+    targets: FloatArray,
+    weighted_priority: FloatArray,
+    qd_ref: FloatArray,
+    qd: FloatArray,
+) -> None:
+    """Add every acting pair's additional deviation velocity (eq 20) to ``qd`` (n,) in place:
+    w lambda (J_d N)^+ (target - J_d qd_ref), a^+ damped (`RELATIVE_DAMPING`); or the clearance
+    gradient's projection with `GRADIENT`. Shapes: P (n, n), gradients (p, n), the rest (p,)."""
+    n = qd.shape[0]
+    gain = params.nullspace_gain if params.literal_gain else 1.0
+    row = np.zeros(n)
+    for k in range(gradients.shape[0]):
+        _project_row(gradients[k], P, gain, row)
+        eps = params.eps_a
+        if eps > 0.0:
+            eps = max(eps, RELATIVE_DAMPING * np.sqrt(_dot(gradients[k], gradients[k])))
+        norm_sq = _dot(row, row) + eps * eps
+        if params.pair_weighting == GRADIENT:
+            _add_scaled(qd, params.gradient_gain * targets[k], row)
+        elif weighted_priority[k] > 0.0 and norm_sq > 0.0:
+            residual = targets[k] - _dot(gradients[k], qd_ref)
+            _add_scaled(qd, weighted_priority[k] * residual / norm_sq, row)
+
+
+@njit(cache=True)
+def _add_secondary(
+    chain: ChainArrays,
+    q: FloatArray,
+    J: FloatArray,
+    P: FloatArray,
+    params: LawParams,
+    bias: FloatArray,
+    qd: FloatArray,
+) -> tuple[IntArray, FloatArray, FloatArray]:
+    """Add the null-space motions to ``qd`` (n,, in the law's metric) in place: the secondary
+    velocity ``bias`` (n,), the gradient projection's criteria (`add_criteria`) and the push off
+    the joints near a position limit (`_limit_rows`). Returns those joints, shape (c,), and
+    their limit dampers' gradients (c, n) and floors (c,), for the safety filter."""
+    n = q.shape[0]
+    scales = params.joint_scales
+    for i in range(n):
+        if bias[i] != 0.0:
+            for r in range(n):
+                qd[r] += P[r, i] * (bias[i] / scales[i])
+    if params.manipulability_gain > 0.0 or params.centering_gain > 0.0:
+        add_criteria(
+            chain,
+            q,
+            J,
+            P,
+            scales,
+            params.manipulability_gain,
+            params.centering_gain,
+            params.sigma0,
+            qd,
+        )
+    limited, limit_rows, limit_gradients, limit_targets, limit_floors = _limit_rows(
+        chain, q, P, params, scales
+    )
+    for k in range(limit_rows.shape[0]):
+        damping = LIMIT_DAMPING * LIMIT_DAMPING * scales[limited[k]] ** 2
+        coefficient = limit_targets[k] / (_dot(limit_rows[k], limit_rows[k]) + damping)
+        _add_scaled(qd, coefficient, limit_rows[k])
+    return limited, limit_gradients, limit_floors
+
+
+@njit(cache=True)
+def _safeguards(
+    chain: ChainArrays,
+    q: FloatArray,
+    qd: FloatArray,
+    J: FloatArray,
+    spheres: SphereArrays,
+    params: LawParams,
+    law_state: FloatArray,
+    starts: FloatArray,
+    ends: FloatArray,
+    distances: FloatArray,
+    gradients: FloatArray,
+    floors: FloatArray,
+    limited: IntArray,
+    limit_gradients: FloatArray,
+    limit_floors: FloatArray,
+) -> tuple[FloatArray, float, int, int]:
+    """From the law's velocity ``qd`` (n,, in its metric) to the joint velocity commanded: the
+    safety filter (every pair's and limit's damper and the joint box solved together,
+    `_filter`), back to joint units, the one-period check on the true kinematics
+    (`_damped_step`, with the capsules' segments (k, 3) and their distances (k, s) to the
+    spheres) and the speed and position limits' scaling (`limit_step`). Returns the velocity,
+    the limits' scale, the joint and the kind of limit that set it last."""
+    n = q.shape[0]
+    scales = params.joint_scales
+    limit_scale, limiting_joint, limit_kind = 1.0, -1, NO_LIMIT
+    low, high, by_accel = joint_box(chain, q, params, law_state[PREVIOUS_VELOCITY:])
+    if params.filter_sweeps > 0:
+        qd, limiting_joint, limit_kind, limit_scale = _filter(
+            chain,
+            qd,
+            J,
+            params,
+            scales,
+            gradients,
+            floors,
+            limited,
+            limit_gradients,
+            limit_floors,
+            low,
+            high,
+            by_accel,
+        )
+    for i in range(n):
+        qd[i] *= scales[i]
+    if params.discrete_damper:
+        qd = _damped_step(chain, q, qd, spheres, params, starts, ends, distances, low, high)
+    scale, joint, kind = limit_step(chain, q, qd, params.period)
+    if scale < 1.0:
+        qd *= scale
+        limit_scale *= scale
+        limiting_joint, limit_kind = joint, kind
+    return qd, limit_scale, limiting_joint, limit_kind
+
+
+# long: its docstring is the kernel's contract (8 arguments, 9 results); the body is the phases
 @njit(cache=True)
 def joint_velocity(
     chain: ChainArrays,
@@ -799,8 +1102,6 @@ def joint_velocity(
         limit_kind: `NO_LIMIT`, `POSITION_LIMIT`, `VELOCITY_LIMIT` or `ACCELERATION_LIMIT`.
     """
     n = q.shape[0]
-    n_spheres = spheres.centers.shape[0]
-    n_bodies = chain.body_links.shape[0]
     rotations, origins, axes = joint_poses(chain, q)
     starts, ends = body_segments(chain, rotations, origins)
     scales = params.joint_scales
@@ -809,187 +1110,52 @@ def joint_velocity(
         for i in range(n):
             J[r, i] *= scales[i]
     J_pinv, P = pinv_and_projector(J, params.sigma0, params.eps_j)
-
-    # Distances of every capsule to every sphere (eq 1-2) and the pairs in a zone.
-    link_clearance = np.full(n, np.inf)
-    closest_sphere = np.full(n, -1, dtype=np.int64)
-    pairs = n_bodies * n_spheres
-    pair_body = np.empty(pairs, dtype=np.int64)
-    pair_sphere = np.empty(pairs, dtype=np.int64)
-    pair_t = np.empty(pairs)
-    pair_d = np.empty(pairs)
-    n_active = 0
-    n_in_zone = 0  # pairs inside their zone, at the true centres (whatever the method does)
-    distances = np.empty((n_bodies, n_spheres))
-    zone_centers = spheres.centers + params.lookahead * spheres.velocities
-    for b in range(n_bodies):
-        link = chain.body_links[b]
-        radius = chain.body_radii[b]
-        for j in range(n_spheres):
-            t, d = segment_distance(starts[b], ends[b], spheres.centers[j])
-            distances[b, j] = d
-            if d < spheres.safety_radii[j] + radius:
-                n_in_zone += 1
-            clearance = d - spheres.radii[j] - radius
-            if clearance < link_clearance[link]:
-                link_clearance[link] = clearance
-                closest_sphere[link] = j
-            if params.lookahead > 0.0:
-                t, d = segment_distance(starts[b], ends[b], zone_centers[j])
-            if 0.0 < d < spheres.safety_radii[j] + radius:
-                pair_body[n_active] = b
-                pair_sphere[n_active] = j
-                pair_t[n_active] = t
-                pair_d[n_active] = d
-                n_active += 1
-    if not params.avoid:
-        n_active = 0
-    elif params.pair_weighting == CLOSEST_PAIR and n_active > 1:
-        best, least = 0, np.inf
-        for k in range(n_active):
-            clearance = pair_d[k] - spheres.radii[pair_sphere[k]] - chain.body_radii[pair_body[k]]
-            if clearance < least:
-                best, least = k, clearance
-        pair_body[0], pair_sphere[0] = pair_body[best], pair_sphere[best]
-        pair_t[0], pair_d[0] = pair_t[best], pair_d[best]
-        n_active = 1
-
-    # Each active pair's closest point x0, normal n0 and J_d (eq 12, in u), and its damper floor.
-    gain = params.nullspace_gain if params.literal_gain else 1.0
-    gradients = np.zeros((n_active, n))
-    floors = np.zeros(n_active)
-    targets = np.zeros(n_active)
-    x0 = np.empty(3)
-    n0 = np.empty(3)
-    for k in range(n_active):
-        b = pair_body[k]
-        j = pair_sphere[k]
-        for r in range(3):
-            x0[r] = starts[b, r] + pair_t[k] * (ends[b, r] - starts[b, r])
-            n0[r] = (x0[r] - zone_centers[j, r]) / pair_d[k]
-        link = chain.body_links[b]
-        distance_gradient(chain.joint_types, origins, axes, link, x0, n0, gradients[k])
-        for i in range(n):
-            gradients[k, i] *= scales[i]
-        d_safe = spheres.safety_radii[j] + chain.body_radii[b]
-        d_stop = spheres.radii[j] + chain.body_radii[b]
-        d_stop += DAMPER_MARGIN * (d_safe - d_stop)
-        approach = _dot(n0, spheres.velocities[j])  # > 0: the sphere closes in
-        floors[k] = approach - params.escape_speed * (pair_d[k] - d_stop) / (d_safe - d_stop)
-        targets[k] = escape_gain(pair_d[k], d_safe) * params.escape_speed
-        if params.feedforward:
-            targets[k] += max(0.0, approach)
-
-    # Weights (eq 19) and priorities (eq 17) of the active pairs; the blend Lambda.
-    depth_sum = 0.0
-    for k in range(n_active):
-        depth_sum += (
-            spheres.safety_radii[pair_sphere[k]] + chain.body_radii[pair_body[k]] - pair_d[k]
-        )
+    pairs = _pairs_in_zone(chain, starts, ends, spheres, params)
+    gradients, floors, targets = _pair_rows(
+        chain, origins, axes, starts, ends, spheres, params, pairs
+    )
     u_path = _matvec(J_pinv, xd_ee)
-    weighted_priority = np.zeros(n_active)
-    total_priority = 0.0
-    for k in range(n_active):
-        radius = chain.body_radii[pair_body[k]]
-        d_safe = spheres.safety_radii[pair_sphere[k]] + radius
-        d_full = full_priority_radius(spheres, pair_sphere[k], params) + radius
-        weight = (d_safe - pair_d[k]) / depth_sum
-        weighted_priority[k] = weight * priority(pair_d[k], d_full, d_safe)
-        if params.directional_blend:
-            closing = -_dot(gradients[k], u_path) / params.escape_speed
-            total_priority += weighted_priority[k] * min(1.0, max(0.0, closing))
-        else:
-            total_priority += weighted_priority[k]
+    weighted_priority, total_priority = _blend(chain, spheres, params, pairs, gradients, u_path)
 
     # Primary task, slowed by (1 - Lambda), plus the tip's deviation.
     xd_cmd = (1.0 - total_priority) * xd_ee if params.blend_primary else xd_ee.copy()
     tip_in_zone = False
     if params.avoid and params.ee_deviation:
         tip_in_zone = _deviate_tip(
-            chain, origins[n], J, xd_cmd, zone_centers, spheres, params, law_state, waypoint
+            chain, origins[n], J, xd_cmd, pairs.zone_centers, spheres, params, law_state, waypoint
         )
     qd_primary = _matvec(J_pinv, xd_cmd)
     if params.sigma0 > 0.0:
         add_unfolding(chain, q, J, P, xd_cmd, scales, qd_primary)
     qd_ref = qd_primary if params.compensate_actual else u_path
-
-    # Additional deviation velocity of every active pair (eq 20).
     qd = qd_primary.copy()
-    rows = np.zeros((n_active, n))
-    for k in range(n_active):
-        _project_row(gradients[k], P, gain, rows[k])
-        eps = params.eps_a
-        if eps > 0.0:
-            eps = max(eps, RELATIVE_DAMPING * np.sqrt(_dot(gradients[k], gradients[k])))
-        norm_sq = _dot(rows[k], rows[k]) + eps * eps
-        if params.pair_weighting == GRADIENT:
-            _add_scaled(qd, params.gradient_gain * targets[k], rows[k])
-        elif weighted_priority[k] > 0.0 and norm_sq > 0.0:
-            residual = targets[k] - _dot(gradients[k], qd_ref)
-            _add_scaled(qd, weighted_priority[k] * residual / norm_sq, rows[k])
+    _add_deviations(P, params, gradients, targets, weighted_priority, qd_ref, qd)
 
-    # The secondary velocity, through the null space.
-    for i in range(n):
-        if bias[i] != 0.0:
-            for r in range(n):
-                qd[r] += P[r, i] * (bias[i] / scales[i])
-    if params.manipulability_gain > 0.0 or params.centering_gain > 0.0:
-        add_criteria(
-            chain,
-            q,
-            J,
-            P,
-            scales,
-            params.manipulability_gain,
-            params.centering_gain,
-            params.sigma0,
-            qd,
-        )
-
-    # Joints near a position limit: pushed off it through the null space.
-    limited, limit_rows, limit_gradients, limit_targets, limit_floors = _limit_rows(
-        chain, q, P, params, scales
+    limited, limit_gradients, limit_floors = _add_secondary(chain, q, J, P, params, bias, qd)
+    qd, limit_scale, limiting_joint, limit_kind = _safeguards(
+        chain,
+        q,
+        qd,
+        J,
+        spheres,
+        params,
+        law_state,
+        starts,
+        ends,
+        pairs.distances,
+        gradients,
+        floors,
+        limited,
+        limit_gradients,
+        limit_floors,
     )
-    for k in range(limit_rows.shape[0]):
-        damping = LIMIT_DAMPING * LIMIT_DAMPING * scales[limited[k]] ** 2
-        coefficient = limit_targets[k] / (_dot(limit_rows[k], limit_rows[k]) + damping)
-        _add_scaled(qd, coefficient, limit_rows[k])
-
-    # The dampers and the joints' limits solved together (the safety filter).
-    limit_scale, limiting_joint, limit_kind = 1.0, -1, NO_LIMIT
-    low, high, by_accel = joint_box(chain, q, params, law_state[PREVIOUS_VELOCITY:])
-    if params.filter_sweeps > 0:
-        qd, limiting_joint, limit_kind, limit_scale = _filter(
-            chain,
-            qd,
-            J,
-            params,
-            scales,
-            gradients,
-            floors,
-            limited,
-            limit_gradients,
-            limit_floors,
-            low,
-            high,
-            by_accel,
-        )
-    for i in range(n):
-        qd[i] *= scales[i]
-    if params.discrete_damper:
-        qd = _damped_step(chain, q, qd, spheres, params, starts, ends, distances, low, high)
-    scale, joint, kind = limit_step(chain, q, qd, params.period)
-    if scale < 1.0:
-        qd *= scale
-        limit_scale *= scale
-        limiting_joint, limit_kind = joint, kind
     law_state[PREVIOUS_VELOCITY:] = qd
     return (
         qd,
-        link_clearance,
-        closest_sphere,
+        pairs.link_clearance,
+        pairs.closest_sphere,
         total_priority,
-        n_in_zone,
+        pairs.n_in_zone,
         tip_in_zone,
         limit_scale,
         limiting_joint,
