@@ -16,6 +16,7 @@ from sidestep.atomic import write_atomically
 from sidestep.bench.feasibility import feasibility_markdown
 from sidestep.bench.run import METRIC_KEYS, Record
 from sidestep.errors import OutputError
+from sidestep.planning.metrics import CHATTER_STEPS
 
 #: Columns of results.csv, one row per run.
 RUN_COLUMNS = (
@@ -58,7 +59,6 @@ Row = dict[str, Any]
 
 #: A run chatters (`chatter_share`) when its joint velocity reverses on at least this many
 #: consecutive steps (`sidestep.planning.metrics.chatter_report`).
-CHATTER_STEPS = 3
 
 
 def _values(records: Sequence[Record], key: str) -> list[float]:

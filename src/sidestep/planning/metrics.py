@@ -78,6 +78,11 @@ def velocity_reversals(trajectory: Trajectory) -> np.ndarray:
     return reversed_
 
 
+#: A plan chatters when its joint velocity reverses at least this many steps in a row
+#: (`chatter_report`).
+CHATTER_STEPS = 3
+
+
 def chatter_report(trajectory: Trajectory) -> tuple[int, int]:
     """``(chatter, reversals)``: the longest run of consecutive reversal steps and the number
     of reversal steps (see `velocity_reversals`). A velocity that flips every step for 5 steps

@@ -14,11 +14,13 @@ projection, in the order of `RESTARTS`:
    (`sidestep.control.criteria`), away from postures where the tip loses a direction;
 3. ``joint-centring``: each limited joint drawn toward the middle of its range (Liegeois).
 
-The first restart that reaches is the plan, with `Trajectory.restart` naming its criterion and
-its wall time the sum of every attempt's. Where none reaches, the first attempt is the result,
-its reason saying that the restarts failed too. A criterion that changes nothing for the arm (tip
-deviation already off; centring on an arm without limits) is skipped. Why these and what they buy
-is measured in docs/method-notes.md ("Restarts").
+A plan that reaches but chatters (its joint velocity reversing `CHATTER_STEPS` steps in a row,
+`sidestep.planning.metrics.chatter_report`) is planned again the same way. The first restart
+that reaches without chatter is the plan, with `Trajectory.restart` naming its criterion and
+its wall time the sum of every attempt's. Where none does, the first attempt is the result, its
+reason saying that the restarts failed too where it failed. A criterion that changes nothing
+for the arm (tip deviation already off; centring on an arm without limits) is skipped. Why these
+and what they buy is measured in docs/method-notes.md ("Restarts").
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from collections.abc import Callable
 import numpy as np
 
 from sidestep.control.law import LawParams
+from sidestep.planning.metrics import CHATTER_STEPS, chatter_report
 from sidestep.planning.trajectory import Trajectory
 
 #: Gain of the manipulability criterion, rad^2/s in the law's metric (0.1 and 0.3 measured).
@@ -63,28 +66,37 @@ def restart_laws(
     return [(name, new) for name, new in zip(RESTARTS, laws, strict=True) if new is not None]
 
 
+def _smooth(trajectory: Trajectory) -> bool:
+    """The plan reached, its joint velocity never reversing `CHATTER_STEPS` steps in a row."""
+    return trajectory.reached and chatter_report(trajectory)[0] < CHATTER_STEPS
+
+
 def plan_restarts(
     first: Trajectory,
     laws: list[tuple[str, LawParams]],
     plan_with: Callable[[LawParams], Trajectory],
 ) -> Trajectory:
-    """The first of ``laws``' plans (``plan_with(law)``, each from the first step) that reaches,
-    as that `Trajectory` with ``restart`` set; else ``first``, its reason extended. Every
-    attempt's wall time is counted."""
-    if first.reached or not laws:
+    """The first of ``laws``' plans (``plan_with(law)``, each from the first step) that reaches
+    without chatter, as that `Trajectory` with ``restart`` set, where ``first`` did not reach or
+    chatters; else ``first``, its reason extended where it failed. Every attempt's wall time is
+    counted."""
+    if _smooth(first) or not laws:
         return first
     wall_time = first.wall_time_s
     for name, law in laws:
         again = plan_with(law)
         wall_time += again.wall_time_s
-        if again.reached:
+        if _smooth(again):
+            before = "it chattered" if first.reached else first.reason
             return dataclasses.replace(
                 again,
                 reason=f"{again.reason}, restarted from the first step with {name} "
-                f"(Remark 1; the first attempt: {first.reason})",
+                f"(Remark 1; the first attempt: {before})",
                 restart=name,
                 wall_time_s=wall_time,
             )
+    if first.reached:
+        return dataclasses.replace(first, wall_time_s=wall_time)
     tried = ", ".join(name for name, _ in laws)
     return dataclasses.replace(
         first,
