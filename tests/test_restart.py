@@ -4,6 +4,7 @@ null-space criteria the restarts use (`sidestep.control.criteria`)."""
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 from hypothesis import given, settings
@@ -13,14 +14,14 @@ from sidestep.control.criteria import add_criteria, manipulability_gradient
 from sidestep.control.methods import AvoidanceParams, get_method
 from sidestep.control.pinv import pinv_and_projector
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
-from sidestep.planning.metrics import summarize
+from sidestep.planning.metrics import CHATTER_STEPS, chatter_report, summarize
 from sidestep.planning.planner import plan
 from sidestep.planning.problem import Problem
 from sidestep.planning.restart import RESTARTS, restart_laws
 from sidestep.robots import panda, planar
 from sidestep.robots.chain import Chain
 from sidestep.robots.kinematics import joint_poses, tip_jacobian
-from sidestep.scenario import Scenario
+from sidestep.scenario import Scenario, load_scenario
 from sidestep.suites.generate import generate_scenario
 from sidestep.suites.panda import PANDA
 
@@ -159,3 +160,16 @@ def test_a_restart_is_tried_only_where_it_changes_the_law() -> None:
         assert "tip-on-path" not in [
             name for name, _ in restart_laws(off, chain.lower, chain.upper)
         ]
+
+
+def test_a_plan_that_chatters_is_planned_again_and_the_smooth_one_kept() -> None:
+    """panda-beside-path-0008 (seed 0): gp-wadv reaches with the tip at the edge of two zones and
+    its joint velocity reversing 99 steps in a row; planned again with the tip on the path, it
+    reaches without a reversal, and that plan is kept (the reason says the first attempt
+    reached and chattered)."""
+    problem = load_scenario(Path(__file__).parent / "data" / "panda-beside-path-0008.yaml").problem
+    trajectory = plan(problem)
+    assert trajectory.status == "reached", trajectory.reason
+    assert trajectory.restart == "tip-on-path"
+    assert trajectory.reason.endswith("(Remark 1; the first attempt: it chattered)")
+    assert chatter_report(trajectory)[0] < CHATTER_STEPS
