@@ -22,9 +22,6 @@ REASON = re.compile(r"#\s*long:\s*\S")
 #: loop, the safety filter, the methods and the global planner): known exceptions until then.
 #: Remove an entry when its function is split (the second test fails on a stale entry).
 KNOWN: dict[str, str] = {
-    "control/law.py:_damped_step": "issue 16, kernel part",
-    "control/law.py:_deviate_tip": "issue 16, kernel part",
-    "control/law.py:_filter": "issue 16, kernel part",
     "control/filter.py:safety_filter": "issue 16, kernel part",
     "control/filter.py:_polish": "issue 16, kernel part",
     "control/methods.py:Controller.evaluate": "issue 16, kernel part",

@@ -342,6 +342,45 @@ def _slide(
 
 
 @njit(cache=True)
+def _tip_zones(
+    tip_radius: float,
+    tip: FloatArray,
+    zone_centers: FloatArray,
+    spheres: SphereArrays,
+    params: LawParams,
+    waypoint: FloatArray,
+) -> tuple[FloatArray, FloatArray, float]:
+    """The zones the tip (at ``tip``, shape (3,)) is in, as one surface (`_deviate_tip`): the sum
+    of their normals weighted by depth (eq 19's weights, not yet normalised; zero outside every
+    zone), the sum of their escape velocities lambda alpha v0 n (plus the approach speed with
+    feed-forward), both shape (3,), and the largest of their priorities."""
+    normal = np.zeros(3)
+    push = np.zeros(3)
+    lam = 0.0
+    for j in range(spheres.centers.shape[0]):
+        offset = tip - zone_centers[j]
+        d = np.sqrt(np.sum(offset**2))
+        d_safe = spheres.safety_radii[j] + tip_radius
+        d_full = full_priority_radius(spheres, j, params) + tip_radius
+        if not np.isnan(waypoint[0]):
+            to_waypoint = np.sqrt(np.sum((waypoint - zone_centers[j]) ** 2))
+            if to_waypoint < d_safe:
+                d_full *= to_waypoint / d_safe
+                d_safe = to_waypoint
+        if d >= d_safe or d <= 0.0:
+            continue
+        n_j = offset / d
+        normal += (d_safe - d) * n_j
+        lam_j = priority(d, d_full, d_safe)
+        lam = max(lam, lam_j)
+        speed = lam_j * escape_gain(d, d_safe) * params.escape_speed
+        if params.feedforward:
+            speed += max(0.0, np.sum(n_j * spheres.velocities[j]))
+        push += speed * n_j
+    return normal, push, lam
+
+
+@njit(cache=True)
 def _deviate_tip(
     chain: ChainArrays,
     tip: FloatArray,
@@ -378,30 +417,7 @@ def _deviate_tip(
     was turned round a zone that held its target, away from it (seen: 0.36 m off).
     """
     rows = chain.task_rows
-    tip_radius = chain.tip_radius
-    normal = np.zeros(3)
-    push = np.zeros(3)
-    lam = 0.0
-    for j in range(spheres.centers.shape[0]):
-        offset = tip - zone_centers[j]
-        d = np.sqrt(np.sum(offset**2))
-        d_safe = spheres.safety_radii[j] + tip_radius
-        d_full = full_priority_radius(spheres, j, params) + tip_radius
-        if not np.isnan(waypoint[0]):
-            to_waypoint = np.sqrt(np.sum((waypoint - zone_centers[j]) ** 2))
-            if to_waypoint < d_safe:
-                d_full *= to_waypoint / d_safe
-                d_safe = to_waypoint
-        if d >= d_safe or d <= 0.0:
-            continue
-        n_j = offset / d
-        normal += (d_safe - d) * n_j
-        lam_j = priority(d, d_full, d_safe)
-        lam = max(lam, lam_j)
-        speed = lam_j * escape_gain(d, d_safe) * params.escape_speed
-        if params.feedforward:
-            speed += max(0.0, np.sum(n_j * spheres.velocities[j]))
-        push += speed * n_j
+    normal, push, lam = _tip_zones(chain.tip_radius, tip, zone_centers, spheres, params, waypoint)
     norm = np.sqrt(np.sum(normal**2))
     if norm <= 0.0:
         slide_state[:GOING_ROUND] = np.nan
@@ -608,10 +624,34 @@ def _filter(
     filtered, mu, bound_mu = safety_filter(
         u, J, params.tip_weight, G, h, delta, lo, hi, params.filter_sweeps, tolerance
     )
+    joint, kind, scale = _binding_limit(
+        chain, u, filtered, J, scales, mu[p:], bound_mu, limited, by_accel
+    )
+    return filtered, joint, kind, scale
+
+
+@njit(cache=True)
+def _binding_limit(
+    chain: ChainArrays,
+    u: FloatArray,
+    filtered: FloatArray,
+    J: FloatArray,
+    scales: FloatArray,
+    limit_mu: FloatArray,
+    bound_mu: FloatArray,
+    limited: IntArray,
+    by_accel: NDArray[np.bool_],
+) -> tuple[int, int, float]:
+    """The joint limit that binds the safety filter's answer hardest, from its multipliers:
+    ``limit_mu`` (c,) of the limit dampers of the joints ``limited`` (c,), ``bound_mu`` (n,) of
+    the joint box (`by_accel` of `joint_box` says which bounds are acceleration limits). Returns
+    the joint (-1 if none), its kind (`_filter`'s ``limit_kind``) and the share of the tip's
+    velocity J u kept in J filtered (projected on it, in [0, 1]; 1 where no limit binds)."""
+    n = u.shape[0]
     joint, kind, strongest = -1, NO_LIMIT, 0.0
-    for k in range(c):
-        if mu[p + k] > strongest:
-            joint, kind, strongest = limited[k], POSITION_LIMIT, mu[p + k]
+    for k in range(limited.shape[0]):
+        if limit_mu[k] > strongest:
+            joint, kind, strongest = limited[k], POSITION_LIMIT, limit_mu[k]
     for j in range(n):
         if abs(bound_mu[j]) > strongest:
             strongest = abs(bound_mu[j])
@@ -628,7 +668,7 @@ def _filter(
         size = _dot(wanted, wanted)
         if size > 0.0:
             scale = min(1.0, max(0.0, _dot(got, wanted) / size))
-    return filtered, joint, kind, scale
+    return joint, kind, scale
 
 
 @njit(cache=True)
@@ -681,14 +721,69 @@ def _damped_step(
     distance exceeds d_m by more than that and the sphere's own displacement is skipped.
     """
     n_spheres = spheres.centers.shape[0]
-    n_bodies = chain.body_links.shape[0]
     if params.period <= 0.0 or n_spheres == 0:
         return qd
+    bands = _damper_bands(chain, spheres, params, distances)
+    full = np.minimum(np.maximum(qd, low), high)
+    static_short = False  # whether the full step falls short on a static sphere
+    kept, kept_slack = full, -np.inf  # the best trial that keeps static spheres off d_hard
+    best, best_static = full, -np.inf  # the trial that keeps them furthest off it
+    scale = 1.0
+    for trial in range(6):
+        if trial == 5:
+            scale = 0.0
+        step = full if trial == 0 else np.minimum(np.maximum(scale * qd, low), high)
+        slack, static_slack, short_on_static = _trial_slack(
+            chain, q, step, spheres, params, starts, ends, distances, bands
+        )
+        if trial == 0:
+            static_short = short_on_static
+        if slack >= 0.0:
+            return step
+        if static_slack >= 0.0 and slack > kept_slack:
+            kept, kept_slack = step, slack
+        if static_slack > best_static:
+            best, best_static = step, static_slack
+        scale *= 0.5
+    if not static_short:
+        return full
+    return kept if kept_slack > -np.inf else best
+
+
+class DamperBands(NamedTuple):
+    """Each (capsule, sphere) pair's distances for `_damped_step`, shape (k, s) each.
+
+    Fields:
+        d_safe: the zone's edge d_m (plus the capsule's radius).
+        d_stop: the damper's stopping distance d_s (`DAMPER_MARGIN` outside contact).
+        d_hard: a static sphere's floor (`STATIC_FLOOR`).
+        h_start: d - d_s at the start of the step.
+        gamma: the share of h the damper lets go in one period, v0 period / (d_m - d_s), <= 1.
+        inside: the pair is inside its zone at the start.
+        sphere_moves: shape (s,), how far each sphere moves in one period.
+    """
+
+    d_safe: FloatArray
+    d_stop: FloatArray
+    d_hard: FloatArray
+    h_start: FloatArray
+    gamma: FloatArray
+    inside: NDArray[np.bool_]
+    sphere_moves: FloatArray
+
+
+@njit(cache=True)
+def _damper_bands(
+    chain: ChainArrays, spheres: SphereArrays, params: LawParams, distances: FloatArray
+) -> DamperBands:
+    """The pairs' `DamperBands` from their centre-to-capsule distances at q, shape (k, s)."""
+    n_spheres = spheres.centers.shape[0]
+    n_bodies = chain.body_links.shape[0]
     d_safe = np.empty((n_bodies, n_spheres))
     d_stop = np.empty((n_bodies, n_spheres))
     h_start = np.empty((n_bodies, n_spheres))
     gamma = np.empty((n_bodies, n_spheres))
-    d_hard = np.empty((n_bodies, n_spheres))  # a static sphere's floor (`STATIC_FLOOR`)
+    d_hard = np.empty((n_bodies, n_spheres))
     inside = np.empty((n_bodies, n_spheres), dtype=np.bool_)
     for b in range(n_bodies):
         for j in range(n_spheres):
@@ -706,50 +801,55 @@ def _damped_step(
         sphere_moves[j] = params.period * np.sqrt(
             _dot(spheres.velocities[j], spheres.velocities[j])
         )
-    full = np.minimum(np.maximum(qd, low), high)
-    static_short = False  # whether the full step falls short on a static sphere
-    kept, kept_slack = full, -np.inf  # the best trial that keeps static spheres off d_hard
-    best, best_static = full, -np.inf  # the trial that keeps them furthest off it
-    scale = 1.0
-    for trial in range(6):
-        if trial == 5:
-            scale = 0.0
-        step = full if trial == 0 else np.minimum(np.maximum(scale * qd, low), high)
-        slack = np.inf
-        static_slack = np.inf
-        for part in (0.5, 1.0):  # the middle of the step as well: a fast turn can pass through
-            rotations, origins, _ = joint_poses(chain, q + (part * params.period) * step)
-            new_starts, new_ends = body_segments(chain, rotations, origins)
-            for b in range(n_bodies):
-                moved = max(
-                    np.sqrt(_dot(new_starts[b] - starts[b], new_starts[b] - starts[b])),
-                    np.sqrt(_dot(new_ends[b] - ends[b], new_ends[b] - ends[b])),
-                )
-                for j in range(n_spheres):
-                    reach_j = distances[b, j] - moved - part * sphere_moves[j]
-                    if not inside[b, j] and reach_j >= d_safe[b, j]:
-                        continue  # cannot be in its zone at this point of the step
-                    center = spheres.centers[j] + (part * params.period) * spheres.velocities[j]
-                    d = segment_distance(new_starts[b], new_ends[b], center)[1]
-                    if inside[b, j] or d < d_safe[b, j]:
-                        h = h_start[b, j]
-                        allowed = (1.0 - part * gamma[b, j]) * h if h > 0.0 else h
-                        short = d - d_stop[b, j] - allowed
-                        slack = min(slack, short)
-                        if sphere_moves[j] == 0.0:
-                            static_slack = min(static_slack, d - d_hard[b, j])
-                            if trial == 0 and short < 0.0:
-                                static_short = True
-        if slack >= 0.0:
-            return step
-        if static_slack >= 0.0 and slack > kept_slack:
-            kept, kept_slack = step, slack
-        if static_slack > best_static:
-            best, best_static = step, static_slack
-        scale *= 0.5
-    if not static_short:
-        return full
-    return kept if kept_slack > -np.inf else best
+    return DamperBands(d_safe, d_stop, d_hard, h_start, gamma, inside, sphere_moves)
+
+
+@njit(cache=True)
+def _trial_slack(
+    chain: ChainArrays,
+    q: FloatArray,
+    step: FloatArray,
+    spheres: SphereArrays,
+    params: LawParams,
+    starts: FloatArray,
+    ends: FloatArray,
+    distances: FloatArray,
+    bands: DamperBands,
+) -> tuple[float, float, bool]:
+    """How a trial joint velocity ``step`` (n,) keeps the discrete damper over one period
+    (`_damped_step`), at the middle and the end of the step: the least slack over the pairs
+    that could be in their zone (>= 0: every bound kept), the least distance of a static
+    sphere's pair above its floor ``d_hard``, and whether a static sphere's bound falls short.
+    ``starts``, ``ends`` (k, 3) and ``distances`` (k, s) are the capsules at q."""
+    n_spheres = spheres.centers.shape[0]
+    n_bodies = chain.body_links.shape[0]
+    slack = np.inf
+    static_slack = np.inf
+    static_short = False
+    for part in (0.5, 1.0):  # the middle of the step as well: a fast turn can pass through
+        rotations, origins, _ = joint_poses(chain, q + (part * params.period) * step)
+        new_starts, new_ends = body_segments(chain, rotations, origins)
+        for b in range(n_bodies):
+            moved = max(
+                np.sqrt(_dot(new_starts[b] - starts[b], new_starts[b] - starts[b])),
+                np.sqrt(_dot(new_ends[b] - ends[b], new_ends[b] - ends[b])),
+            )
+            for j in range(n_spheres):
+                reach_j = distances[b, j] - moved - part * bands.sphere_moves[j]
+                if not bands.inside[b, j] and reach_j >= bands.d_safe[b, j]:
+                    continue  # cannot be in its zone at this point of the step
+                center = spheres.centers[j] + (part * params.period) * spheres.velocities[j]
+                d = segment_distance(new_starts[b], new_ends[b], center)[1]
+                if bands.inside[b, j] or d < bands.d_safe[b, j]:
+                    h = bands.h_start[b, j]
+                    allowed = (1.0 - part * bands.gamma[b, j]) * h if h > 0.0 else h
+                    short = d - bands.d_stop[b, j] - allowed
+                    slack = min(slack, short)
+                    if bands.sphere_moves[j] == 0.0:
+                        static_slack = min(static_slack, d - bands.d_hard[b, j])
+                        if short < 0.0:
+                            static_short = True
+    return slack, static_slack, static_short
 
 
 class PairsInZone(NamedTuple):
