@@ -34,3 +34,11 @@ MAX_MAGNITUDE = 1e9
 #: Largest collision mesh file a URDF may name, bytes (a robot's collision meshes are kilobytes
 #: to a few megabytes; reading one of this size takes seconds).
 MAX_MESH_BYTES = 64 << 20
+#: Most points a point cloud may hold (`sidestep.geometry.cloud.PointCloud`; its grid is built
+#: in a few ms at this size).
+MAX_CLOUD_POINTS = 100_000
+#: Most point clouds a scenario may hold (each is queried for every capsule at every step).
+MAX_CLOUDS = 16
+#: Largest point-cloud file a scenario may name, bytes (100,000 points as float64 are 2.4 MB in
+#: a .npy file, about 4 MB as ASCII PLY).
+MAX_CLOUD_FILE_BYTES = 32 << 20

@@ -27,12 +27,21 @@ from pydantic import (
 
 from sidestep.control.methods import METHODS, AvoidanceParams, NullspaceForm
 from sidestep.errors import RobotModelError, ScenarioError, brief, brief_repr
+from sidestep.cloud_files import read_cloud
+from sidestep.geometry.cloud import PointCloud
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
 from sidestep.geometry.rings import ring_count, sphere_ring
 from sidestep.geometry.shapes import Box, Plane, Shape
-from sidestep.limits import MAX_MAGNITUDE, MAX_NAME_LENGTH, MAX_SHAPES, MAX_SPHERES, MAX_STEPS
+from sidestep.limits import (
+    MAX_CLOUDS,
+    MAX_MAGNITUDE,
+    MAX_NAME_LENGTH,
+    MAX_SHAPES,
+    MAX_SPHERES,
+    MAX_STEPS,
+)
 from sidestep.planning.problem import Problem
-from sidestep.planning.sweep import clearances, shape_distances
+from sidestep.planning.sweep import cloud_distances, clearances, shape_distances
 from sidestep.robots.chain import Chain
 from sidestep.robots.models import SLIDING_LINK_LENGTH_MM, builtin_arm, planar, sliding
 from sidestep.robots.urdf import CollisionModel, Rail, load_urdf
@@ -305,6 +314,27 @@ class PlaneSpec(_Margins):
     motion: MotionSpec | None = None
 
 
+class CloudSpec(_Margins):
+    """A point cloud: its points from a ``file`` (``.npy`` or ``.ply``, relative to the
+    scenario file) or given inline as ``points`` (for small ones), each a ball of ``radius``
+    (default 0). Zones are margins from the balls' surfaces. ``motion`` moves the whole cloud
+    without turning: its ``to`` and ``points[].center`` are displacements from where the points
+    are given (the cloud starts at displacement 0). ``cell``: the voxel grid's cell edge
+    (default: half the safety margin)."""
+
+    file: Annotated[str, Field(min_length=1, max_length=4096)] | None = None
+    points: Annotated[list[Vector], Field(min_length=1)] | None = None
+    radius: NonNegative = 0.0
+    cell: Positive | None = None
+    motion: MotionSpec | None = None
+
+    @model_validator(mode="after")
+    def _one_source(self) -> CloudSpec:
+        if (self.file is None) == (self.points is None):
+            raise ValueError("give exactly one of file and points")
+        return self
+
+
 def _obstacle_kind(value: Any) -> str:
     return "ring" if isinstance(value, dict) and "ring" in value else "sphere"
 
@@ -361,6 +391,9 @@ class ScenarioSpec(_Strict):
     obstacles: list[ObstacleSpec] = Field(default_factory=list)
     boxes: Annotated[list[BoxSpec], Field(max_length=MAX_SHAPES)] = Field(default_factory=list)
     planes: Annotated[list[PlaneSpec], Field(max_length=MAX_SHAPES)] = Field(default_factory=list)
+    point_clouds: Annotated[list[CloudSpec], Field(max_length=MAX_CLOUDS)] = Field(
+        default_factory=list
+    )
     avoidance: AvoidanceSpec
     method: str | None = None
     max_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 5000
@@ -646,6 +679,36 @@ class Scenario:
             out.append((field, Plane(motion, np.append(normal, 0.0)[:3], safety, full)))
         return out
 
+    def _clouds(self, dim: int) -> list[tuple[str, PointCloud]]:
+        """The point clouds, each with its field (files read relative to the scenario's
+        folder)."""
+        src = self.source
+        out: list[tuple[str, PointCloud]] = []
+        for k, spec in enumerate(self.spec.point_clouds):
+            field = f"point_clouds[{k}]"
+            if spec.file is not None:
+                path = self.folder / spec.file
+                try:
+                    points = read_cloud(path, dim)
+                except ValueError as error:
+                    raise ScenarioError(src, f"{field}.file", f"{spec.file}: {error}") from None
+            else:
+                assert spec.points is not None
+                points = np.array(
+                    [
+                        _vector(src, f"{field}.points[{i}]", point, dim)
+                        for i, point in enumerate(spec.points)
+                    ]
+                )
+            safety, full = self._margins(spec, field)
+            motion = self._motion(spec.motion, np.zeros(dim), field, dim)
+            try:
+                cloud = PointCloud(points, safety, full, spec.radius, motion, spec.cell)
+            except ValueError as error:
+                raise ScenarioError(src, field, str(error)) from None
+            out.append((field, cloud))
+        return out
+
     def _build_problem(self) -> Problem:
         spec, src = self.spec, self.source
         try:
@@ -669,10 +732,13 @@ class Scenario:
             )
         located = self._spheres(dim)
         shapes = self._shapes(dim)
+        clouds = self._clouds(dim)
         obstacles = Obstacles(
-            tuple(sphere for _, sphere in located), tuple(shape for _, shape in shapes)
+            tuple(sphere for _, sphere in located),
+            tuple(shape for _, shape in shapes),
+            tuple(cloud for _, cloud in clouds),
         )
-        fields = [field for field, _ in located] + [field for field, _ in shapes]
+        fields = [field for field, _ in located + shapes + clouds]
         self._check_start(chain, q0, obstacles, fields)
         self._check_waypoints(chain, waypoints, obstacles, fields)
         a = spec.avoidance
@@ -775,6 +841,7 @@ class Scenario:
     ) -> None:
         """No waypoint may lie inside a static obstacle (the tip could never reach it)."""
         self._check_waypoints_in_shapes(chain, waypoints, obstacles, fields)
+        self._check_waypoints_in_clouds(chain, waypoints, obstacles, fields)
         static = [k for k, sphere in enumerate(obstacles.spheres) if sphere.motion.is_static]
         if not static:
             return
@@ -806,6 +873,27 @@ class Scenario:
                         self.source,
                         f"path.waypoints[{i}]",
                         f"lies inside {fields[len(obstacles.spheres) + k]}",
+                    )
+
+
+    def _check_waypoints_in_clouds(
+        self, chain: Chain, waypoints: np.ndarray, obstacles: Obstacles, fields: list[str]
+    ) -> None:
+        static = [k for k, cloud in enumerate(obstacles.clouds) if cloud.moving_motion.is_static]
+        if not static:
+            return
+        clouds = obstacles.clouds_at(0.0)
+        points = np.zeros((len(waypoints), 3))
+        points[:, chain.position_rows] = waypoints
+        distances = cloud_distances(points, points, tuple(clouds.grid), clouds.offsets)
+        first = len(obstacles.spheres) + len(obstacles.shapes)
+        for i in range(len(waypoints)):
+            for k in static:
+                if distances[i, k] < chain.tip_radius or distances[i, k] == 0.0:
+                    raise ScenarioError(
+                        self.source,
+                        f"path.waypoints[{i}]",
+                        f"lies inside {fields[first + k]} (within the tip's radius of a point)",
                     )
 
 

@@ -130,7 +130,8 @@ def warm_up() -> WarmupReport:
                 methods += WARMUP_METHODS
             if name in WARMUP_GLOBAL:
                 methods.append("global")
-            if scenario.problem.obstacles.shapes:  # boxes, planes: the kernel's methods only
+            obstacles = scenario.problem.obstacles
+            if obstacles.shapes or obstacles.clouds:  # the kernel's methods only
                 methods = [m for m in methods if takes_shapes(m)]
             for k, method in enumerate(dict.fromkeys(methods)):
                 trajectory = plan(scenario.problem, method)

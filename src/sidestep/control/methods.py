@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import importlib
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, Protocol
 
@@ -52,6 +52,7 @@ from sidestep.control.law import (
     joint_velocity_from_tuples,
 )
 from sidestep.errors import ControllerInputError, MethodUnavailableError
+from sidestep.geometry.cloud import CloudArrays, PointCloud, cloud_arrays
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.geometry.proxies import owner_of_proxies, with_proxies
 from sidestep.geometry.shapes import ShapeArrays
@@ -565,6 +566,7 @@ class Controller:
         shapes: ShapeArrays | None = None,
         posture: FloatArray | None = None,
         posture_gain: float = POSTURE_GAIN,
+        clouds: CloudArrays | PointCloud | Sequence[PointCloud] | None = None,
     ) -> VelocityCommand:
         """The joint velocity and its diagnostics for joint positions q (n,) and tip velocity (m,).
 
@@ -575,6 +577,13 @@ class Controller:
         e.g. `Obstacles.shapes_at`), are avoided as well, through their proxies
         (`sidestep.geometry.proxies`); ``closest_sphere`` then counts them after the spheres
         (shape k is ``s + k``).
+
+        ``clouds``, point clouds at this instant: a `sidestep.geometry.cloud.PointCloud` (or a
+        list of them) made from this cycle's points, e.g. ``PointCloud(points,
+        safety_margin=0.05)`` (its voxel grid is built when it is made: about 1-2 ms for
+        100,000 points, see docs/shapes.md), or `Obstacles.clouds_at`. Each one's nearest point
+        to each capsule (and the tip) within reach becomes a proxy after the shapes';
+        ``closest_sphere`` counts cloud c as ``s + S + c``.
 
         ``posture``, joint positions to move toward (shape (n,), e.g. a global plan's state at
         this instant, `sidestep.planning.global_plan`), adds ``posture_gain`` (1/s) times
@@ -617,8 +626,13 @@ class Controller:
         if shapes is not None and n_shapes:
             if not all(np.all(np.isfinite(a)) for a in shapes):
                 raise ControllerInputError("shapes: every number must be finite")
+        cloud_now = self._clouds(clouds)
+        n_clouds = 0 if cloud_now is None else len(cloud_now.safety_margins)
+        if n_shapes or n_clouds:
             horizon = self._law.lookahead + self._law.period
-            augmented, owner = with_proxies(self._arrays, q, SphereArrays(*arrays), shapes, horizon)
+            augmented, owner = with_proxies(
+                self._arrays, q, SphereArrays(*arrays), shapes, horizon, cloud_now
+            )
             arrays = tuple(augmented)
         out = joint_velocity_from_tuples(
             self._arrays_tuple,
@@ -631,7 +645,7 @@ class Controller:
             point,
         )
         qd, clearance, closest, total_priority, n_active, tip_in_zone, scale, joint, kind = out
-        if n_shapes:
+        if n_shapes or n_clouds:
             owner_of_proxies(closest, s, owner)
         return VelocityCommand(
             qd,
@@ -644,6 +658,27 @@ class Controller:
             joint,
             LIMIT_KINDS[kind],
         )
+
+    @staticmethod
+    def _clouds(
+        clouds: CloudArrays | PointCloud | Sequence[PointCloud] | None,
+    ) -> CloudArrays | None:
+        """The clouds as `CloudArrays` (packed once per call from `PointCloud` objects);
+        `ControllerInputError` for anything else or an offset or velocity not finite."""
+        if clouds is None:
+            return None
+        if isinstance(clouds, PointCloud):
+            clouds = [clouds]
+        if not isinstance(clouds, CloudArrays):
+            items = list(clouds)
+            if not all(isinstance(item, PointCloud) for item in items):
+                raise ControllerInputError(
+                    "clouds: give a PointCloud, a list of them, or Obstacles.clouds_at(t)"
+                )
+            return cloud_arrays(items)
+        if not all(np.all(np.isfinite(a)) for a in clouds[1:]):
+            raise ControllerInputError("clouds: every offset and velocity must be finite")
+        return clouds
 
     def _posture_bias(self, q: FloatArray, posture: FloatArray, gain: float) -> FloatArray:
         """``gain * (posture - q)``, shape (n,), rad/s or length/s; `ControllerInputError` for a

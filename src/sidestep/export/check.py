@@ -18,7 +18,14 @@ from numba import njit
 
 from sidestep.export.result import PlannedPath
 from sidestep.geometry.obstacles import MotionArrays, spheres_at
-from sidestep.planning.sweep import levers, obstacle_clearance, sweep_obstacles
+from sidestep.geometry.cloud import GridFields
+from sidestep.planning.sweep import (
+    cloud_clearance,
+    levers,
+    obstacle_clearance,
+    sweep_clouds,
+    sweep_obstacles,
+)
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 
 
@@ -63,6 +70,7 @@ def recheck(path: PlannedPath, t: FloatArray, q: FloatArray) -> Recheck:
         path.obstacles.at(0.0).radii,
         path.obstacles.shape_motion_arrays(),
         (shapes.kinds, shapes.rotations, shapes.half_extents),
+        sweep_clouds(path.obstacles),
         np.ascontiguousarray(t, dtype=np.float64),
         np.ascontiguousarray(q, dtype=np.float64),
     )
@@ -80,18 +88,23 @@ def _first_contact(
     radii: FloatArray,
     shape_motions: MotionArrays,
     geometry: tuple[IntArray, FloatArray, FloatArray],
+    clouds: tuple[MotionArrays, FloatArray, GridFields],
     t: FloatArray,
     q: FloatArray,
 ) -> tuple[int, float, FloatArray, float]:
     """`recheck` over arrays (the shapes' motions and ``geometry``, their kinds, rotations and
-    half extents, as `sweep_obstacles` takes them): the index of the sample the first contact
-    follows (-1 if none), its time and joint positions, and the least clearance over the
-    samples checked."""
+    half extents, and the clouds' motions, first points and grids, as `sweep_obstacles` takes
+    them): the index of the sample the first contact follows (-1 if none), its time and joint
+    positions, and the least clearance over the samples checked (each cloud's exact through its
+    grid)."""
     centers = np.empty((radii.shape[0], 3))
     velocities = np.empty((radii.shape[0], 3))
     shape_centers = np.empty((geometry[0].shape[0], 3))
     shape_velocities = np.empty_like(shape_centers)
     every_shape = np.arange(geometry[0].shape[0])
+    cloud_motions, references, grid = clouds
+    cloud_offsets = np.empty_like(references)
+    cloud_velocities = np.empty_like(references)
     least = np.inf
     for k in range(t.shape[0]):
         spheres_at(motions.times, motions.points, motions.first, t[k], centers, velocities)
@@ -106,6 +119,19 @@ def _first_contact(
         clearance = obstacle_clearance(
             chain, q[k], centers, radii, shape_centers, geometry, every_shape
         )
+        if references.shape[0] > 0:
+            spheres_at(
+                cloud_motions.times,
+                cloud_motions.points,
+                cloud_motions.first,
+                t[k],
+                cloud_offsets,
+                cloud_velocities,
+            )
+            cloud_offsets -= references
+            clearance = min(
+                clearance, cloud_clearance(chain, q[k], grid, cloud_offsets, np.inf)
+            )
         least = min(least, clearance)
         if clearance <= 0:
             return k, t[k], q[k].copy(), least
@@ -118,6 +144,7 @@ def _first_contact(
                 radii,
                 shape_motions,
                 geometry,
+                clouds,
                 q[k],
                 q[k + 1],
                 t[k],

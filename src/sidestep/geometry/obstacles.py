@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from sidestep.frozen import KeepsArraysReadOnly
+from sidestep.geometry.cloud import CloudArrays, CloudGrid, PointCloud, cloud_references, pack_grids
 from sidestep.geometry.shapes import Shape, ShapeArrays, static_shape_arrays
 from sidestep.robots.chain import FloatArray, IntArray
 
@@ -254,13 +255,16 @@ class Obstacles(KeepsArraysReadOnly):
     Attributes:
         spheres: the spheres; a sphere's index here is the one every per-sphere result uses
             (the rows of `SphereArrays`).
-        shapes: boxes and planes (`sidestep.geometry.shapes`). An obstacle's index (in
+        shapes: boxes and planes (`sidestep.geometry.shapes`).
+        clouds: point clouds (`sidestep.geometry.cloud`). An obstacle's index (in
             `Trajectory.closest_sphere`, obstacles.json) counts the spheres first, then the
-            shapes: shape k is obstacle ``len(spheres) + k``.
+            shapes, then the clouds: shape k is obstacle ``len(spheres) + k``, cloud c is
+            ``len(spheres) + len(shapes) + c``.
     """
 
     spheres: tuple[Sphere, ...]
     shapes: tuple[Shape, ...] = ()
+    clouds: tuple[PointCloud, ...] = ()
     _moving: tuple[int, ...] = field(init=False, repr=False)
     _static: SphereArrays = field(init=False, repr=False)
     _motions: MotionArrays = field(init=False, repr=False)
@@ -268,6 +272,9 @@ class Obstacles(KeepsArraysReadOnly):
     _shape_static: ShapeArrays = field(init=False, repr=False)
     _shape_motions: MotionArrays = field(init=False, repr=False)
     _shape_ends: FloatArray = field(init=False, repr=False)
+    _cloud_grid: CloudGrid = field(init=False, repr=False)
+    _cloud_motions: MotionArrays = field(init=False, repr=False)
+    _cloud_ends: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         moving = tuple(k for k, s in enumerate(self.spheres) if not s.motion.is_static)
@@ -292,22 +299,33 @@ class Obstacles(KeepsArraysReadOnly):
         shape_motions = [shape.motion for shape in self.shapes]
         object.__setattr__(self, "_shape_motions", _packed(shape_motions))
         object.__setattr__(self, "_shape_ends", _ends_of(shape_motions))
+        object.__setattr__(self, "clouds", tuple(self.clouds))
+        object.__setattr__(self, "_cloud_grid", pack_grids(self.clouds))
+        cloud_motions = [cloud.moving_motion for cloud in self.clouds]
+        object.__setattr__(self, "_cloud_motions", _packed(cloud_motions))
+        object.__setattr__(self, "_cloud_ends", _ends_of(cloud_motions))
 
     def __len__(self) -> int:
-        """How many obstacles: spheres and shapes."""
-        return len(self.spheres) + len(self.shapes)
+        """How many obstacles: spheres, shapes and clouds."""
+        return len(self.spheres) + len(self.shapes) + len(self.clouds)
 
     @property
     def moving(self) -> bool:
-        """True if any sphere or shape moves."""
-        return bool(self._moving) or bool(np.any(np.isfinite(self._shape_ends)))
+        """True if any sphere, shape or cloud moves."""
+        return (
+            bool(self._moving)
+            or bool(np.any(np.isfinite(self._shape_ends)))
+            or bool(np.any(np.isfinite(self._cloud_ends)))
+        )
 
     def label(self, index: int) -> str:
-        """Obstacle ``index`` in words: ``"sphere 3"``, ``"box 0"``, ``"plane 1"`` (each kind
-        counted on its own, as obstacles.json lists them)."""
+        """Obstacle ``index`` in words: ``"sphere 3"``, ``"box 0"``, ``"plane 1"``,
+        ``"cloud 0"`` (each kind counted on its own, as obstacles.json lists them)."""
         s = len(self.spheres)
         if index < s:
             return f"sphere {index}"
+        if index >= s + len(self.shapes):
+            return f"cloud {index - s - len(self.shapes)}"
         kind = self.shapes[index - s].kind
         return f"{kind} {sum(1 for sh in self.shapes[: index - s] if sh.kind == kind)}"
 
@@ -331,6 +349,33 @@ class Obstacles(KeepsArraysReadOnly):
         velocities = np.empty_like(centers)
         spheres_at(*self._shape_motions, float(t), centers, velocities)
         return static._replace(centers=centers, velocities=velocities)
+
+    def cloud_grid(self) -> CloudGrid:
+        """Every cloud's voxel grid, packed (read-only; built once)."""
+        return self._cloud_grid
+
+    def cloud_motion_arrays(self) -> MotionArrays:
+        """Every cloud's motion, packed for the kernels (read-only; built once)."""
+        return self._cloud_motions
+
+    def cloud_motion_ends(self) -> FloatArray:
+        """Every cloud's `Motion.end_time`, shape (C,) (read-only; built once)."""
+        return self._cloud_ends
+
+    def clouds_at(self, t: float) -> CloudArrays:
+        """All clouds at time t (s): their grids with fresh offsets and velocities (what
+        `sidestep.control.methods.Controller.evaluate` takes as ``clouds``)."""
+        count = len(self.clouds)
+        positions = np.empty((count, 3))
+        velocities = np.empty((count, 3))
+        spheres_at(*self._cloud_motions, float(t), positions, velocities)
+        return CloudArrays(
+            self._cloud_grid,
+            positions - cloud_references(self._cloud_motions),
+            velocities,
+            np.array([cloud.safety_margin for cloud in self.clouds], dtype=float),
+            np.array([cloud.full_priority_margin for cloud in self.clouds], dtype=float),
+        )
 
     def motion_arrays(self) -> MotionArrays:
         """Every sphere's motion, packed for the kernels (read-only; built once)."""

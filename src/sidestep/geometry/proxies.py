@@ -10,6 +10,10 @@ on; ``owner`` says which shape each one stands for.
 A proxy is a real point of the obstacle, so every other capsule seeing it is kept at least as far
 from the shape; the capsule it was made for sees exactly its distance to the shape and, from the
 closest points, the shape's normal there.
+
+Point clouds (`sidestep.geometry.cloud`) are fed the same way, after the shapes: per capsule
+(and the tip) and cloud, the cloud's nearest point within reach, found through its voxel grid, as
+a proxy on that point's ball (`fill_cloud_proxies`).
 """
 
 from __future__ import annotations
@@ -17,9 +21,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sidestep.geometry.cloud import CloudArrays, GridFields, cloud_arrays, segment_cloud
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.geometry.shape_distance import segment_shape
-from sidestep.geometry.shapes import ShapeArrays
+from sidestep.geometry.shapes import ShapeArrays, static_shape_arrays
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import body_segments, joint_poses
 
@@ -91,6 +96,61 @@ def fill_proxies(
     return row - first
 
 
+#: `CloudArrays.fields` at one instant: the grid's fields, offsets, velocities, safety and
+#: full-priority margins.
+CloudFields = tuple[GridFields, FloatArray, FloatArray, FloatArray, FloatArray]
+
+
+@njit(cache=True)
+def fill_cloud_proxies(
+    starts: FloatArray,
+    ends: FloatArray,
+    body_radii: FloatArray,
+    tip: FloatArray,
+    tip_radius: float,
+    clouds: CloudFields,
+    horizon: float,
+    first: int,
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    owner: IntArray,
+    owner_base: int,
+) -> tuple[int, float]:
+    """`fill_proxies` for point clouds: for capsule b (then the tip) and cloud c, the point of
+    the cloud's balls closest to the segment (`sidestep.geometry.cloud.segment_cloud`), kept
+    while nearer than `REACH` safety margins plus the capsule's radius plus the cloud's travel
+    in ``horizon`` seconds; written from row ``first`` on, each with owner ``owner_base + c``
+    (the shapes come first).
+
+    Returns:
+        count: how many proxies were written.
+        floor: a lower bound of every capsule's clearance to the clouds (inf without clouds):
+            the clearance of those with a proxy, the reach less the radius for the others.
+    """
+    grid, offsets, velocities, margins, full_margins = clouds
+    out_centers, out_velocities, out_safety, out_full = out
+    n_bodies = starts.shape[0]
+    row = first
+    floor = np.inf
+    for b in range(n_bodies + 1):
+        a = tip if b == n_bodies else starts[b]
+        e = tip if b == n_bodies else ends[b]
+        radius = tip_radius if b == n_bodies else body_radii[b]
+        for c in range(margins.shape[0]):
+            speed = np.sqrt(np.sum(velocities[c] ** 2))
+            limit = REACH * margins[c] + radius + speed * horizon
+            d = segment_cloud(grid, c, a, e, offsets[c], limit, out_centers[row])
+            if b < n_bodies:
+                floor = min(floor, min(d, limit) - radius)
+            if d >= limit:
+                continue
+            out_velocities[row] = velocities[c]
+            out_safety[row] = margins[c]
+            out_full[row] = full_margins[c]
+            owner[row - first] = owner_base + c
+            row += 1
+    return row - first, floor
+
+
 @njit(cache=True)
 def owner_of_proxies(closest: IntArray, n_spheres: int, owner: IntArray) -> None:
     """Turn proxy rows in ``closest`` (per link, shape (n,)) into obstacle indices in place:
@@ -106,14 +166,16 @@ def _with_proxies(
     q: FloatArray,
     spheres: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
     shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    clouds: CloudFields,
     horizon: float,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, IntArray]:
     """`with_proxies` over arrays: the five sphere arrays with the proxies appended, and each
-    proxy's shape."""
+    proxy's shape (the clouds counted after the shapes)."""
     centers, velocities, radii, safety, full = spheres
     s = centers.shape[0]
     n_bodies = chain.body_links.shape[0]
-    total = s + proxy_count(n_bodies, shapes[0].shape[0])
+    n_shapes = shapes[0].shape[0]
+    total = s + proxy_count(n_bodies, n_shapes + clouds[3].shape[0])
     out = (np.empty((total, 3)), np.empty((total, 3)), np.empty(total), np.empty(total))
     out[0][:s] = centers
     out[1][:s] = velocities
@@ -126,6 +188,19 @@ def _with_proxies(
     count = fill_proxies(
         starts, ends, chain.body_radii, tip, chain.tip_radius, shapes, horizon, s, out, owner
     )
+    count += fill_cloud_proxies(
+        starts,
+        ends,
+        chain.body_radii,
+        tip,
+        chain.tip_radius,
+        clouds,
+        horizon,
+        s + count,
+        out,
+        owner[count:],
+        n_shapes,
+    )[0]
     n = s + count
     all_radii = np.zeros(n)
     all_radii[:s] = radii
@@ -139,18 +214,43 @@ def _with_proxies(
     )
 
 
+def _shape_fields(shapes: ShapeArrays | None) -> tuple:  # type: ignore[type-arg]
+    """The shapes' fields as the kernels take them (none for None)."""
+    if shapes is None:
+        shapes = static_shape_arrays(())
+
+    def dense(array: FloatArray) -> FloatArray:
+        return np.ascontiguousarray(array, dtype=np.float64)
+
+    return (
+        np.ascontiguousarray(shapes.kinds, dtype=np.int64),
+        dense(shapes.centers),
+        dense(shapes.velocities),
+        dense(shapes.rotations),
+        dense(shapes.half_extents),
+        dense(shapes.safety_margins),
+        dense(shapes.full_priority_margins),
+    )
+
+
 def with_proxies(
     chain: ChainArrays,
     q: FloatArray,
     spheres: SphereArrays,
-    shapes: ShapeArrays,
+    shapes: ShapeArrays | None,
     horizon: float = 0.0,
+    clouds: CloudArrays | None = None,
 ) -> tuple[SphereArrays, IntArray]:
-    """The spheres followed by the shapes' proxies near the arm at q (fresh arrays), and the
-    shape each proxy stands for (for `owner_of_proxies`); the spheres alone, unchanged, without
-    shapes. ``horizon``: the law's look-ahead and period, s (`fill_proxies`)."""
-    if len(shapes.kinds) == 0:
+    """The spheres followed by the shapes' and the clouds' proxies near the arm at q (fresh
+    arrays), and the shape each proxy stands for (for `owner_of_proxies`; cloud c counts as
+    shape ``S + c``); the spheres alone, unchanged, without shapes or clouds. ``horizon``: the
+    law's look-ahead and period, s (`fill_proxies`)."""
+    n_shapes = 0 if shapes is None else len(shapes.kinds)
+    n_clouds = 0 if clouds is None else len(clouds.safety_margins)
+    if n_shapes == 0 and n_clouds == 0:
         return spheres, np.empty(0, dtype=np.int64)
+    if clouds is None:
+        clouds = cloud_arrays(())
 
     def dense(array: FloatArray) -> FloatArray:
         return np.ascontiguousarray(array, dtype=np.float64)
@@ -165,15 +265,8 @@ def with_proxies(
             dense(spheres[3]),
             dense(spheres[4]),
         ),
-        (
-            np.ascontiguousarray(shapes.kinds, dtype=np.int64),
-            dense(shapes.centers),
-            dense(shapes.velocities),
-            dense(shapes.rotations),
-            dense(shapes.half_extents),
-            dense(shapes.safety_margins),
-            dense(shapes.full_priority_margins),
-        ),
+        _shape_fields(shapes),
+        clouds.fields(),
         float(horizon),
     )
     return SphereArrays(centers, velocities, radii, safety, full), owner

@@ -19,7 +19,14 @@ from numba import njit
 from sidestep.control.law import LawParams, joint_velocity
 from sidestep.geometry.distance import point_segment_distance
 from sidestep.geometry.obstacles import MotionArrays, SphereArrays, spheres_at
-from sidestep.geometry.proxies import fill_proxies, owner_of_proxies, proxy_count
+from sidestep.geometry.cloud import segment_cloud
+from sidestep.geometry.proxies import (
+    CloudFields,
+    fill_cloud_proxies,
+    fill_proxies,
+    owner_of_proxies,
+    proxy_count,
+)
 from sidestep.geometry.shape_distance import segment_shape
 from sidestep.planning.path import next_target, position_command, position_remaining
 from sidestep.planning.sweep import sweep_obstacles
@@ -176,6 +183,47 @@ def moving_shape_near(
 
 
 @njit(cache=True)
+def moving_cloud_near(
+    starts: FloatArray,
+    ends: FloatArray,
+    body_radii: FloatArray,
+    clouds: CloudFields,
+    motion_ends: FloatArray,
+    t: float,
+) -> bool:
+    """`moving_shape_near` for point clouds: some cloud still moving at time t has a capsule
+    closer than 2 margins + r_capsule to its balls (``clouds``: the clouds at time t,
+    `sidestep.geometry.cloud.CloudArrays.fields`)."""
+    grid, offsets, _, margins, _ = clouds
+    on_cloud = np.empty(3)
+    for c in range(margins.shape[0]):
+        if not t < motion_ends[c]:
+            continue
+        for b in range(starts.shape[0]):
+            limit = 2.0 * margins[c] + body_radii[b]
+            if segment_cloud(grid, c, starts[b], ends[b], offsets[c], limit, on_cloud) < limit:
+                return True
+    return False
+
+
+@njit(cache=True)
+def clouds_at(
+    motions: MotionArrays,
+    references: FloatArray,
+    t: float,
+    offsets: FloatArray,
+    velocities: FloatArray,
+) -> None:
+    """Write every cloud's offset from its own frame and its velocity at time t into
+    ``offsets`` and ``velocities`` (each (C, 3)), from their packed motions and each motion's
+    first point (``references``, (C, 3))."""
+    spheres_at(motions.times, motions.points, motions.first, t, offsets, velocities)
+    for c in range(offsets.shape[0]):
+        for r in range(3):
+            offsets[c, r] -= references[c, r]
+
+
+@njit(cache=True)
 def step_outcome(
     qd: FloatArray,
     clearance: float,
@@ -268,32 +316,45 @@ def _shape_proxies(
     t: float,
     motions: MotionArrays,
     shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    cloud_motions: tuple[MotionArrays, FloatArray],
+    clouds: CloudFields,
     horizon: float,
     first: int,
     out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
     owner: IntArray,
-) -> tuple[FloatArray, FloatArray, int]:
-    """The shapes moved to time t (into ``shapes``' centres and velocities, each (S, 3)) and
-    their proxies near the arm at q written from row ``first`` of ``out``
-    (`sidestep.geometry.proxies.fill_proxies`); returns the capsules' world segments at q and
-    how many proxies were written."""
+) -> tuple[FloatArray, FloatArray, int, float]:
+    """The shapes and clouds moved to time t (into ``shapes``' centres and velocities, each
+    (S, 3), and ``clouds``' offsets and velocities, each (C, 3)) and their proxies near the arm
+    at q written from row ``first`` of ``out`` (`sidestep.geometry.proxies.fill_proxies`, then
+    `fill_cloud_proxies`); returns the capsules' world segments at q, how many proxies were
+    written and a lower bound of the capsules' clearance to the clouds (inf without clouds).
+    ``cloud_motions``: the clouds' motions and each one's first point."""
     centers, velocities = shapes[1], shapes[2]
     spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
     rotations_q, origins, _ = joint_poses(chain, q)
     starts, ends = body_segments(chain, rotations_q, origins)
+    tip = origins[q.shape[0]]
     count = fill_proxies(
-        starts,
-        ends,
-        chain.body_radii,
-        origins[q.shape[0]],
-        chain.tip_radius,
-        shapes,
-        horizon,
-        first,
-        out,
-        owner,
+        starts, ends, chain.body_radii, tip, chain.tip_radius, shapes, horizon, first, out, owner
     )
-    return starts, ends, count
+    floor = np.inf
+    if clouds[3].shape[0] > 0:
+        clouds_at(cloud_motions[0], cloud_motions[1], t, clouds[1], clouds[2])
+        more, floor = fill_cloud_proxies(
+            starts,
+            ends,
+            chain.body_radii,
+            tip,
+            chain.tip_radius,
+            clouds,
+            horizon,
+            first + count,
+            out,
+            owner[count:],
+            shapes[0].shape[0],
+        )
+        count += more
+    return starts, ends, count, floor
 
 
 @njit(cache=True)
@@ -354,8 +415,10 @@ def run_steps(
         limits: max_steps and stall_steps.
         shapes: the boxes and planes: their `MotionArrays` fields, their kinds, rotations and
             half extents, safety and full-priority margins (`sidestep.geometry.shapes`) and when
-            each one's motion ends; fed to the law as proxies (`sidestep.geometry.proxies`),
-            none without shapes.
+            each one's motion ends; then the point clouds: their `MotionArrays` fields, each
+            motion's first point (C, 3), their `sidestep.geometry.cloud.CloudGrid` fields,
+            safety and full-priority margins and when each one's motion ends. Fed to the law as
+            proxies (`sidestep.geometry.proxies`), none without shapes and clouds.
         q: joint positions at step ``state[STEP]``; advanced in place.
         law_state: the kernel's state (`joint_velocity`); updated in place.
         state, fstate: the loop state (`STEP`, `BEST_REMAINING`); updated in place, with
@@ -375,16 +438,20 @@ def run_steps(
     radii, safety_radii, full_priority_radii = zones
     offsets, reach = levers
     max_steps, stall_steps = limits
-    shape_motion_fields, kinds, rotations, halves, margins, full_margins, shape_ends = shapes
+    shape_motion_fields, kinds, rotations, halves, margins, full_margins, shape_ends, cloud = shapes
     shape_motions = MotionArrays(*shape_motion_fields)
     geometry = (kinds, rotations, halves)
+    cloud_motion_fields, references, grid, cloud_margins, cloud_full, cloud_ends = cloud
+    cloud_motions = (MotionArrays(*cloud_motion_fields), references)
     s = radii.shape[0]
     n_shapes = kinds.shape[0]
+    n_clouds = cloud_margins.shape[0]
+    has_proxies = n_shapes + n_clouds > 0
     m = chain.task_rows.shape[0]
     n_waypoints = points.shape[0] - 1
     min_progress = 0.25 * step_length
     # the spheres, then the shapes' proxy slots (`sidestep.geometry.proxies`; none without shapes)
-    total = s + proxy_count(chain.body_links.shape[0], n_shapes)
+    total = s + proxy_count(chain.body_links.shape[0], n_shapes + n_clouds)
     centers = np.empty((total, 3))
     velocities = np.empty((total, 3))
     all_radii = np.zeros(total)
@@ -398,6 +465,14 @@ def run_steps(
     shape_centers = np.empty((n_shapes, 3))
     shape_velocities = np.empty((n_shapes, 3))
     at_t = (kinds, shape_centers, shape_velocities, rotations, halves, margins, full_margins)
+    clouds_now = (
+        grid,
+        np.zeros((n_clouds, 3)),
+        np.zeros((n_clouds, 3)),
+        cloud_margins,
+        cloud_full,
+    )
+    sweep_clouds = (cloud_motions[0], references, grid)
     horizon = law.lookahead + law.period
     waypoint = np.zeros(3)
     target = state[TARGET]
@@ -422,9 +497,13 @@ def run_steps(
         obstacle_moving = hold or moving_sphere_near(
             chain, q, centers[:s], safety_radii, motion_ends, t
         )
-        if n_shapes > 0:
-            starts, ends, live = _shape_proxies(
-                chain, q, t, shape_motions, at_t, horizon, s, slots, owner
+        cloud_floor = np.inf
+        if has_proxies:
+            starts, ends, live, cloud_floor = _shape_proxies(
+                chain, q, t, shape_motions, at_t, cloud_motions, clouds_now, horizon, s, slots, owner
+            )
+            obstacle_moving = obstacle_moving or moving_cloud_near(
+                starts, ends, chain.body_radii, clouds_now, cloud_ends, t
             )
             obstacle_moving = obstacle_moving or moving_shape_near(
                 starts,
@@ -438,7 +517,7 @@ def run_steps(
                 shape_ends,
                 t,
             )
-        if n_shapes > 0:
+        if has_proxies:
             out = _law_with_proxies(
                 chain, q, xd, slots, all_radii, s + live, law, law_state, bias, waypoint
             )
@@ -479,18 +558,29 @@ def run_steps(
                 radii,
                 shape_motions,
                 geometry,
+                sweep_clouds,
                 q,
                 q_next,
                 t,
                 t + dt,
-                clearance,
+                min(clearance, cloud_floor),
             )
             if not np.isnan(t_hit):  # record where, within the step, the arm meets the obstacle
                 tip_hit, rotation_hit = _tip(chain, q_hit)
                 spheres_at(motions.times, motions.points, motions.first, t_hit, centers, velocities)
-                if n_shapes > 0:
+                if has_proxies:
                     live = _shape_proxies(
-                        chain, q_hit, t_hit, shape_motions, at_t, horizon, s, slots, owner
+                        chain,
+                        q_hit,
+                        t_hit,
+                        shape_motions,
+                        at_t,
+                        cloud_motions,
+                        clouds_now,
+                        horizon,
+                        s,
+                        slots,
+                        owner,
                     )[2]
                     out = _law_with_proxies(
                         chain,

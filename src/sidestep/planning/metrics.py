@@ -160,6 +160,7 @@ def hold_report(problem: Problem, trajectory: Trajectory) -> dict[str, Any] | No
         max(
             np.max(obstacles.motion_ends(), initial=-np.inf),
             np.max(obstacles.shape_motion_ends(), initial=-np.inf),
+            np.max(obstacles.cloud_motion_ends(), initial=-np.inf),
         )
     )
     if not until > arrival:
@@ -173,13 +174,17 @@ def hold_report(problem: Problem, trajectory: Trajectory) -> dict[str, Any] | No
 
 def clearance_by_kind(problem: Problem, trajectory: Trajectory) -> dict[str, float]:
     """The least clearance of the arm to each kind of obstacle over the recorded states:
-    ``{"sphere": ..., "box": ..., "plane": ...}`` for the kinds the problem has. Without shapes
-    it is the trajectory's own least clearance; with them every row is measured again
-    (`sidestep.planning.sweep.clearances`)."""
+    ``{"sphere": ..., "box": ..., "plane": ..., "cloud": ...}`` for the kinds the problem has.
+    Without shapes or clouds it is the trajectory's own least clearance; with them every row is
+    measured again (`sidestep.planning.sweep.clearances`)."""
     obstacles = problem.obstacles
-    if not obstacles.shapes:
+    if not (obstacles.shapes or obstacles.clouds):
         return {"sphere": float(trajectory.link_clearance.min())} if len(obstacles) else {}
-    kinds = ["sphere"] * len(obstacles.spheres) + [shape.kind for shape in obstacles.shapes]
+    kinds = (
+        ["sphere"] * len(obstacles.spheres)
+        + [shape.kind for shape in obstacles.shapes]
+        + ["cloud"] * len(obstacles.clouds)
+    )
     columns = {kind: [k for k, name in enumerate(kinds) if name == kind] for kind in kinds}
     least = dict.fromkeys(columns, np.inf)
     for t, q in zip(trajectory.t, trajectory.q, strict=True):

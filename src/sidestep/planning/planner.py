@@ -24,6 +24,7 @@ from sidestep.control.methods import (
     VelocityCommand,
     get_method,
 )
+from sidestep.geometry.cloud import cloud_references
 from sidestep.geometry.obstacles import Obstacles
 from sidestep.planning.loop import (
     COLLISION,
@@ -43,6 +44,7 @@ from sidestep.planning.loop import (
     LoopArguments,
     Records,
     initial_state,
+    moving_cloud_near,
     moving_shape_near,
     moving_sphere_near,
     run_steps,
@@ -236,21 +238,35 @@ def _evaluate(
     t: float,
     waypoint: np.ndarray | None = None,
 ) -> VelocityCommand:
-    """The controller's command at (q, t), with the shapes at t if there are any (only the
-    kernel's `Controller` takes them)."""
+    """The controller's command at (q, t), with the shapes and clouds at t if there are any
+    (only the kernel's `Controller` takes them)."""
     spheres = obstacles.at(t)
-    if not obstacles.shapes:
+    if not (obstacles.shapes or obstacles.clouds):
         return controller.evaluate(q, xd, spheres, waypoint)
     assert isinstance(controller, Controller)  # `check_shapes` refused every other kind
-    return controller.evaluate(q, xd, spheres, waypoint, obstacles.shapes_at(t))
+    if not obstacles.clouds:
+        return controller.evaluate(q, xd, spheres, waypoint, obstacles.shapes_at(t))
+    return controller.evaluate(
+        q, xd, spheres, waypoint, obstacles.shapes_at(t), clouds=obstacles.clouds_at(t)
+    )
 
 
 def _moving_shape(arrays: ChainArrays, q: np.ndarray, obstacles: Obstacles, t: float) -> bool:
-    """`moving_shape_near` for the arm at q and the problem's shapes at time t."""
-    if not obstacles.shapes:
+    """`moving_shape_near` (and `moving_cloud_near`) for the arm at q and the problem's shapes
+    (and clouds) at time t."""
+    if not (obstacles.shapes or obstacles.clouds):
         return False
     shapes = obstacles.shapes_at(t)
     starts, ends = body_segments(arrays, *joint_poses(arrays, np.asarray(q, dtype=float))[:2])
+    if obstacles.clouds and moving_cloud_near(
+        starts,
+        ends,
+        arrays.body_radii,
+        obstacles.clouds_at(t).fields(),
+        obstacles.cloud_motion_ends(),
+        float(t),
+    ):
+        return True
     return bool(
         moving_shape_near(
             starts,
@@ -379,8 +395,10 @@ def _plan_compiled(
 
 def _shape_fields(obstacles: Obstacles) -> tuple[Any, ...]:
     """`run_steps`'s ``shapes`` argument: the boxes' and planes' motions, geometry, margins and
-    motion ends."""
+    motion ends, then the clouds' (motions, first points, grids, margins, motion ends)."""
     shapes = obstacles.shape_geometry()
+    clouds = obstacles.clouds_at(0.0)
+    motions = obstacles.cloud_motion_arrays()
     return (
         tuple(obstacles.shape_motion_arrays()),
         shapes.kinds,
@@ -389,6 +407,14 @@ def _shape_fields(obstacles: Obstacles) -> tuple[Any, ...]:
         shapes.safety_margins,
         shapes.full_priority_margins,
         obstacles.shape_motion_ends(),
+        (
+            tuple(motions),
+            cloud_references(motions),
+            tuple(clouds.grid),
+            clouds.safety_margins,
+            clouds.full_priority_margins,
+            obstacles.cloud_motion_ends(),
+        ),
     )
 
 

@@ -1,4 +1,5 @@
-"""Which methods take obstacle shapes (boxes, planes), and the refusal of the others."""
+"""Which methods take obstacle shapes (boxes, planes) and point clouds, and the refusal of the
+others."""
 
 from __future__ import annotations
 
@@ -15,11 +16,11 @@ def takes_shapes(method: str) -> bool:
 
 
 def check_shapes(obstacles: Obstacles, method: str) -> None:
-    """Refuse a method that cannot take the obstacles' shapes.
+    """Refuse a method that cannot take the obstacles' shapes or point clouds.
 
     Raises:
-        ShapeUnsupportedError: naming the method and the first shape.
+        ShapeUnsupportedError: naming the method and the first shape (or cloud).
     """
-    if obstacles.shapes and not takes_shapes(method):
+    if (obstacles.shapes or obstacles.clouds) and not takes_shapes(method):
         kernel = ", ".join(name for name in METHODS if takes_shapes(name))
         raise ShapeUnsupportedError(method, obstacles.label(len(obstacles.spheres)), kernel)

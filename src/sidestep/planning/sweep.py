@@ -7,6 +7,7 @@ import weakref
 import numpy as np
 from numba import njit
 
+from sidestep.geometry.cloud import GridFields, cloud_references, segment_cloud
 from sidestep.geometry.distance import link_point_distances, segment_distance
 from sidestep.geometry.obstacles import (
     MotionArrays,
@@ -41,29 +42,66 @@ def capsule_segments(chain: Chain, q: FloatArray) -> tuple[FloatArray, FloatArra
 
 
 def clearances(chain: Chain, q: FloatArray, obstacles: Obstacles, t: float) -> FloatArray:
-    """Clearance of every collision capsule to every obstacle at q and time t, shape (k, s + S):
-    the spheres' columns, then the shapes' (`Obstacles.shapes`); capsule b is carried by link
+    """Clearance of every collision capsule to every obstacle at q and time t, shape
+    (k, s + S + C): the spheres' columns, then the shapes' (`Obstacles.shapes`), then the
+    clouds' (`Obstacles.clouds`, exact through their grids); capsule b is carried by link
     ``chain.collision.links[b]``."""
     spheres = obstacles.at(t)
     starts, ends = capsule_segments(chain, q)
     distances = link_point_distances(starts, ends, spheres.centers)
+    if not (obstacles.shapes or obstacles.clouds):
+        return distances - spheres.radii[None, :] - chain.collision.radii[:, None]
+    columns = [distances - spheres.radii[None, :]]
     if obstacles.shapes:
-        shapes = obstacles.shapes_at(t)
-        distances = np.hstack(
-            [
-                distances - spheres.radii[None, :],
-                shape_distances(
-                    starts,
-                    ends,
-                    shapes.kinds,
-                    shapes.centers,
-                    shapes.rotations,
-                    shapes.half_extents,
-                ),
-            ]
-        )
-        return distances - chain.collision.radii[:, None]
-    return distances - spheres.radii[None, :] - chain.collision.radii[:, None]
+        columns.append(_shape_columns(obstacles, starts, ends, t))
+    if obstacles.clouds:
+        clouds = obstacles.clouds_at(t)
+        columns.append(cloud_distances(starts, ends, tuple(clouds.grid), clouds.offsets))
+    return np.hstack(columns) - chain.collision.radii[:, None]
+
+
+def _shape_columns(obstacles: Obstacles, starts: FloatArray, ends: FloatArray, t: float) -> FloatArray:
+    """`shape_distances` of the segments to the obstacles' shapes at time t, shape (k, S)."""
+    shapes = obstacles.shapes_at(t)
+    return shape_distances(
+        starts, ends, shapes.kinds, shapes.centers, shapes.rotations, shapes.half_extents
+    )
+
+
+@njit(cache=True)
+def cloud_distances(
+    starts: FloatArray, ends: FloatArray, grid: GridFields, offsets: FloatArray
+) -> FloatArray:
+    """Distance of every segment (starts, ends: each (k, 3)) to every point cloud's balls
+    (``grid``: their `sidestep.geometry.cloud.CloudGrid` fields, ``offsets`` (C, 3)), shape
+    (k, C), each the exact nearest through the grid (inf for an empty cloud)."""
+    count = offsets.shape[0]
+    out = np.empty((starts.shape[0], count))
+    on_cloud = np.empty(3)
+    for b in range(starts.shape[0]):
+        for c in range(count):
+            out[b, c] = segment_cloud(grid, c, starts[b], ends[b], offsets[c], np.inf, on_cloud)
+    return out
+
+
+@njit(cache=True)
+def cloud_clearance(
+    chain: ChainArrays, q: FloatArray, grid: GridFields, offsets: FloatArray, cap: float
+) -> float:
+    """The smallest clearance of any collision capsule to any point cloud at q, or ``cap``
+    (>= 0) if none is smaller: only points within ``cap`` of a capsule are looked for."""
+    rotations, origins, _ = joint_poses(chain, q)
+    starts, ends = body_segments(chain, rotations, origins)
+    least = cap
+    on_cloud = np.empty(3)
+    for b in range(starts.shape[0]):
+        radius = chain.body_radii[b]
+        for c in range(offsets.shape[0]):
+            limit = least + radius
+            d = segment_cloud(grid, c, starts[b], ends[b], offsets[c], limit, on_cloud)
+            if d < limit:
+                least = d - radius
+    return least
 
 
 @njit(cache=True)
@@ -85,6 +123,12 @@ def shape_distances(
                 kinds[j], starts[b], ends[b], centers[j], rotations[j], half_extents[j], on_shape
             )[0]
     return out
+
+
+def sweep_clouds(obstacles: Obstacles) -> tuple[MotionArrays, FloatArray, GridFields]:
+    """`sweep_obstacles`'s ``clouds`` argument for the obstacles' point clouds."""
+    motions = obstacles.cloud_motion_arrays()
+    return motions, cloud_references(motions), tuple(obstacles.cloud_grid())
 
 
 def first_collision_between(
@@ -127,6 +171,7 @@ def first_collision_between(
         obstacles.at(t0).radii,
         obstacles.shape_motion_arrays(),
         (shapes.kinds, shapes.rotations, shapes.half_extents),
+        sweep_clouds(obstacles),
         np.ascontiguousarray(q0, dtype=np.float64),
         np.ascontiguousarray(q1, dtype=np.float64),
         float(t0),
@@ -245,8 +290,32 @@ def sweep_step(
     """
     no_shapes = MotionArrays(np.empty(0), np.empty((0, 3)), np.zeros(1, dtype=np.int64))
     geometry = (np.empty(0, dtype=np.int64), np.empty((0, 3, 3)), np.empty((0, 3)))
+    no_grid = (
+        np.empty((0, 3)),
+        np.zeros(1, dtype=np.int64),
+        np.empty(0, dtype=np.int64),
+        np.zeros(1, dtype=np.int64),
+        np.empty((0, 3)),
+        np.empty(0),
+        np.empty((0, 3), dtype=np.int64),
+        np.empty(0),
+        np.empty(0, dtype=np.uint8),
+    )
+    no_clouds = (no_shapes, np.empty((0, 3)), no_grid)
     return sweep_obstacles(
-        chain, offsets, reach, motions, radii, no_shapes, geometry, q0, q1, t0, t1, clearance0
+        chain,
+        offsets,
+        reach,
+        motions,
+        radii,
+        no_shapes,
+        geometry,
+        no_clouds,
+        q0,
+        q1,
+        t0,
+        t1,
+        clearance0,
     )
 
 
@@ -269,29 +338,41 @@ def sweep_obstacles(
     radii: FloatArray,
     shape_motions: MotionArrays,
     geometry: tuple[IntArray, FloatArray, FloatArray],
+    clouds: tuple[MotionArrays, FloatArray, GridFields],
     q0: FloatArray,
     q1: FloatArray,
     t0: float,
     t1: float,
     clearance0: float,
 ) -> tuple[int, float, FloatArray]:
-    """`sweep_step` over the spheres and the shapes (``shape_motions``, their `MotionArrays`,
+    """`sweep_step` over the spheres, the shapes (``shape_motions``, their `MotionArrays`,
     and ``geometry``: their kinds, rotations and half extents; a shape moves without turning, so
-    no point of it moves faster than its centre). Returns as `sweep_step`."""
+    no point of it moves faster than its centre) and the point clouds (``clouds``: their
+    `MotionArrays`, each motion's first point (C, 3) and their grids' fields; each one's
+    clearance is its nearest point's through the grid, looked for within twice the step's
+    motion bound: a lower bound of the clearance where none is nearer). ``clearance0`` must not
+    exceed the true clearance at (q0, t0). Returns as `sweep_step`."""
     s = radii.shape[0]
     n_shapes = geometry[0].shape[0]
+    cloud_motions, references, grid = clouds
+    n_clouds = references.shape[0]
     centers = np.empty((s, 3))
     velocities = np.empty((s, 3))
     shape_centers = np.empty((n_shapes, 3))
     shape_velocities = np.empty((n_shapes, 3))
+    cloud_offsets = np.empty((n_clouds, 3))
+    cloud_velocities = np.empty((n_clouds, 3))
     # the farthest any obstacle travels along its path within the step
     longest = max(_longest_path(motions, t0, t1), _longest_path(shape_motions, t0, t1))
+    if n_clouds > 0:
+        longest = max(longest, _longest_path(cloud_motions, t0, t1))
     arm = _displacement_bound(chain.joint_types, offsets, reach, q0, q1)
     if arm + longest < 0.5 * clearance0:
         return 0, np.nan, q1
     near = _near_shapes(chain, q0, t0, t1, arm, shape_motions, geometry)
-    scene = (motions, radii, shape_motions, geometry, near)
-    buffers = (centers, velocities, shape_centers, shape_velocities)
+    cap = 2.0 * (arm + longest)
+    scene = (motions, radii, shape_motions, geometry, near, (cloud_motions, references, grid, cap))
+    buffers = (centers, velocities, shape_centers, shape_velocities, cloud_offsets, cloud_velocities)
     arm_speed = arm / (t1 - t0)
     contact = CONTACT * (reach + np.sum(offsets))
     t, clearance = t0, clearance0
@@ -301,6 +382,9 @@ def sweep_obstacles(
         if n_shapes > 0:
             shape_speed, shape_until = _sphere_speed(shape_motions, t, t1)
             sphere_speed, until = max(sphere_speed, shape_speed), min(until, shape_until)
+        if n_clouds > 0:
+            cloud_speed, cloud_until = _sphere_speed(cloud_motions, t, t1)
+            sphere_speed, until = max(sphere_speed, cloud_speed), min(until, cloud_until)
         speed = arm_speed + sphere_speed
         advance = max(0.5 * clearance, contact) / speed if speed > 0 else np.inf
         t = min(t + advance, until)
@@ -331,22 +415,38 @@ def _clearance_at(
     q: FloatArray,
     t: float,
     scene: tuple[
-        MotionArrays, FloatArray, MotionArrays, tuple[IntArray, FloatArray, FloatArray], IntArray
+        MotionArrays,
+        FloatArray,
+        MotionArrays,
+        tuple[IntArray, FloatArray, FloatArray],
+        IntArray,
+        tuple[MotionArrays, FloatArray, GridFields, float],
     ],
-    buffers: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    buffers: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
 ) -> float:
-    """The least clearance at (q, t) to the spheres and the shapes ``near`` (``scene``: the
-    spheres' motions and radii, the shapes' motions, geometry and the indices of those near),
-    the obstacles first moved to time t into ``buffers`` (the spheres' centres and velocities,
-    the shapes')."""
-    motions, radii, shape_motions, geometry, near = scene
-    centers, velocities, shape_centers, shape_velocities = buffers
+    """The least clearance at (q, t) to the spheres, the shapes ``near`` and the clouds
+    (``scene``: the spheres' motions and radii, the shapes' motions, geometry and the indices of
+    those near, the clouds' motions, first points, grids and the cap of `cloud_clearance`), the
+    obstacles first moved to time t into ``buffers`` (the spheres' centres and velocities, the
+    shapes', the clouds' offsets and velocities)."""
+    motions, radii, shape_motions, geometry, near, clouds = scene
+    centers, velocities, shape_centers, shape_velocities, cloud_offsets, cloud_velocities = buffers
     spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
     if near.shape[0] == 0:
-        return min_clearance(chain, q, centers, radii)
-    times, points, first = shape_motions
-    spheres_at(times, points, first, t, shape_centers, shape_velocities)
-    return obstacle_clearance(chain, q, centers, radii, shape_centers, geometry, near)
+        least = min_clearance(chain, q, centers, radii)
+    else:
+        times, points, first = shape_motions
+        spheres_at(times, points, first, t, shape_centers, shape_velocities)
+        least = obstacle_clearance(chain, q, centers, radii, shape_centers, geometry, near)
+    cloud_motions, references, grid, cap = clouds
+    if references.shape[0] == 0:
+        return least
+    times, points, first = cloud_motions
+    spheres_at(times, points, first, t, cloud_offsets, cloud_velocities)
+    for c in range(references.shape[0]):
+        for r in range(3):
+            cloud_offsets[c, r] -= references[c, r]
+    return min(least, cloud_clearance(chain, q, grid, cloud_offsets, max(min(least, cap), 0.0)))
 
 
 @njit(cache=True)
