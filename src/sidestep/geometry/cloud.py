@@ -334,16 +334,26 @@ def _columns(
     ``radius`` of the segment a-b's x-y box (i1 < i0: none)."""
     origins, cell_sizes, dims = grid[4], grid[5], grid[6]
     h = cell_sizes[c]
-    bounds = np.zeros(4, dtype=np.int64)
-    for r in range(2):
-        low = (min(a[r], b[r]) - radius - origins[c, r]) / h - 0.5
-        high = (max(a[r], b[r]) + radius - origins[c, r]) / h - 0.5
-        top = dims[c, r] - 1
-        if high < 0.0 or low > top:
-            return 0, -1, 0, -1
-        bounds[2 * r] = 0 if low < 0.0 else int(np.ceil(low))
-        bounds[2 * r + 1] = top if high >= top else int(np.floor(high))
-    return bounds[0], bounds[1], bounds[2], bounds[3]
+    i0, i1 = _axis_range(min(a[0], b[0]), max(a[0], b[0]), radius, origins[c, 0], h, dims[c, 0])
+    j0, j1 = _axis_range(min(a[1], b[1]), max(a[1], b[1]), radius, origins[c, 1], h, dims[c, 1])
+    if i1 < i0 or j1 < j0:
+        return 0, -1, 0, -1
+    return i0, i1, j0, j1
+
+
+@njit(cache=True)
+def _axis_range(
+    low: float, high: float, radius: float, origin: float, h: float, count: int
+) -> tuple[int, int]:
+    """The cells along one axis whose centres lie within ``radius`` of [low, high] (the
+    grid's cells of edge h from ``origin``, ``count`` of them); second < first: none."""
+    first = (low - radius - origin) / h - 0.5
+    last = (high + radius - origin) / h - 0.5
+    if last < 0.0 or first > count - 1:
+        return 0, -1
+    return (0 if first < 0.0 else int(np.ceil(first))), (
+        count - 1 if last >= count - 1 else int(np.floor(last))
+    )
 
 
 @njit(cache=True)
