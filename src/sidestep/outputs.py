@@ -75,14 +75,20 @@ _LISTS = {"box": "boxes", "plane": "planes"}
 
 def obstacles_record(problem: Problem) -> dict[str, Any]:
     """Every sphere actually used (rings expanded): centre at t = 0, radius, zones, motion; and,
-    where the problem has them, the boxes and the planes (``boxes``, ``planes``: each with its
-    obstacle ``index``, counted after the spheres, as `Trajectory.closest_sphere` counts)."""
+    where the problem has them, the boxes, the planes and the point clouds (``boxes``,
+    ``planes``, ``point_clouds``: each with its obstacle ``index``, counted after the spheres,
+    as `Trajectory.closest_sphere` counts; a cloud with its count, bounds and at most 2,000 of
+    its points, `sidestep.geometry.cloud.PointCloud.to_dict`)."""
     dim = len(problem.chain.position_rows)
     obstacles = problem.obstacles
     shapes: dict[str, list[dict[str, Any]]] = {}
     for k, shape in enumerate(obstacles.shapes):
         entry = {"index": len(obstacles.spheres) + k, **shape.to_dict(dim)}
         shapes.setdefault(_LISTS[shape.kind], []).append(entry)
+    first_cloud = len(obstacles.spheres) + len(obstacles.shapes)
+    for c, cloud in enumerate(obstacles.clouds):
+        entry = {"index": first_cloud + c, **cloud.to_dict(dim)}
+        shapes.setdefault("point_clouds", []).append(entry)
     return {
         "scenario": problem.name,
         "spheres": [

@@ -1,6 +1,7 @@
-"""Boxes and planes in the snapshot figures: in a 2-D view a box's outline (its safety zone
-dashed, rounded by the margin) and a plane's line (its zone's edge dashed); in the 3-D view a
-box's faces and a patch of each plane."""
+"""Boxes, planes and point clouds in the snapshot figures: in a 2-D view a box's outline (its
+safety zone dashed, rounded by the margin), a plane's line (its zone's edge dashed) and a cloud's
+points (at most `DRAWN_POINTS` of each, evenly strided); in the 3-D view a box's faces, a patch of
+each plane and the clouds' points (as many)."""
 
 from __future__ import annotations
 
@@ -16,6 +17,10 @@ from sidestep.robots.chain import FloatArray
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from mpl_toolkits.mplot3d.axes3d import Axes3D
+
+#: At most this many points of each cloud are drawn (a stride through the cloud's tree order, so
+#: every part of it keeps some; the legend says so).
+DRAWN_POINTS = 2000
 
 #: The faces of a box as indices into `Box.corners` (sign bits x, y, z).
 _FACES = ((0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5))
@@ -105,10 +110,40 @@ def _outward(edge: FloatArray) -> FloatArray:
 
 
 def shape_bounds(problem: Problem, t: float) -> FloatArray:
-    """The boxes' corners at time t, shape (8 S_box, 3), for the view's extent (planes have
-    none)."""
+    """The boxes' corners and the clouds' drawn points at time t, shape (k, 3), for the view's
+    extent (planes have none)."""
     corners = [s.corners(t) for s in problem.obstacles.shapes if isinstance(s, Box)]
+    corners += [cloud.drawn(DRAWN_POINTS, t) for cloud in problem.obstacles.clouds]
     return np.vstack(corners) if corners else np.empty((0, 3))
+
+
+def draw_clouds_2d(ax: Axes, problem: Problem, t: float, view: tuple[int, int, int]) -> None:
+    """Every point cloud's drawn points (`DRAWN_POINTS` at most) at time t, projected on the
+    view plane (coordinates ``view[0]``, ``view[1]``), as small dots."""
+    red = style.shaded(style.OBSTACLE_COLORS)(1.0)
+    a, b, _ = view
+    for cloud in problem.obstacles.clouds:
+        points = cloud.drawn(DRAWN_POINTS, t)
+        ax.scatter(points[:, a], points[:, b], s=1.5, color=red, alpha=0.6, linewidths=0)
+
+
+def draw_clouds_3d(ax: Axes3D, problem: Problem, t: float, zorder: float) -> None:
+    """Every point cloud's drawn points (`DRAWN_POINTS` at most) at time t as small dots,
+    painted at ``zorder``."""
+    color = style.shaded(style.OBSTACLE_COLORS)(0.8)
+    for cloud in problem.obstacles.clouds:
+        points = cloud.drawn(DRAWN_POINTS, t)
+        ax.scatter(
+            points[:, 0],
+            points[:, 1],
+            points[:, 2],
+            s=1.5,
+            color=color,
+            alpha=0.6,
+            linewidths=0,
+            depthshade=False,
+            zorder=zorder,
+        )
 
 
 def draw_shapes_3d(

@@ -24,7 +24,7 @@ from sidestep.report.poses import (
     step_tones,
     to_world,
 )
-from sidestep.report.shape_draw import draw_shapes_2d
+from sidestep.report.shape_draw import DRAWN_POINTS, draw_clouds_2d, draw_shapes_2d
 from sidestep.report.snapshots3d import snapshots_figure_3d
 from sidestep.robots.chain import FloatArray, IntArray
 
@@ -94,6 +94,7 @@ def _snapshots_figure_2d(problem: Problem, trajectory: Trajectory, positions: Fl
     ax = figure.subplots()
     off_plane = _draw_obstacles(ax, problem, times, tones, view, level, colors)
     draw_shapes_2d(ax, problem, float(times[-1]), view, level)
+    draw_clouds_2d(ax, problem, float(times[-1]), view)
     _draw_arm(ax, positions, steps, tones, view, colors)
     _draw_paths(ax, problem, trajectory, view)
     ax.set_aspect("equal", adjustable="datalim")
@@ -274,6 +275,11 @@ def _legend(ax: Axes, problem: Problem, off_plane: str | None, colors: Colormap)
         handles.append(Line2D([], [], color="tab:red", linewidth=0.8, label="its track"))
     if problem.obstacles.shapes:
         handles.append(Patch(facecolor=red, edgecolor=red, alpha=0.5, label="box / plane"))
+    if problem.obstacles.clouds:
+        label = f"point cloud (at most {DRAWN_POINTS} points of each drawn; zone not drawn)"
+        handles.append(
+            Line2D([], [], color=red, marker=".", markersize=3, linestyle="none", label=label)
+        )
     if spheres or problem.obstacles.shapes:
         handles.append(Line2D([], [], color=red, linestyle="--", label="safety zone ($d_m$)"))
     if spheres:

@@ -33,7 +33,12 @@ from sidestep.report.scene3d import (
     view_azimuth,
     wire_sphere,
 )
-from sidestep.report.shape_draw import draw_shapes_3d, shape_bounds
+from sidestep.report.shape_draw import (
+    DRAWN_POINTS,
+    draw_clouds_3d,
+    draw_shapes_3d,
+    shape_bounds,
+)
 from sidestep.robots.chain import PRISMATIC, FloatArray, IntArray
 
 if TYPE_CHECKING:
@@ -102,6 +107,7 @@ def snapshots_figure_3d(problem: Problem, trajectory: Trajectory, positions: Flo
     ax.view_init(elev=ELEVATION, azim=azimuth)
     _draw_spheres(ax, problem, trajectory, times, tones, depth, zoned)
     draw_shapes_3d(ax, problem, float(times[-1]), (lower, upper), BACK)
+    draw_clouds_3d(ax, problem, float(times[-1]), BACK)
     _draw_base(ax, problem, trajectory, depth, (lower, upper))
     capsules = _draw_capsules(ax, problem, trajectory, positions, steps, tones, depth)
     _draw_paths(ax, nominal, taken)
@@ -434,6 +440,12 @@ def _legend(ax: Axes, problem: Problem, zoned: int, approach: bool) -> None:
         shaded = style.shaded(style.OBSTACLE_COLORS)(0.6)
         label = "box / plane (zones not drawn; a moving one where it ends)"
         handles.append(Patch(facecolor=(*shaded[:3], 0.25), edgecolor=shaded, label=label))
+    if problem.obstacles.clouds:
+        shaded = style.shaded(style.OBSTACLE_COLORS)(0.8)
+        label = f"point cloud (at most {DRAWN_POINTS} points of each drawn; zone not drawn)"
+        handles.append(
+            Line2D([], [], color=shaded, marker=".", markersize=3, linestyle="none", label=label)
+        )
     if problem.obstacles.moving:
         moving = "moving obstacle at each drawn step (light → dark)"
         handles.append(Patch(facecolor=style.shaded(style.OBSTACLE_COLORS)(0.4), label=moving))
