@@ -66,7 +66,9 @@ def _read_ply(path: Path, dim: int) -> FloatArray:
     try:
         loaded = trimesh.load(path, file_type="ply", process=False)
     except Exception as error:  # trimesh raises many kinds for a malformed file
-        raise ValueError(f"cannot be read as a PLY file ({type(error).__name__}: {error})") from None
+        raise ValueError(
+            f"cannot be read as a PLY file ({type(error).__name__}: {error})"
+        ) from None
     vertices = getattr(loaded, "vertices", None)
     if vertices is None:
         raise ValueError("holds no vertices")

@@ -25,9 +25,9 @@ from pydantic import (
     model_validator,
 )
 
+from sidestep.cloud_files import read_cloud
 from sidestep.control.methods import METHODS, AvoidanceParams, NullspaceForm
 from sidestep.errors import RobotModelError, ScenarioError, brief, brief_repr
-from sidestep.cloud_files import read_cloud
 from sidestep.geometry.cloud import PointCloud
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
 from sidestep.geometry.rings import ring_count, sphere_ring
@@ -41,7 +41,7 @@ from sidestep.limits import (
     MAX_STEPS,
 )
 from sidestep.planning.problem import Problem
-from sidestep.planning.sweep import cloud_distances, clearances, shape_distances
+from sidestep.planning.sweep import clearances, cloud_distances, shape_distances
 from sidestep.robots.chain import Chain
 from sidestep.robots.models import SLIDING_LINK_LENGTH_MM, builtin_arm, planar, sliding
 from sidestep.robots.urdf import CollisionModel, Rail, load_urdf
@@ -875,7 +875,6 @@ class Scenario:
                         f"lies inside {fields[len(obstacles.spheres) + k]}",
                     )
 
-
     def _check_waypoints_in_clouds(
         self, chain: Chain, waypoints: np.ndarray, obstacles: Obstacles, fields: list[str]
     ) -> None:
@@ -885,7 +884,7 @@ class Scenario:
         clouds = obstacles.clouds_at(0.0)
         points = np.zeros((len(waypoints), 3))
         points[:, chain.position_rows] = waypoints
-        distances = cloud_distances(points, points, tuple(clouds.grid), clouds.offsets)
+        distances = cloud_distances(points, points, clouds.grid.as_tuple(), clouds.offsets)
         first = len(obstacles.spheres) + len(obstacles.shapes)
         for i in range(len(waypoints)):
             for k in static:

@@ -623,9 +623,8 @@ class Controller:
         if posture is not None:
             bias = self._posture_bias(q, posture, posture_gain)
         n_shapes = 0 if shapes is None else len(shapes.kinds)
-        if shapes is not None and n_shapes:
-            if not all(np.all(np.isfinite(a)) for a in shapes):
-                raise ControllerInputError("shapes: every number must be finite")
+        if shapes is not None and n_shapes and not all(np.all(np.isfinite(a)) for a in shapes):
+            raise ControllerInputError("shapes: every number must be finite")
         cloud_now = self._clouds(clouds)
         n_clouds = 0 if cloud_now is None else len(cloud_now.safety_margins)
         if n_shapes or n_clouds:

@@ -17,8 +17,8 @@ import numpy as np
 from numba import njit
 
 from sidestep.export.result import PlannedPath
-from sidestep.geometry.obstacles import MotionArrays, spheres_at
 from sidestep.geometry.cloud import GridFields
+from sidestep.geometry.obstacles import MotionArrays, spheres_at
 from sidestep.planning.sweep import (
     cloud_clearance,
     levers,
@@ -129,9 +129,7 @@ def _first_contact(
                 cloud_velocities,
             )
             cloud_offsets -= references
-            clearance = min(
-                clearance, cloud_clearance(chain, q[k], grid, cloud_offsets, np.inf)
-            )
+            clearance = min(clearance, cloud_clearance(chain, q[k], grid, cloud_offsets, np.inf))
         least = min(least, clearance)
         if clearance <= 0:
             return k, t[k], q[k].copy(), least

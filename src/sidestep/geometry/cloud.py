@@ -27,10 +27,9 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numba import njit
-
-from sidestep.frozen import KeepsArraysReadOnly
 from numpy.typing import NDArray
 
+from sidestep.frozen import KeepsArraysReadOnly
 from sidestep.limits import MAX_CLOUD_POINTS
 from sidestep.robots.chain import FloatArray, IntArray
 
@@ -91,6 +90,20 @@ class CloudGrid(NamedTuple):
     point_radii: FloatArray
     far: NDArray[np.uint8]
 
+    def as_tuple(self) -> GridFields:
+        """The fields as a plain tuple (numba dispatches those faster than named ones)."""
+        return (
+            self.points,
+            self.point_first,
+            self.cell_start,
+            self.cell_first,
+            self.origins,
+            self.cell_sizes,
+            self.dims,
+            self.point_radii,
+            self.far,
+        )
+
 
 class CloudArrays(NamedTuple):
     """Point clouds at one instant (C clouds): their packed grids and where they are.
@@ -112,7 +125,7 @@ class CloudArrays(NamedTuple):
     def fields(self) -> tuple:  # type: ignore[type-arg]
         """As the kernels take them: the grid's fields as a plain tuple, then the rest."""
         return (
-            tuple(self.grid),
+            self.grid.as_tuple(),
             np.ascontiguousarray(self.offsets, dtype=np.float64),
             np.ascontiguousarray(self.velocities, dtype=np.float64),
             np.ascontiguousarray(self.safety_margins, dtype=np.float64),

@@ -17,9 +17,9 @@ import numpy as np
 from numba import njit
 
 from sidestep.control.law import LawParams, joint_velocity
+from sidestep.geometry.cloud import segment_cloud
 from sidestep.geometry.distance import point_segment_distance
 from sidestep.geometry.obstacles import MotionArrays, SphereArrays, spheres_at
-from sidestep.geometry.cloud import segment_cloud
 from sidestep.geometry.proxies import (
     CloudFields,
     fill_cloud_proxies,
@@ -500,7 +500,17 @@ def run_steps(
         cloud_floor = np.inf
         if has_proxies:
             starts, ends, live, cloud_floor = _shape_proxies(
-                chain, q, t, shape_motions, at_t, cloud_motions, clouds_now, horizon, s, slots, owner
+                chain,
+                q,
+                t,
+                shape_motions,
+                at_t,
+                cloud_motions,
+                clouds_now,
+                horizon,
+                s,
+                slots,
+                owner,
             )
             obstacle_moving = obstacle_moving or moving_cloud_near(
                 starts, ends, chain.body_radii, clouds_now, cloud_ends, t

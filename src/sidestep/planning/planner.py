@@ -410,7 +410,7 @@ def _shape_fields(obstacles: Obstacles) -> tuple[Any, ...]:
         (
             tuple(motions),
             cloud_references(motions),
-            tuple(clouds.grid),
+            clouds.grid.as_tuple(),
             clouds.safety_margins,
             clouds.full_priority_margins,
             obstacles.cloud_motion_ends(),

@@ -56,11 +56,13 @@ def clearances(chain: Chain, q: FloatArray, obstacles: Obstacles, t: float) -> F
         columns.append(_shape_columns(obstacles, starts, ends, t))
     if obstacles.clouds:
         clouds = obstacles.clouds_at(t)
-        columns.append(cloud_distances(starts, ends, tuple(clouds.grid), clouds.offsets))
+        columns.append(cloud_distances(starts, ends, clouds.grid.as_tuple(), clouds.offsets))
     return np.hstack(columns) - chain.collision.radii[:, None]
 
 
-def _shape_columns(obstacles: Obstacles, starts: FloatArray, ends: FloatArray, t: float) -> FloatArray:
+def _shape_columns(
+    obstacles: Obstacles, starts: FloatArray, ends: FloatArray, t: float
+) -> FloatArray:
     """`shape_distances` of the segments to the obstacles' shapes at time t, shape (k, S)."""
     shapes = obstacles.shapes_at(t)
     return shape_distances(
@@ -128,7 +130,7 @@ def shape_distances(
 def sweep_clouds(obstacles: Obstacles) -> tuple[MotionArrays, FloatArray, GridFields]:
     """`sweep_obstacles`'s ``clouds`` argument for the obstacles' point clouds."""
     motions = obstacles.cloud_motion_arrays()
-    return motions, cloud_references(motions), tuple(obstacles.cloud_grid())
+    return motions, cloud_references(motions), obstacles.cloud_grid().as_tuple()
 
 
 def first_collision_between(
@@ -372,7 +374,14 @@ def sweep_obstacles(
     near = _near_shapes(chain, q0, t0, t1, arm, shape_motions, geometry)
     cap = 2.0 * (arm + longest)
     scene = (motions, radii, shape_motions, geometry, near, (cloud_motions, references, grid, cap))
-    buffers = (centers, velocities, shape_centers, shape_velocities, cloud_offsets, cloud_velocities)
+    buffers = (
+        centers,
+        velocities,
+        shape_centers,
+        shape_velocities,
+        cloud_offsets,
+        cloud_velocities,
+    )
     arm_speed = arm / (t1 - t0)
     contact = CONTACT * (reach + np.sum(offsets))
     t, clearance = t0, clearance0

@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from sidestep.geometry.obstacles import Sphere
 from sidestep.geometry.cloud import segment_cloud
+from sidestep.geometry.obstacles import Sphere
 from sidestep.geometry.shape_distance import segment_shape
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments, clearances
@@ -218,7 +218,13 @@ def closest_approach(problem: Problem, trajectory: Trajectory) -> Approach | Non
         c = sphere - len(spheres) - len(problem.obstacles.shapes)
         centre, radius = np.empty(3), 0.0
         segment_cloud(
-            tuple(clouds.grid), c, starts[capsule], ends[capsule], clouds.offsets[c], np.inf, centre
+            clouds.grid.as_tuple(),
+            c,
+            starts[capsule],
+            ends[capsule],
+            clouds.offsets[c],
+            np.inf,
+            centre,
         )
         length2 = float(along @ along)
         f = 0.0 if length2 == 0 else float(np.clip((centre - start) @ along / length2, 0.0, 1.0))
