@@ -2,7 +2,8 @@
 
 The arm's collision geometry is recomputed from the joint trajectory by Pinocchio (its own URDF
 parser, kinematics and collision placements; a rail is Pinocchio's prismatic root joint), and
-its distances to boxes and planes by coal, so a bug in sidestep's loader, kernels or shape
+its distances to boxes and planes by coal (to point clouds by NumPy over every point, the
+nearest confirmed by coal), so a bug in sidestep's loader, kernels or shape
 distances cannot hide a collision. Joint positions are checked against
 the limits in the URDF file itself.
 """
@@ -93,18 +94,46 @@ def coal_shape_clearance(
             scene.append((coal.Halfspace(shape.normal, offset), coal.Transform3s()))
     least = np.inf
     for a, b, radius in zip(starts, ends, radii, strict=True):
-        length = float(np.linalg.norm(b - a))
-        axis = (b - a) / length if length > 0 else np.array([0.0, 0.0, 1.0])
-        helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        x = np.cross(helper, axis)
-        x /= np.linalg.norm(x)
-        frame = np.column_stack([x, np.cross(axis, x), axis])
-        capsule = coal.Capsule(float(radius), length)
-        pose = coal.Transform3s(frame, 0.5 * (a + b))
+        capsule, pose = coal_capsule(a, b, float(radius))
         for shape, shape_pose in scene:
             result = coal.DistanceResult()
             least = min(least, coal.distance(capsule, pose, shape, shape_pose, request, result))
     return float(least)
+
+
+def coal_cloud_clearance(
+    starts: np.ndarray, ends: np.ndarray, radii: np.ndarray, obstacles: Obstacles, t: float
+) -> float:
+    """The least distance from the capsules to the point clouds at time t: every point's
+    distance to every capsule's axis by NumPy (not sidestep's tree or grid), each capsule's
+    three nearest points measured again by coal as capsule x sphere (a point's ball; radius
+    1e-9 for bare points)."""
+    coal = pytest.importorskip("coal")
+    request = coal.DistanceRequest()
+    least = np.inf
+    for cloud in obstacles.clouds:
+        points = cloud.at(t)
+        distances = segment_point_distances(starts, ends, points)
+        ball = coal.Sphere(max(float(cloud.radius), 1e-9))
+        for i, (a, b, radius) in enumerate(zip(starts, ends, radii, strict=True)):
+            capsule, pose = coal_capsule(a, b, float(radius))
+            for row in np.argsort(distances[i])[:3]:
+                result = coal.DistanceResult()
+                at = coal.Transform3s(np.eye(3), points[row])
+                least = min(least, coal.distance(capsule, pose, ball, at, request, result))
+    return float(least)
+
+
+def coal_capsule(a: np.ndarray, b: np.ndarray, radius: float):  # type: ignore[no-untyped-def]
+    """coal's capsule along a-b (its axis is its frame's z) and its pose."""
+    coal = pytest.importorskip("coal")
+    length = float(np.linalg.norm(b - a))
+    axis = (b - a) / length if length > 0 else np.array([0.0, 0.0, 1.0])
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, axis)
+    x /= np.linalg.norm(x)
+    frame = np.column_stack([x, np.cross(axis, x), axis])
+    return coal.Capsule(radius, length), coal.Transform3s(frame, 0.5 * (a + b))
 
 
 @pytest.fixture(scope="module", params=ROBOTS)
@@ -143,6 +172,8 @@ def test_positive_clearance_everywhere_by_pinocchio(planned) -> None:  # type: i
             worst = min(worst, float(clearance.min(initial=np.inf)))
             if obstacles.shapes:
                 worst = min(worst, coal_shape_clearance(starts, ends, radii, obstacles, float(t)))
+            if obstacles.clouds:
+                worst = min(worst, coal_cloud_clearance(starts, ends, radii, obstacles, float(t)))
     assert worst > 0.0, (name, worst)
     # sidestep's own record agrees with the independent check to the resolution of the samples
     assert trajectory.min_clearance.min() >= worst - 5e-3
