@@ -158,10 +158,15 @@ def test_each_capsule_s_proxy_is_its_nearest_cloud_point() -> None:
     augmented, owner = with_proxies(chain.arrays(), q, empty, None, 0.0, cloud_arrays([cloud]))
     starts, ends = capsule_segments(chain, q)
     radii = chain.collision.radii
-    truth = np.array([_brute(points, a, b).min() - 0.004 for a, b in zip(starts, ends, strict=True)])
+    truth = np.array(
+        [_brute(points, a, b).min() - 0.004 for a, b in zip(starts, ends, strict=True)]
+    )
     within = truth < REACH * 0.06 + radii
     seen = np.array(
-        [_brute(augmented.centers, a, b).min() if len(owner) else np.inf for a, b in zip(starts, ends, strict=True)]
+        [
+            _brute(augmented.centers, a, b).min() if len(owner) else np.inf
+            for a, b in zip(starts, ends, strict=True)
+        ]
     )
     assert np.all(owner == 0)
     assert within.any()
