@@ -33,6 +33,7 @@ from sidestep.errors import (
 )
 from sidestep.export.timed import RecheckError
 from sidestep.export.timing import TimingError
+from sidestep.geometry.cloud import CloudArrays, PointCloud
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere, SphereArrays
 from sidestep.geometry.rings import sphere_ring
 from sidestep.geometry.shapes import Box, Plane, ShapeArrays
@@ -73,6 +74,7 @@ __all__ = [
     "Bodies",
     "Box",
     "Chain",
+    "CloudArrays",
     "Controller",
     "ControllerInputError",
     "ExtraUnavailableError",
@@ -83,6 +85,7 @@ __all__ = [
     "OutputError",
     "OutputWarning",
     "Plane",
+    "PointCloud",
     "Problem",
     "Rail",
     "RecheckError",
