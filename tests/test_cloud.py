@@ -36,7 +36,12 @@ from sidestep.geometry.shapes import normal_frame
 from sidestep.limits import MAX_CLOUD_POINTS
 from sidestep.outputs import obstacles_record
 from sidestep.planning.planner import plan, plan_stepwise
-from sidestep.planning.sweep import capsule_segments, clearances, first_collision_between
+from sidestep.planning.sweep import (
+    capsule_segments,
+    clearances,
+    cloud_distances,
+    first_collision_between,
+)
 from sidestep.robots.models import panda
 from sidestep.scenario import Scenario, load_scenario, read_document
 
@@ -80,6 +85,23 @@ def test_grid_nearest_point_matches_brute_force(points, a, b, margin, limit) -> 
         assert _brute(cloud.points[row : row + 1], a, b)[0] == pytest.approx(distance, abs=1e-12)
     else:  # nothing nearer than the limit: nothing found
         assert row == -1 and distance == np.inf
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(point, point, st.integers(0, 2**32 - 1))
+def test_dense_cells_and_packed_clouds_match_brute_force(a, b, seed) -> None:  # type: ignore[no-untyped-def]
+    """Two clouds packed in one `Obstacles`: a dense one (thousands of points per cell, cut into
+    sub-cells) and a sparse one; every capsule's distance to each equals the brute force."""
+    rng = np.random.default_rng(seed)
+    dense = rng.normal(0.0, 0.05, (5000, 3))
+    sparse = rng.uniform(-1.0, 1.0, (50, 3))
+    clouds = (PointCloud(dense, safety_margin=0.3), PointCloud(sparse, 0.05, radius=0.01))
+    assert (clouds[0].grid.dense >= 0).any() and clouds[0].grid.subs[0] > 1
+    obstacles = Obstacles((), (), clouds)
+    now = obstacles.clouds_at(0.0)
+    found = cloud_distances(a[None], b[None], now.grid.as_tuple(), now.offsets)[0]
+    assert found[0] == pytest.approx(_brute(dense, a, b).min(), abs=1e-12)
+    assert found[1] == pytest.approx(max(_brute(sparse, a, b).min() - 0.01, 0.0), abs=1e-12)
 
 
 @settings(max_examples=100, deadline=None, derandomize=True)

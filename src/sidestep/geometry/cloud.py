@@ -44,6 +44,16 @@ MIN_CELLS = 4096
 #: The default cell edge, as a share of the cloud's safety margin (benchmarks/results/
 #: cloud_step.md: smaller cells scan fewer points, larger ones visit fewer cells).
 CELL_SHARE = 0.5
+#: A cell holding more than this many points is cut into sub-cells (s^3 of them), each scanned
+#: only where its own lower bound is below the best distance so far (a dense cloud, e.g. 100,000
+#: points on a small object, puts thousands of points in a cell a margin wide).
+DENSE = 48
+#: The sub-cells per axis s of a cloud's dense cells: about sqrt(m / `SUB_POINTS`) for m
+#: points in its median dense cell (a surface's points spread over s^2 of the s^3 sub-cells),
+#: within `MIN_SUB`..`MAX_SUB`.
+SUB_POINTS = 2
+MIN_SUB = 2
+MAX_SUB = 8
 
 
 #: `CloudGrid`'s fields as a plain tuple (what the kernels take).
@@ -57,6 +67,9 @@ GridFields = tuple[
     IntArray,
     FloatArray,
     NDArray[np.uint8],
+    IntArray,
+    IntArray,
+    IntArray,
 ]
 
 
@@ -78,6 +91,11 @@ class CloudGrid(NamedTuple):
         point_radii: shape (C,), every point's ball radius (>= 0).
         far: uint8, packed as ``cell_start``: each cell's `far_field` (how many cells from the
             nearest occupied one).
+        dense: int64, packed as ``cell_start``: for a cell of more than `DENSE` points, the
+            row of ``sub_start`` where its s^3 sub-cells' table starts (their points sorted by
+            sub-cell, x slowest), else -1.
+        sub_start: int64, the dense cells' sub-cell tables, s^3 + 1 absolute point rows each.
+        subs: shape (C,), int64, each cloud's s (sub-cells per axis of a dense cell).
     """
 
     points: FloatArray
@@ -89,6 +107,9 @@ class CloudGrid(NamedTuple):
     dims: IntArray
     point_radii: FloatArray
     far: NDArray[np.uint8]
+    dense: IntArray
+    sub_start: IntArray
+    subs: IntArray
 
     def as_tuple(self) -> GridFields:
         """The fields as a plain tuple (numba dispatches those faster than named ones)."""
@@ -102,6 +123,9 @@ class CloudGrid(NamedTuple):
             self.dims,
             self.point_radii,
             self.far,
+            self.dense,
+            self.sub_start,
+            self.subs,
         )
 
 
@@ -203,6 +227,96 @@ def build_grid(
         fill[index[p]] += 1
         out[row] = points[p]
     return out, table
+
+
+@njit(cache=True)
+def subdivide(
+    points: FloatArray, table: IntArray, origin: FloatArray, cell: float, dims: IntArray, sub: int
+) -> tuple[IntArray, IntArray]:
+    """Sort the points of every cell holding more than `DENSE` of them by ``sub``^3 sub-cell,
+    in place (x slowest), and return ``dense`` (per cell, its sub-table's first row or -1;
+    shape (cells + 1,)) and ``sub_start`` (the sub-tables, ``sub``^3 + 1 rows each)."""
+    cells = dims[0] * dims[1] * dims[2]
+    subs = sub * sub * sub
+    dense = np.full(cells + 1, -1, dtype=np.int64)
+    count = 0
+    for k in range(cells):
+        if table[k + 1] - table[k] > DENSE:
+            dense[k] = count * (subs + 1)
+            count += 1
+    sub_start = np.empty(count * (subs + 1), dtype=np.int64)
+    step = cell / sub
+    for k in range(cells):
+        if dense[k] < 0:
+            continue
+        start, stop = table[k], table[k + 1]
+        corner = np.empty(3)
+        rest = k
+        for r in range(2, -1, -1):
+            corner[r] = origin[r] + (rest % dims[r]) * cell
+            rest //= dims[r]
+        index = np.empty(stop - start, dtype=np.int64)
+        counts = np.zeros(subs + 1, dtype=np.int64)
+        for p in range(start, stop):
+            key = 0
+            for r in range(3):
+                i = min(max(int((points[p, r] - corner[r]) / step), 0), sub - 1)
+                key = key * sub + i
+            index[p - start] = key
+            counts[key + 1] += 1
+        for s in range(subs):
+            counts[s + 1] += counts[s]
+        block = points[start:stop].copy()
+        fill = counts[:subs].copy()
+        for p in range(stop - start):
+            points[start + fill[index[p]]] = block[p]
+            fill[index[p]] += 1
+        for s in range(subs + 1):
+            sub_start[dense[k] + s] = start + counts[s]
+    return dense, sub_start
+
+
+@njit(cache=True)
+def _scan_cell(
+    grid: GridFields,
+    c: int,
+    cell: int,
+    a: FloatArray,
+    ab: FloatArray,
+    ab2: float,
+    best2: float,
+    best: int,
+) -> tuple[float, int]:
+    """`_scan` of cell ``cell`` (its index in ``cell_start``) of cloud c; a dense cell's
+    sub-cells one by one, each skipped whose centre lies farther than the best distance so far
+    plus its half diagonal."""
+    points, cell_start, dense, sub_start = grid[0], grid[2], grid[9], grid[10]
+    sub = grid[11][c]
+    if dense[cell] < 0:
+        return _scan(points, cell_start[cell], cell_start[cell + 1], a, ab, ab2, best2, best)
+    origins, h, dims = grid[4], grid[5][c], grid[6]
+    local = cell - grid[3][c]
+    kz = local % dims[c, 2]
+    ky = (local // dims[c, 2]) % dims[c, 1]
+    kx = local // (dims[c, 2] * dims[c, 1])
+    step = h / sub
+    half_diagonal = 0.5 * np.sqrt(3.0) * step
+    row = dense[cell]
+    for i in range(sub):
+        x = origins[c, 0] + kx * h + (i + 0.5) * step
+        for j in range(sub):
+            y = origins[c, 1] + ky * h + (j + 0.5) * step
+            for k in range(sub):
+                start, stop = sub_start[row], sub_start[row + 1]
+                row += 1
+                if start == stop:
+                    continue
+                z = origins[c, 2] + kz * h + (k + 0.5) * step
+                reach = np.sqrt(best2) + half_diagonal
+                if _center_distance2(a, ab, ab2, x, y, z) >= reach * reach:
+                    continue
+                best2, best = _scan(points, start, stop, a, ab, ab2, best2, best)
+    return best2, best
 
 
 @njit(cache=True)
@@ -460,7 +574,7 @@ def nearest_point(
         distance: from the point's centre to the segment (inf if none is nearer than limit).
         row: the point's row in ``grid.points`` (-1 if none).
     """
-    points, cell_start, cell_first, origins, far = grid[0], grid[2], grid[3], grid[4], grid[8]
+    cell_first, origins, far = grid[3], grid[4], grid[8]
     h = grid[5][c]
     ny, nz = grid[6][c, 1], grid[6][c, 2]
     if cell_first[c + 1] - cell_first[c] < 2:
@@ -483,7 +597,7 @@ def nearest_point(
     if first < 0:
         return np.inf, -1
     best2 = limit * limit if np.isfinite(limit) else np.inf
-    best2, best = _scan(points, cell_start[first], cell_start[first + 1], a, ab, ab2, best2, -1)
+    best2, best = _scan_cell(grid, c, first, a, ab, ab2, best2, -1)
     reach = np.sqrt(best2) + half_diagonal
     i0, i1, j0, j1 = _columns(grid, c, a, b, reach)
     for i in range(i0, i1 + 1):
@@ -506,9 +620,7 @@ def nearest_point(
                 d2 = _center_distance2(a, ab, ab2, x, y, origins[c, 2] + (k - 0.5) * h)
                 reach = np.sqrt(best2) + half_diagonal
                 if d2 < reach * reach:
-                    best2, best = _scan(
-                        points, cell_start[cell], cell_start[cell + 1], a, ab, ab2, best2, best
-                    )
+                    best2, best = _scan_cell(grid, c, cell, a, ab, ab2, best2, best)
     if best < 0:
         return np.inf, -1
     return np.sqrt(best2), best
@@ -571,21 +683,32 @@ def pack_grids(clouds: Sequence[PointCloud]) -> CloudGrid:
     if len(clouds) == 1:
         return clouds[0].grid
     grids = [cloud.grid for cloud in clouds]
-    sizes = [len(g.points) for g in grids]
-    tables = [len(g.cell_start) for g in grids]
-    offsets = np.cumsum([0, *sizes])[:-1]
+
+    def joined(arrays: list[np.ndarray], empty: np.ndarray) -> np.ndarray:
+        return np.concatenate(arrays) if arrays else empty
+
+    def starts(lengths: list[int]) -> np.ndarray:
+        return np.cumsum([0, *lengths]).astype(np.int64)
+
+    points = starts([len(g.points) for g in grids])
+    subs = starts([len(g.sub_start) for g in grids])
+    ints = np.empty(0, dtype=np.int64)
     packed = CloudGrid(
-        np.concatenate([g.points for g in grids]) if grids else np.empty((0, 3)),
-        np.cumsum([0, *sizes]).astype(np.int64),
-        np.concatenate([g.cell_start + o for g, o in zip(grids, offsets, strict=True)])
-        if grids
-        else np.empty(0, dtype=np.int64),
-        np.cumsum([0, *tables]).astype(np.int64),
-        np.concatenate([g.origins for g in grids]) if grids else np.empty((0, 3)),
-        np.concatenate([g.cell_sizes for g in grids]) if grids else np.empty(0),
-        np.concatenate([g.dims for g in grids]) if grids else np.empty((0, 3), dtype=np.int64),
-        np.concatenate([g.point_radii for g in grids]) if grids else np.empty(0),
-        np.concatenate([g.far for g in grids]) if grids else np.empty(0, dtype=np.uint8),
+        joined([g.points for g in grids], np.empty((0, 3))),
+        points,
+        joined([g.cell_start + o for g, o in zip(grids, points, strict=False)], ints),
+        starts([len(g.cell_start) for g in grids]),
+        joined([g.origins for g in grids], np.empty((0, 3))),
+        joined([g.cell_sizes for g in grids], np.empty(0)),
+        joined([g.dims for g in grids], np.empty((0, 3), dtype=np.int64)),
+        joined([g.point_radii for g in grids], np.empty(0)),
+        joined([g.far for g in grids], np.empty(0, dtype=np.uint8)),
+        joined(
+            [np.where(g.dense >= 0, g.dense + o, -1) for g, o in zip(grids, subs, strict=False)],
+            ints,
+        ),
+        joined([g.sub_start + o for g, o in zip(grids, points, strict=False)], ints),
+        joined([g.subs for g in grids], ints),
     )
     return CloudGrid._make(_frozen(np.ascontiguousarray(a)) for a in packed)
 
@@ -653,6 +776,12 @@ class PointCloud(KeepsArraysReadOnly):
             raise ValueError("cell must be > 0")
         cell, dims = grid_dims(lower, upper, cell, len(points))
         ordered, table = build_grid(points, lower, cell, dims)
+        counts = np.diff(table)
+        crowded = counts[counts > DENSE]
+        sub = MIN_SUB
+        if len(crowded):
+            sub = int(np.clip(np.sqrt(np.median(crowded) / SUB_POINTS), MIN_SUB, MAX_SUB))
+        dense, sub_start = subdivide(ordered, table, lower, cell, dims, sub)
         grid = CloudGrid(
             ordered,
             np.array([0, len(points)], dtype=np.int64),
@@ -663,6 +792,9 @@ class PointCloud(KeepsArraysReadOnly):
             dims.reshape(1, 3),
             np.array([float(self.radius)]),
             far_field(table, dims),
+            dense,
+            sub_start,
+            np.array([sub], dtype=np.int64),
         )
         object.__setattr__(self, "grid", CloudGrid._make(_frozen(a) for a in grid))
         object.__setattr__(self, "points", self.grid.points)

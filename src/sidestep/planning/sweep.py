@@ -302,6 +302,9 @@ def sweep_step(
         np.empty((0, 3), dtype=np.int64),
         np.empty(0),
         np.empty(0, dtype=np.uint8),
+        np.empty(0, dtype=np.int64),
+        np.empty(0, dtype=np.int64),
+        np.empty(0, dtype=np.int64),
     )
     no_clouds = (no_shapes, np.empty((0, 3)), no_grid)
     return sweep_obstacles(
