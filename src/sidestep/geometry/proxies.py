@@ -102,6 +102,21 @@ CloudFields = tuple[GridFields, FloatArray, FloatArray, FloatArray, FloatArray]
 
 
 @njit(cache=True)
+def _written(centers: FloatArray, first: int, row: int, owner: IntArray, shape: int) -> bool:
+    """Whether the centre in row ``row`` equals that of a proxy of ``shape`` written since row
+    ``first``."""
+    for k in range(first, row):
+        if (
+            owner[k - first] == shape
+            and centers[k, 0] == centers[row, 0]
+            and centers[k, 1] == centers[row, 1]
+            and centers[k, 2] == centers[row, 2]
+        ):
+            return True
+    return False
+
+
+@njit(cache=True)
 def fill_cloud_proxies(
     starts: FloatArray,
     ends: FloatArray,
@@ -120,6 +135,9 @@ def fill_cloud_proxies(
     while nearer than `REACH` safety margins plus the capsule's radius plus the cloud's travel
     in ``horizon`` seconds; written from row ``first`` on, each with owner ``owner_base + c``
     (the shapes come first).
+
+    A point already written for the same cloud (the nearest point of several capsules, bare
+    points) is not written again: every capsule sees it once, at its own distance.
 
     Returns:
         count: how many proxies were written.
@@ -141,7 +159,7 @@ def fill_cloud_proxies(
             d = segment_cloud(grid, c, a, e, offsets[c], limit, out_centers[row])
             if b < n_bodies:
                 floor = min(floor, min(d, limit) - radius)
-            if d >= limit:
+            if d >= limit or _written(out_centers, first, row, owner, owner_base + c):
                 continue
             out_velocities[row] = velocities[c]
             out_safety[row] = margins[c]
