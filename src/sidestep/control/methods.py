@@ -510,6 +510,9 @@ class Controller:
         self._law_tuple = tuple(self._law)
         self._law_state = initial_law_state(chain.n_joints)
         self._no_bias = np.zeros(chain.n_joints)
+        # each capsule's nearest point of each cloud at the last cycle: where the grid's query
+        # starts (any point will do: a new cloud's rows are as good a start as any)
+        self._cloud_hints = np.full((len(chain.collision.radii) + 1, 0), -1, dtype=np.int64)
 
     @staticmethod
     def _finite_at_least_zero(value: object) -> bool:
@@ -522,8 +525,10 @@ class Controller:
     def reset(self) -> None:
         """Forget the state kept between cycles: the way round the obstacles the tip was taking,
         and the last velocity (the acceleration limits' reference: the arm is taken to be at
-        rest, as at the first cycle)."""
+        rest, as at the first cycle); and each capsule's nearest cloud point (only where the
+        clouds' queries start: it never changes a result but in a tie)."""
         self._law_state[:] = initial_law_state(self.chain.n_joints)
+        self._cloud_hints[:] = -1
 
     def spheres(
         self, spheres: FloatArray | list[list[float]], velocities: FloatArray | None = None
@@ -629,8 +634,18 @@ class Controller:
         n_clouds = 0 if cloud_now is None else len(cloud_now.safety_margins)
         if n_shapes or n_clouds:
             horizon = self._law.lookahead + self._law.period
+            if self._cloud_hints.shape[1] != n_clouds:
+                self._cloud_hints = np.full(
+                    (len(self.chain.collision.radii) + 1, n_clouds), -1, dtype=np.int64
+                )
             augmented, owner = with_proxies(
-                self._arrays, q, SphereArrays(*arrays), shapes, horizon, cloud_now
+                self._arrays,
+                q,
+                SphereArrays(*arrays),
+                shapes,
+                horizon,
+                cloud_now,
+                self._cloud_hints,
             )
             arrays = tuple(augmented)
         out = joint_velocity_from_tuples(

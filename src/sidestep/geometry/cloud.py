@@ -548,11 +548,7 @@ def segment_floor(grid: GridFields, c: int, a: FloatArray, b: FloatArray) -> flo
 
 @njit(cache=True)
 def nearest_point(
-    grid: GridFields,
-    c: int,
-    a: FloatArray,
-    b: FloatArray,
-    limit: float,
+    grid: GridFields, c: int, a: FloatArray, b: FloatArray, limit: float, hint: int = -1
 ) -> tuple[float, int]:
     """The point of cloud c nearest the segment a-b (both in the cloud's own frame), if one is
     nearer than ``limit`` (centre distance; inf for no bound).
@@ -562,13 +558,16 @@ def nearest_point(
     scanned; then every other occupied cell whose centre lies within the best distance so far
     plus a cell's half diagonal (column by column, `_column`): no nearer point can lie
     elsewhere. The cells visited are those within about the nearest distance of the segment,
-    whatever the limit.
+    whatever the limit. A ``hint``, any point of the cloud (e.g. the last cycle's nearest: the
+    arm moves little between cycles), nearer than the limit starts the second pass at its
+    distance and skips the first.
 
     Args:
         grid: the `CloudGrid`'s fields.
         c: the cloud's index.
         a, b: the segment's ends, shape (3,) (a == b: a point).
         limit: only points nearer than this count, >= 0.
+        hint: a row of ``grid.points``, or -1 for none (a row outside cloud c is ignored).
 
     Returns:
         distance: from the point's centre to the segment (inf if none is nearer than limit).
@@ -584,20 +583,26 @@ def nearest_point(
     for r in range(3):
         ab[r] = b[r] - a[r]
     ab2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]
-    floor = segment_floor(grid, c, a, b)
-    if floor >= limit:
-        return np.inf, -1
-    first, radius = -1, max(h, floor)
-    while True:
-        radius = min(radius, limit)
-        first = _nearest_cell(grid, c, a, b, ab, radius + half_diagonal)
-        if first >= 0 or radius >= limit:
-            break
-        radius *= 2.0
-    if first < 0:
-        return np.inf, -1
-    best2 = limit * limit if np.isfinite(limit) else np.inf
-    best2, best = _scan_cell(grid, c, first, a, ab, ab2, best2, -1)
+    best2, best, first = limit * limit if np.isfinite(limit) else np.inf, -1, -1
+    if grid[1][c] <= hint < grid[1][c + 1]:
+        points = grid[0]
+        guess = _center_distance2(a, ab, ab2, points[hint, 0], points[hint, 1], points[hint, 2])
+        if guess < best2:
+            best2, best = guess, hint
+    if best < 0:
+        floor = segment_floor(grid, c, a, b)
+        if floor >= limit:
+            return np.inf, -1
+        radius = max(h, floor)
+        while True:
+            radius = min(radius, limit)
+            first = _nearest_cell(grid, c, a, b, ab, radius + half_diagonal)
+            if first >= 0 or radius >= limit:
+                break
+            radius *= 2.0
+        if first < 0:
+            return np.inf, -1
+        best2, best = _scan_cell(grid, c, first, a, ab, ab2, best2, -1)
     reach = np.sqrt(best2) + half_diagonal
     i0, i1, j0, j1 = _columns(grid, c, a, b, reach)
     for i in range(i0, i1 + 1):
@@ -635,10 +640,12 @@ def segment_cloud(
     offset: FloatArray,
     limit: float,
     on_cloud: FloatArray,
-) -> float:
+    hint: int = -1,
+) -> tuple[float, int]:
     """Distance from the segment a-b (world) to cloud c's balls when below ``limit``, else inf:
     the nearest point's centre distance less the point radius (0 when the segment enters a
-    ball), found through the grid (`nearest_point`).
+    ball), found through the grid (`nearest_point`, with its ``hint``), and the point's row
+    (-1 if none).
 
     Args:
         offset: how far the cloud has moved from its own frame, shape (3,), world.
@@ -654,9 +661,9 @@ def segment_cloud(
     for r in range(3):
         a_local[r] = a[r] - offset[r]
         b_local[r] = b[r] - offset[r]
-    d, row = nearest_point(grid, c, a_local, b_local, limit + radius)
+    d, row = nearest_point(grid, c, a_local, b_local, limit + radius, hint)
     if row < 0:
-        return np.inf
+        return np.inf, -1
     ab2 = 0.0
     along = 0.0
     for r in range(3):
@@ -670,7 +677,7 @@ def segment_cloud(
             on_cloud[r] = center + radius * (on_segment - center) / d
         else:
             on_cloud[r] = on_segment
-    return max(d - radius, 0.0)
+    return max(d - radius, 0.0), row
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:

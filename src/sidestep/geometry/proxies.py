@@ -129,12 +129,15 @@ def fill_cloud_proxies(
     out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
     owner: IntArray,
     owner_base: int,
+    hints: IntArray,
 ) -> tuple[int, float]:
     """`fill_proxies` for point clouds: for capsule b (then the tip) and cloud c, the point of
     the cloud's balls closest to the segment (`sidestep.geometry.cloud.segment_cloud`), kept
     while nearer than `REACH` safety margins plus the capsule's radius plus the cloud's travel
     in ``horizon`` seconds; written from row ``first`` on, each with owner ``owner_base + c``
-    (the shapes come first).
+    (the shapes come first). ``hints``, shape (k + 1, C), int64: each capsule's nearest point
+    of each cloud at the last call (-1: none), a start for the grid's query
+    (`sidestep.geometry.cloud.nearest_point`), updated in place.
 
     A point already written for the same cloud (the nearest point of several capsules, bare
     points) is not written again: every capsule sees it once, at its own distance.
@@ -156,7 +159,10 @@ def fill_cloud_proxies(
         for c in range(margins.shape[0]):
             speed = np.sqrt(np.sum(velocities[c] ** 2))
             limit = REACH * margins[c] + radius + speed * horizon
-            d = segment_cloud(grid, c, a, e, offsets[c], limit, out_centers[row])
+            d, found = segment_cloud(
+                grid, c, a, e, offsets[c], limit, out_centers[row], hints[b, c]
+            )
+            hints[b, c] = found
             if b < n_bodies:
                 floor = min(floor, min(d, limit) - radius)
             if d >= limit or _written(out_centers, first, row, owner, owner_base + c):
@@ -186,6 +192,7 @@ def _with_proxies(
     shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
     clouds: CloudFields,
     horizon: float,
+    hints: IntArray,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, IntArray]:
     """`with_proxies` over arrays: the five sphere arrays with the proxies appended, and each
     proxy's shape (the clouds counted after the shapes)."""
@@ -218,6 +225,7 @@ def _with_proxies(
         out,
         owner[count:],
         n_shapes,
+        hints,
     )[0]
     n = s + count
     all_radii = np.zeros(n)
@@ -258,11 +266,13 @@ def with_proxies(
     shapes: ShapeArrays | None,
     horizon: float = 0.0,
     clouds: CloudArrays | None = None,
+    hints: IntArray | None = None,
 ) -> tuple[SphereArrays, IntArray]:
     """The spheres followed by the shapes' and the clouds' proxies near the arm at q (fresh
     arrays), and the shape each proxy stands for (for `owner_of_proxies`; cloud c counts as
     shape ``S + c``); the spheres alone, unchanged, without shapes or clouds. ``horizon``: the
-    law's look-ahead and period, s (`fill_proxies`)."""
+    law's look-ahead and period, s (`fill_proxies`); ``hints``: `fill_cloud_proxies`' (shape
+    (k + 1, C), updated in place; None: none kept)."""
     n_shapes = 0 if shapes is None else len(shapes.kinds)
     n_clouds = 0 if clouds is None else len(clouds.safety_margins)
     if n_shapes == 0 and n_clouds == 0:
@@ -286,5 +296,8 @@ def with_proxies(
         _shape_fields(shapes),
         clouds.fields(),
         float(horizon),
+        np.full((chain.body_links.shape[0] + 1, n_clouds), -1, dtype=np.int64)
+        if hints is None
+        else hints,
     )
     return SphereArrays(centers, velocities, radii, safety, full), owner

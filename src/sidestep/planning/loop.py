@@ -201,7 +201,7 @@ def moving_cloud_near(
             continue
         for b in range(starts.shape[0]):
             limit = 2.0 * margins[c] + body_radii[b]
-            if segment_cloud(grid, c, starts[b], ends[b], offsets[c], limit, on_cloud) < limit:
+            if segment_cloud(grid, c, starts[b], ends[b], offsets[c], limit, on_cloud)[0] < limit:
                 return True
     return False
 
@@ -322,13 +322,15 @@ def _shape_proxies(
     first: int,
     out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
     owner: IntArray,
+    hints: IntArray,
 ) -> tuple[FloatArray, FloatArray, int, float]:
     """The shapes and clouds moved to time t (into ``shapes``' centres and velocities, each
     (S, 3), and ``clouds``' offsets and velocities, each (C, 3)) and their proxies near the arm
     at q written from row ``first`` of ``out`` (`sidestep.geometry.proxies.fill_proxies`, then
     `fill_cloud_proxies`); returns the capsules' world segments at q, how many proxies were
     written and a lower bound of the capsules' clearance to the clouds (inf without clouds).
-    ``cloud_motions``: the clouds' motions and each one's first point."""
+    ``cloud_motions``: the clouds' motions and each one's first point; ``hints``: the capsules'
+    last nearest points (`fill_cloud_proxies`), updated."""
     centers, velocities = shapes[1], shapes[2]
     spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
     rotations_q, origins, _ = joint_poses(chain, q)
@@ -352,6 +354,7 @@ def _shape_proxies(
             out,
             owner[count:],
             shapes[0].shape[0],
+            hints,
         )
         count += more
     return starts, ends, count, floor
@@ -473,6 +476,7 @@ def run_steps(
         cloud_full,
     )
     sweep_clouds = (cloud_motions[0], references, grid)
+    hints = np.full((chain.body_links.shape[0] + 1, n_clouds), -1, dtype=np.int64)
     horizon = law.lookahead + law.period
     waypoint = np.zeros(3)
     target = state[TARGET]
@@ -511,6 +515,7 @@ def run_steps(
                 s,
                 slots,
                 owner,
+                hints,
             )
             obstacle_moving = obstacle_moving or moving_cloud_near(
                 starts, ends, chain.body_radii, clouds_now, cloud_ends, t
@@ -591,6 +596,7 @@ def run_steps(
                         s,
                         slots,
                         owner,
+                        hints,
                     )[2]
                     out = _law_with_proxies(
                         chain,

@@ -82,7 +82,7 @@ def cloud_distances(
     on_cloud = np.empty(3)
     for b in range(starts.shape[0]):
         for c in range(count):
-            out[b, c] = segment_cloud(grid, c, starts[b], ends[b], offsets[c], np.inf, on_cloud)
+            out[b, c] = segment_cloud(grid, c, starts[b], ends[b], offsets[c], np.inf, on_cloud)[0]
     return out
 
 
@@ -100,7 +100,7 @@ def cloud_clearance(
         radius = chain.body_radii[b]
         for c in range(offsets.shape[0]):
             limit = least + radius
-            d = segment_cloud(grid, c, starts[b], ends[b], offsets[c], limit, on_cloud)
+            d = segment_cloud(grid, c, starts[b], ends[b], offsets[c], limit, on_cloud)[0]
             if d < limit:
                 least = d - radius
     return least
