@@ -78,6 +78,9 @@ def clouds(draw: st.DrawFn) -> np.ndarray:
 def test_grid_nearest_point_matches_brute_force(points, a, b, margin, limit) -> None:  # type: ignore[no-untyped-def]
     cloud = PointCloud(points, safety_margin=margin)
     distance, row = nearest_point(cloud.grid.as_tuple(), 0, a, b, limit)
+    # a hint (any row, in the cloud or not) changes nothing
+    for hint in (0, len(points) // 2, len(points) - 1, len(points) + 5):
+        assert nearest_point(cloud.grid.as_tuple(), 0, a, b, limit, hint) == (distance, row)
     every = _brute(cloud.points, a, b)
     if every.min() < limit:
         assert row >= 0
@@ -143,7 +146,7 @@ def _coal_capsule(a: np.ndarray, b: np.ndarray, radius: float) -> tuple[coal.Cap
 def test_capsule_cloud_distance_matches_coal(points, a, b, radius, ball, offset) -> None:  # type: ignore[no-untyped-def]
     cloud = PointCloud(points, safety_margin=0.1, radius=ball)
     on_cloud = np.empty(3)
-    distance = segment_cloud(cloud.grid.as_tuple(), 0, a, b, offset, np.inf, on_cloud)
+    distance, _ = segment_cloud(cloud.grid.as_tuple(), 0, a, b, offset, np.inf, on_cloud)
     capsule, pose = _coal_capsule(a, b, radius)
     request = coal.DistanceRequest()
     request.enable_signed_distance = True
