@@ -320,7 +320,7 @@ class CloudSpec(_Margins):
     (default 0). Zones are margins from the balls' surfaces. ``motion`` moves the whole cloud
     without turning: its ``to`` and ``points[].center`` are displacements from where the points
     are given (the cloud starts at displacement 0). ``cell``: the voxel grid's cell edge
-    (default: half the safety margin)."""
+    (default: half the safety margin; `sidestep.geometry.cloud.PointCloud`)."""
 
     file: Annotated[str, Field(min_length=1, max_length=4096)] | None = None
     points: Annotated[list[Vector], Field(min_length=1)] | None = None

@@ -2,17 +2,20 @@
 
 A point cloud is N points (a depth camera's, a scan's), each a ball of one radius >= 0, with
 zones as margins from the balls' surfaces (as a box's). It moves as a box does (a `Motion` of
-its first point's offset, without turning), so its points are put into a **uniform voxel grid**
-once, in the cloud's own frame, and every query moves the query segment instead of the points.
+its displacement, without turning), so its points are put into a **uniform voxel grid** once,
+in the cloud's own frame, and every query moves the query segment instead of the points.
 
 The grid is a counting sort of the points by cell (row-major cell index, x slowest): the points
-of cell c are rows ``cell_start[c]:cell_start[c + 1]`` of the sorted points. A query for the
-point nearest a segment within a distance ``limit`` visits only the cells of the segment's box
-grown by ``limit``: it first scans the occupied cell whose centre is nearest the segment, then
-every other occupied cell whose lower bound (the centre's distance less the cell's half
-diagonal) is below the best distance found so far. Its cost grows with the occupied cells and the
-points near the segment, not with the whole cloud. Building the grid is O(N + cells)
-(`build_grid`).
+of cell c are rows ``cell_start[c]:cell_start[c + 1]`` of the sorted points. Beside it, the far
+field (`far_field`: how many cells each cell is from the nearest occupied one) and, for every
+cell of more than `DENSE` points, its points sorted again by sub-cell (`subdivide`). A query for
+the point nearest a segment within a distance ``limit`` (`nearest_point`) first bounds the
+distance from the far field along the segment (`segment_floor`), then scans the occupied cell
+whose centre is nearest the segment (or starts from a hint, e.g. the last cycle's nearest
+point), then every other occupied cell (and dense cell's sub-cell) whose lower bound, its
+centre's distance less its half diagonal, is below the best distance found so far, column by
+column, runs of empty cells skipped by the far field. Its cost grows with the points near the
+segment, not with the whole cloud. Building everything is O(N + cells).
 
 Several clouds are packed one after another (`CloudGrid`): cloud c's points are rows
 ``point_first[c]:point_first[c + 1]`` and its cell table is
@@ -725,10 +728,11 @@ class PointCloud(KeepsArraysReadOnly):
     """A point-cloud obstacle: N points, each a ball of ``radius``, with zones from the balls'
     surfaces, put into its voxel grid when made.
 
-    Making one costs one pass over the points (finite, shape checks) and the grid's counting
-    sort: about 1-2 ms for 100,000 points, 0.1-0.2 ms for 10,000 (benchmarks/results/
-    cloud_step.md), so the online `sidestep.control.methods.Controller` can take a new one each
-    cycle.
+    Making one costs one pass over the points (finite check and bounds), the grid's counting
+    sort, its far field and the dense cells' sub-cell sort, all O(N + cells): 0.6-0.7 ms for
+    10,000 points, 8-11 ms for 100,000 on a shared 2-vCPU machine (benchmarks/results/
+    cloud_step.md). The online `sidestep.control.methods.Controller` can take a new one each
+    cycle at that cost.
 
     Attributes:
         points: shape (N, 3) (given as (N, 2) for a planar arm: z = 0), world, where the cloud
