@@ -586,8 +586,9 @@ class Controller:
         ``clouds``, point clouds at this instant: a `sidestep.geometry.cloud.PointCloud` (or a
         list of them) made from this cycle's points, e.g. ``PointCloud(points,
         safety_margin=0.05)`` (its voxel grid is built when it is made: under 1 ms for 10,000
-        points, 8-11 ms for 100,000, see docs/shapes.md), or `Obstacles.clouds_at`. Each one's nearest point
-        to each capsule (and the tip) within reach becomes a proxy after the shapes';
+        points, 8-11 ms for 100,000, see docs/shapes.md), or `Obstacles.clouds_at`. Each one's
+        nearest point to each capsule (and the tip) within reach becomes a proxy after the
+        shapes';
         ``closest_sphere`` counts cloud c as ``s + S + c``.
 
         ``posture``, joint positions to move toward (shape (n,), e.g. a global plan's state at
