@@ -30,14 +30,13 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import statistics
-import subprocess
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from shapes_step import _machine, _per_call, _row
+from shapes_step import _per_call, _row, write_report
 from sidestep import Controller, PointCloud, Scenario, plan
 from sidestep.scenario import read_document
 
@@ -149,28 +148,8 @@ def main() -> None:
                 ),
             )
         )
-    commit = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
-    ).stdout.strip()
-    text = "\n".join(
-        [
-            "# Per-step cost of point clouds",
-            "",
-            (__doc__ or "").split("\n\n", 1)[1].strip(),
-            "",
-            "```",
-            f"python benchmarks/cloud_step.py --runs {args.runs}",
-            "```",
-            "",
-            f"* Date: {time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime())}; commit `{commit}`.",
-            f"* Machine: {_machine()} (shared with other work while measured).",
-            "",
-            *rows,
-            "",
-        ]
-    )
-    args.out.write_text(text, encoding="utf-8")
-    print(text)
+    command = f"python benchmarks/cloud_step.py --runs {args.runs}"
+    write_report(args.out, "Per-step cost of point clouds", __doc__ or "", command, rows)
 
 
 if __name__ == "__main__":

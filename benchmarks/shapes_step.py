@@ -127,17 +127,24 @@ def main() -> None:
             _per_call(lambda: controller.evaluate(problem.q0, xd, spheres_now), args.runs),
         )
     )
+    command = f"python benchmarks/shapes_step.py --runs {args.runs}"
+    write_report(args.out, "Per-step cost of boxes and planes", __doc__ or "", command, rows)
+
+
+def write_report(out: Path, title: str, doc: str, command: str, rows: list[str]) -> None:
+    """Write (and print) a result page: the title, the script's docstring after its first
+    paragraph, the command, the date, commit and machine, then ``rows`` (a markdown table)."""
     commit = subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
     ).stdout.strip()
     text = "\n".join(
         [
-            "# Per-step cost of boxes and planes",
+            f"# {title}",
             "",
-            (__doc__ or "").split("\n\n", 1)[1].strip(),
+            doc.split("\n\n", 1)[1].strip(),
             "",
             "```",
-            f"python benchmarks/shapes_step.py --runs {args.runs}",
+            command,
             "```",
             "",
             f"* Date: {time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime())}; commit `{commit}`.",
@@ -147,7 +154,7 @@ def main() -> None:
             "",
         ]
     )
-    args.out.write_text(text, encoding="utf-8")
+    out.write_text(text, encoding="utf-8")
     print(text)
 
 

@@ -866,13 +866,24 @@ class Scenario:
         distances = shape_distances(
             points, points, shapes.kinds, shapes.centers, shapes.rotations, shapes.half_extents
         )
-        for i in range(len(waypoints)):
+        self._refuse_inside(chain, distances, static, fields[len(obstacles.spheres) :], "")
+
+    def _refuse_inside(
+        self,
+        chain: Chain,
+        distances: np.ndarray,
+        static: list[int],
+        fields: list[str],
+        note: str,
+    ) -> None:
+        """A `ScenarioError` for the first waypoint (row of ``distances``, each waypoint's
+        distance to each obstacle) within the tip's radius of a static obstacle (``fields``
+        name the columns)."""
+        for i in range(len(distances)):
             for k in static:
                 if distances[i, k] < chain.tip_radius or distances[i, k] == 0.0:
                     raise ScenarioError(
-                        self.source,
-                        f"path.waypoints[{i}]",
-                        f"lies inside {fields[len(obstacles.spheres) + k]}",
+                        self.source, f"path.waypoints[{i}]", f"lies inside {fields[k]}{note}"
                     )
 
     def _check_waypoints_in_clouds(
@@ -886,14 +897,8 @@ class Scenario:
         points[:, chain.position_rows] = waypoints
         distances = cloud_distances(points, points, clouds.grid.as_tuple(), clouds.offsets)
         first = len(obstacles.spheres) + len(obstacles.shapes)
-        for i in range(len(waypoints)):
-            for k in static:
-                if distances[i, k] < chain.tip_radius or distances[i, k] == 0.0:
-                    raise ScenarioError(
-                        self.source,
-                        f"path.waypoints[{i}]",
-                        f"lies inside {fields[first + k]} (within the tip's radius of a point)",
-                    )
+        note = " (within the tip's radius of a point)"
+        self._refuse_inside(chain, distances, static, fields[first:], note)
 
 
 def builtin_scenarios() -> dict[str, str]:

@@ -176,6 +176,42 @@ def fill_cloud_proxies(
 
 
 @njit(cache=True)
+def fill_all_proxies(
+    starts: FloatArray,
+    ends: FloatArray,
+    chain: ChainArrays,
+    tip: FloatArray,
+    shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    clouds: CloudFields,
+    horizon: float,
+    first: int,
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    owner: IntArray,
+    hints: IntArray,
+) -> tuple[int, float]:
+    """`fill_proxies` then `fill_cloud_proxies` from row ``first`` on (the clouds' owners after
+    the shapes'): how many were written, and the clouds' clearance floor."""
+    count = fill_proxies(
+        starts, ends, chain.body_radii, tip, chain.tip_radius, shapes, horizon, first, out, owner
+    )
+    more, floor = fill_cloud_proxies(
+        starts,
+        ends,
+        chain.body_radii,
+        tip,
+        chain.tip_radius,
+        clouds,
+        horizon,
+        first + count,
+        out,
+        owner[count:],
+        shapes[0].shape[0],
+        hints,
+    )
+    return count + more, floor
+
+
+@njit(cache=True)
 def owner_of_proxies(closest: IntArray, n_spheres: int, owner: IntArray) -> None:
     """Turn proxy rows in ``closest`` (per link, shape (n,)) into obstacle indices in place:
     row ``n_spheres + i`` is shape ``owner[i]``, obstacle ``n_spheres + owner[i]``."""
@@ -210,23 +246,9 @@ def _with_proxies(
     rotations, origins, _ = joint_poses(chain, q)
     starts, ends = body_segments(chain, rotations, origins)
     tip = origins[q.shape[0]]
-    count = fill_proxies(
-        starts, ends, chain.body_radii, tip, chain.tip_radius, shapes, horizon, s, out, owner
+    count, _ = fill_all_proxies(
+        starts, ends, chain, tip, shapes, clouds, horizon, s, out, owner, hints
     )
-    count += fill_cloud_proxies(
-        starts,
-        ends,
-        chain.body_radii,
-        tip,
-        chain.tip_radius,
-        clouds,
-        horizon,
-        s + count,
-        out,
-        owner[count:],
-        n_shapes,
-        hints,
-    )[0]
     n = s + count
     all_radii = np.zeros(n)
     all_radii[:s] = radii

@@ -22,8 +22,7 @@ from sidestep.geometry.distance import point_segment_distance
 from sidestep.geometry.obstacles import MotionArrays, SphereArrays, spheres_at
 from sidestep.geometry.proxies import (
     CloudFields,
-    fill_cloud_proxies,
-    fill_proxies,
+    fill_all_proxies,
     owner_of_proxies,
     proxy_count,
 )
@@ -335,28 +334,11 @@ def _shape_proxies(
     spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
     rotations_q, origins, _ = joint_poses(chain, q)
     starts, ends = body_segments(chain, rotations_q, origins)
-    tip = origins[q.shape[0]]
-    count = fill_proxies(
-        starts, ends, chain.body_radii, tip, chain.tip_radius, shapes, horizon, first, out, owner
-    )
-    floor = np.inf
     if clouds[3].shape[0] > 0:
         clouds_at(cloud_motions[0], cloud_motions[1], t, clouds[1], clouds[2])
-        more, floor = fill_cloud_proxies(
-            starts,
-            ends,
-            chain.body_radii,
-            tip,
-            chain.tip_radius,
-            clouds,
-            horizon,
-            first + count,
-            out,
-            owner[count:],
-            shapes[0].shape[0],
-            hints,
-        )
-        count += more
+    count, floor = fill_all_proxies(
+        starts, ends, chain, origins[q.shape[0]], shapes, clouds, horizon, first, out, owner, hints
+    )
     return starts, ends, count, floor
 
 
