@@ -10,6 +10,7 @@ capsule's radius must equal coal's least distance.
 
 from __future__ import annotations
 
+import base64
 import re
 from pathlib import Path
 
@@ -364,3 +365,16 @@ def test_a_planar_arm_takes_a_two_column_cloud() -> None:
     reached = plan(problem, "gp-wadv")
     assert reached.min_clearance.min() > 0
     assert np.all(problem.obstacles.clouds[0].points[:, 2] == 0.0)
+
+
+def test_a_cloud_plan_writes_its_figures_and_replay(tmp_path: Path) -> None:
+    from sidestep.outputs import write_results
+    from sidestep.viz.folder import read_folder
+    from sidestep.viz.payload import scene_payload
+
+    problem = load_scenario("robots/panda-cloud").problem
+    folder = write_results(problem, plan(problem, "gp-wadv"), tmp_path, figures=True)
+    for name in ("snapshots.png", "clearance.png", "obstacles.json", "summary.json"):
+        assert (folder / name).exists()
+    (clouds,) = scene_payload([read_folder(folder)])["clouds"]
+    assert len(np.frombuffer(base64.b64decode(clouds), dtype="<f4")) == 3 * 2000

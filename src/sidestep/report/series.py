@@ -172,22 +172,24 @@ def _legend_outside(ax: Axes) -> None:
 def _zone_edges(problem: Problem, trajectory: Trajectory) -> tuple[float, float, str]:
     """The zone edges as clearances, length unit: (d_m - r, d_i - r, note).
 
-    Taken from the obstacles that are ever the nearest to some link (a box's or a plane's are its
-    margins). If those disagree, the scenario defaults minus the smallest sphere radius (without
-    spheres: the smallest margins), and ``note`` says so (it is "" otherwise). A link envelope
+    Taken from the obstacles that are ever the nearest to some link (a box's, a plane's or a
+    point cloud's are its margins). If those disagree, the scenario defaults minus the smallest
+    sphere radius (without spheres: the smallest margins), and ``note`` says so (it is ""
+    otherwise). A link envelope
     enlarges d_m, d_i and r alike (METHOD.md section 2), so it cancels here.
     """
     obstacles = problem.obstacles
     spheres = obstacles.spheres
     zones = [(s.safety_radius - s.radius, s.full_priority_radius - s.radius) for s in spheres]
     zones += [(s.safety_margin, s.full_priority_margin) for s in obstacles.shapes]
+    zones += [(c.safety_margin, c.full_priority_margin) for c in obstacles.clouds]
     nearest = np.unique(trajectory.closest_sphere)
     used = [zones[k] for k in nearest if 0 <= k < len(zones)] or zones
     edges = np.array(used)
     if np.allclose(edges, edges[0]):
         return float(edges[0, 0]), float(edges[0, 1]), ""
     if not spheres:
-        note = "\n(the smallest margins: the shapes' differ)"
+        note = "\n(the smallest margins: the shapes' and clouds' differ)"
         return float(edges[:, 0].min()), float(edges[:, 1].min()), note
     r_min = min(s.radius for s in spheres)
     params = problem.params

@@ -9,6 +9,7 @@ row of its closest approach; the clearance plot keeps every row.
 from __future__ import annotations
 
 import base64
+import json
 from collections.abc import Sequence
 from typing import Any
 
@@ -47,8 +48,9 @@ def scene_payload(results: Sequence[ResultFolder]) -> dict[str, Any]:
     Keys: ``meta`` (scenario, unit, whether planar), ``t`` (the times the obstacles are drawn
     at, s: the shown rows of the longest run), ``path`` and ``rail`` (world points), ``spheres``
     (radius and zones; a static sphere's centre, a moving one's packed centre at each of ``t``)
-    and ``runs``, one per folder (see `run_payload`). The scene (obstacles, path, rail) is the
-    first folder's.
+    ``clouds`` (each point cloud's points as obstacles.json lists them, at most 2,000, packed,
+    where the cloud starts: a moving cloud is drawn at rest) and ``runs``, one per folder (see
+    `run_payload`). The scene (obstacles, path, rail) is the first folder's.
 
     Raises:
         ScenarioError: the folders hold different scenarios.
@@ -92,8 +94,20 @@ def scene_payload(results: Sequence[ResultFolder]) -> dict[str, Any]:
             }
             for k, s in enumerate(first.spheres)
         ],
+        "clouds": cloud_points(first),
         "runs": runs,
     }
+
+
+def cloud_points(result: ResultFolder) -> list[str]:
+    """Each point cloud of the folder's obstacles.json (its ``points``, a subsample of at most
+    2,000) as 3-D points (z = 0 for a planar arm), packed; none if it lists no clouds."""
+    listed = json.loads((result.path / "obstacles.json").read_text(encoding="utf-8"))
+    out = []
+    for cloud in listed.get("point_clouds", []):
+        points = np.asarray(cloud.get("points", []), dtype=float).reshape(-1, 3 - result.planar)
+        out.append(packed(np.pad(points, ((0, 0), (0, int(result.planar))))))
+    return out
 
 
 def run_payload(result: ResultFolder) -> dict[str, Any]:

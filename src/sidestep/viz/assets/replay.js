@@ -218,6 +218,12 @@ const obstacles = data.spheres.map((s) => {
 function placeObstacles(f) {
   obstacles.forEach((group, k) => group.position.copy(centerAt(k, f)));
 }
+for (const cloud of data.clouds || []) { // a point cloud's drawn points, where it starts
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.BufferAttribute(unpack(cloud), 3));
+  const material = new THREE.PointsMaterial({ color: COLORS.obstacle, size: 3, sizeAttenuation: false });
+  scene.add(new THREE.Points(geometry, material));
+}
 data.spheres.forEach((s, k) => { // a moving sphere's track
   if (!s.moving) return;
   const points = [];
