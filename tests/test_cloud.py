@@ -245,6 +245,9 @@ def test_the_sweep_finds_a_cloud_crossed_within_one_step() -> None:
     assert start > 0 and end > 0
     hit = first_collision_between(chain, obstacles, q0, q1, 0.0, 0.02, start)
     assert hit is not None
+    # the law saw no proxy (the lump out of reach): the sweep measures the cloud itself
+    blind = first_collision_between(chain, obstacles, q0, q1, 0.0, 0.02, np.inf)
+    assert blind is not None and blind[0] == pytest.approx(hit[0])
     assert clearances(chain, hit[1], obstacles, hit[0]).min() < 1e-6
 
 

@@ -159,10 +159,19 @@ def first_collision_between(
     compiled planning loop calls it directly).
 
     Args:
-        clearance0: the smallest clearance at (q0, t0), > 0.
+        clearance0: the smallest clearance at (q0, t0), > 0 (the law's, which sees a cloud
+            only near the arm: the clouds' own is measured here and the least one used).
     """
     if not len(obstacles):
         return None
+    if obstacles.clouds:
+        clouds = obstacles.clouds_at(t0)
+        q_start = np.ascontiguousarray(q0, dtype=np.float64)
+        cap = max(float(clearance0), 0.0)
+        grid = clouds.grid.as_tuple()
+        clearance0 = min(
+            clearance0, cloud_clearance(chain.arrays(), q_start, grid, clouds.offsets, cap)
+        )
     offsets, reach = levers(chain)
     shapes = obstacles.shape_geometry()
     _, t_hit, q_hit = sweep_obstacles(
