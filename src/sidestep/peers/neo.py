@@ -9,52 +9,31 @@ Each step solves one QP in x = (qd, slack), n + m variables:
          collision damper rows, one per (capsule, sphere) pair within the influence distance
          -qd_max <= qd <= qd_max, |slack| <= slack_max
 
-solved by qpsolvers (daqp by default). ``g`` is rtb's manipulability Jacobian ``jacobm`` of the task
-rows, used only where it applies: a redundant task (m < n) whose Jacobian has full row rank (not
-the sliding arm's 3-D task, whose y row is always zero); where J J^T is singular it is left out.
+solved by qpsolvers (daqp by default). ``g`` is rtb's manipulability Jacobian ``jacobm`` of the
+task rows, used only where it applies: a redundant task (m < n) whose Jacobian has full row rank;
+where J J^T is singular it is left out.
 
 The robot is an rtb ``Robot`` of ``Link``s built from the chain's fixed transforms (`chain_robot`),
-so the planar arms, the paper's sliding arm, the Panda and arms on a rail all work; each collision
-capsule is a spatialgeometry shape on its rtb link. spatialgeometry has no capsule, so `Capsule`
-adds one on coal's capsule, coal being spatialgeometry's own collision backend: the same surface
-as sidestep's capsule, and one pair per (capsule, sphere) as in sidestep and mink.
+so every chain sidestep plans works; each collision capsule is a spatialgeometry shape on its rtb
+link (`Capsule`, on coal's capsule: the same surface as sidestep's, one pair per (capsule, sphere)
+as in sidestep and mink).
 
-Parameters (benchmarks/peer_step.py's, which are rtb's examples' for the Panda in metres):
-w_q = 0.01, w_s = 100, slack_max = 10, joint limit damper ps = 0.05 rad, pi = 0.9 rad, gain 1,
-collision damper gain xi = 1 at peer_step's 0.15 m band, 0.01 m stop and 0.01 s period. Here:
+The parameters are rtb's examples' for the Panda (w_q = 0.01, w_s = 100, slack_max = 10, limit
+damper ps = 0.05 rad, pi = 0.9 rad), made free of the length unit and the control period: the
+dampers keep their time constants, the cost and the slack bound are scaled by the reach and the
+period, so that on the Panda at 0.01 s this is exactly rtb's QP. The collision damper acts from
+sidestep's safety zone (as a surface distance) and stops a pair at
+`sidestep.peers.common.STOP_FRACTION` of it.
 
-* the collision damper acts from sidestep's safety zone as a surface distance (influence
-  ``safety_radii - radii``) and stops a pair at 5% of it (`sidestep.peers.common.STOP_FRACTION`);
-* both dampers keep peer_step's time constants T, the time in which the bound would close the
-  gap from the influence distance: the closing speed bound xi (d - ds)/(di - ds) uses
-  xi = (di - ds) / T with T = 0.14 s, the limit damper's gain is (pi - ps) / T with T = 0.85 s
-  (both gains are 1 at peer_step's values), free of the length unit; but T is never less than
-  2 control periods, so that no damper lets a pair close more than half its gap in one step
-  (the paper's 0.2 s and 10 s steps);
-* a prismatic joint's ps and pi are the fractions of its range that 0.05 and 0.9 rad are of a
-  full turn;
-* the cost is made free of the chain's length unit and of the control period: with l = reach /
-  the Panda's reach and tau = period / 0.01 s, the manipulability gradient of p position rows is
-  divided by l^p tau, the weights of prismatic joint velocities and of position slack by l^2, and
-  the slack bound is 10 l per s (10 rad/s for orientation rows). The null-space motion the
-  gradient drives is then the same per control step, relative to the reach, as for peer_step's
-  Panda at 0.01 s, whose QP this is exactly (l = tau = 1). (Scaling time by the period rather
-  than by reach / speed keeps NEO's linearised dampers valid over a step: at the paper's 0.2 s
-  step, rtb's weights in physical time turn the planar arm by ~1.7 rad in its first step.)
-
-Collision rows (``damper``): rtb's ``Robot.link_collision_damper`` (``damper="rtb"``) dots the
-world-frame normal with ``jacobe`` of the shape's origin, which is expressed in the shape's frame:
-neither the closest point nor the right frame, so its row is not the rate of the distance
-(checked against finite differences of coal's distance). The default ``damper="closest-point"``
-builds the row NEO's paper states, from rtb's pieces: the closest point and distance from
-spatialgeometry/coal (``closest_point``), the link's rtb ``jacob0`` moved to that point, the same
-bound xi (d - ds)/(di - ds) plus the sphere's velocity along the normal. Then -J_d qd, the closing
-speed in sidestep's sign (J_d = n0^T J0(x0), n0 from the sphere's centre to the link), is at most
-the bound.
+Collision rows (``damper``): the default ``"closest-point"`` builds the row NEO's paper states
+(the link's Jacobian at the closest point, along the normal); ``"rtb"`` is rtb's own
+``Robot.link_collision_damper``, whose row is not the rate of the distance. The derivation of
+the scaling and the check of rtb's row are in docs/peers.md.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any, Literal
 
 import coal
@@ -65,12 +44,12 @@ from roboticstoolbox import ET, Link
 from roboticstoolbox.robot.Robot import Robot
 from spatialgeometry.geom.Shape import aabb_corners
 
-from sidestep.control.diagnostics import Diagnostics
-from sidestep.control.methods import AvoidanceParams, VelocityCommand
+from sidestep.control import law
+from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.peers.common import (
+    PeerController,
     capsule_frames,
-    check_inputs,
     influence_distances,
     z_to,
 )
@@ -99,11 +78,10 @@ REFERENCE_PERIOD = 0.01
 _SOLVE_ERRORS = (qpsolvers.QPError, np.linalg.LinAlgError, ValueError)
 
 
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """a x b for 3-vectors (np.cross costs about 15 us a call)."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
+#: a x b for shape (3,) vectors: the velocity law's own, as plain Python (numba's ``py_func``;
+#: the function itself under NUMBA_DISABLE_JIT=1), cheaper than np.cross on 3-vectors.
+_cross: Callable[[FloatArray, FloatArray], FloatArray]
+_cross = getattr(law._cross, "py_func", law._cross)
 
 
 class Capsule(sg.CollisionShape):  # type: ignore[misc]
@@ -194,7 +172,7 @@ def manipulability_applies(chain: Chain, robot: Any, samples: int = 3) -> bool:
     return False
 
 
-class NeoController:
+class NeoController(PeerController):
     """NEO on the chain: see the module docstring for the QP and its parameters.
 
     Args:
@@ -224,20 +202,14 @@ class NeoController:
     ) -> None:
         if damper not in ("closest-point", "rtb"):
             raise ValueError("damper must be 'closest-point' or 'rtb'")
-        if not period > 0:
-            raise ValueError("period must be > 0")
-        self.chain = chain
-        self.params = params
-        self.period = float(period)
+        super().__init__(chain, params, period, solver)
         self.damper = damper
-        self.solver = solver
         self.use_manipulability = manipulability
         self.robot, self._turns = chain_robot(chain)
         self._links = self.robot.links
         self._tip = self._links[-1]
         self.capsules = attach_capsules(chain, self.robot, self._turns)
         self._capsule_links = chain.collision.links
-        self._diagnostics = Diagnostics(chain, params, period)
         self._set_cost()
         self._set_limit_damper()
         self._obstacles: list[Any] = []
@@ -311,10 +283,6 @@ class NeoController:
 
     # ---- the step -----------------------------------------------------------------------------
 
-    def reset(self) -> None:
-        """Forget state between plans (NEO keeps none)."""
-        self._diagnostics.reset()
-
     def update(self, q: FloatArray, spheres: SphereArrays) -> list[Any]:
         """Move rtb's links and their capsules to q (what rtb's own simulator step does) and the
         obstacle spheres to this call's centres; returns the spheres (spatialgeometry)."""
@@ -324,17 +292,9 @@ class NeoController:
         self.robot.update()
         return obstacles
 
-    def evaluate(
-        self,
-        q: FloatArray,
-        xd_ee: FloatArray,
-        spheres: SphereArrays,
-        waypoint: FloatArray | None = None,
-    ) -> VelocityCommand:
-        """One NEO step: the joint velocity for joint positions q (n,) and tip velocity xd_ee (m,),
-        with sidestep's geometry diagnostics; qd is NaN if the QP fails (``waypoint`` is not used:
-        NEO has no notion of one)."""
-        q, xd_ee = check_inputs(self.chain, q, xd_ee)
+    def _solve(self, q: FloatArray, xd_ee: FloatArray, spheres: SphereArrays) -> FloatArray | None:
+        """NEO's QP at q for the tip velocity xd_ee (module docstring); sets `slack` (NaN when
+        the QP fails or is not finite, and then None)."""
         n = self.chain.n_joints
         obstacles = self.update(q, spheres)
         J0 = self.robot.jacob0(q, end=self._tip)
@@ -357,9 +317,9 @@ class NeoController:
             x = None
         if x is None or not np.all(np.isfinite(x)):
             self.slack = np.full(self.chain.task_dim, np.nan)
-            return self._diagnostics.failed(q, spheres)
+            return None
         self.slack = np.asarray(x[n:], dtype=float)
-        return self._diagnostics.command(np.asarray(x[:n], dtype=float), q, spheres)
+        return np.asarray(x[:n], dtype=float)
 
     def _gradient(self, q: FloatArray, J0: FloatArray) -> FloatArray:
         """rtb's ``jacobm`` of the task rows, scaled (module docstring); zero where it does not
