@@ -550,6 +550,41 @@ def segment_floor(grid: GridFields, c: int, a: FloatArray, b: FloatArray) -> flo
 
 
 @njit(cache=True)
+def _start(
+    grid: GridFields, c: int, a: FloatArray, b: FloatArray, ab: FloatArray, limit: float, hint: int
+) -> tuple[float, int, int]:
+    """`nearest_point`'s first best: the hint's squared distance if it is a point of cloud c
+    nearer than ``limit``, else the nearest point of the occupied cell whose centre is nearest
+    the segment (looked for within a radius doubled from the far field's bound); returns the
+    squared distance (the limit's while none is nearer), the point's row (-1: none nearer than
+    the limit in that cell) and that cell (-1: the hint was used, or no occupied cell lies
+    within the limit)."""
+    h = grid[5][c]
+    half_diagonal = 0.5 * np.sqrt(3.0) * h
+    ab2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]
+    best2 = limit * limit if np.isfinite(limit) else np.inf
+    if grid[1][c] <= hint < grid[1][c + 1]:
+        points = grid[0]
+        guess = _center_distance2(a, ab, ab2, points[hint, 0], points[hint, 1], points[hint, 2])
+        if guess < best2:
+            return guess, hint, -1
+    floor = segment_floor(grid, c, a, b)
+    if floor >= limit:
+        return best2, -1, -1
+    radius = max(h, floor)
+    while True:
+        radius = min(radius, limit)
+        first = _nearest_cell(grid, c, a, b, ab, radius + half_diagonal)
+        if first >= 0 or radius >= limit:
+            break
+        radius *= 2.0
+    if first < 0:
+        return best2, -1, -1
+    best2, best = _scan_cell(grid, c, first, a, ab, ab2, best2, -1)
+    return best2, best, first
+
+
+@njit(cache=True)
 def nearest_point(
     grid: GridFields, c: int, a: FloatArray, b: FloatArray, limit: float, hint: int = -1
 ) -> tuple[float, int]:
@@ -586,26 +621,9 @@ def nearest_point(
     for r in range(3):
         ab[r] = b[r] - a[r]
     ab2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]
-    best2, best, first = limit * limit if np.isfinite(limit) else np.inf, -1, -1
-    if grid[1][c] <= hint < grid[1][c + 1]:
-        points = grid[0]
-        guess = _center_distance2(a, ab, ab2, points[hint, 0], points[hint, 1], points[hint, 2])
-        if guess < best2:
-            best2, best = guess, hint
-    if best < 0:
-        floor = segment_floor(grid, c, a, b)
-        if floor >= limit:
-            return np.inf, -1
-        radius = max(h, floor)
-        while True:
-            radius = min(radius, limit)
-            first = _nearest_cell(grid, c, a, b, ab, radius + half_diagonal)
-            if first >= 0 or radius >= limit:
-                break
-            radius *= 2.0
-        if first < 0:
-            return np.inf, -1
-        best2, best = _scan_cell(grid, c, first, a, ab, ab2, best2, -1)
+    best2, best, first = _start(grid, c, a, b, ab, limit, hint)
+    if best < 0 and first < 0:  # no occupied cell within the limit
+        return np.inf, -1
     reach = np.sqrt(best2) + half_diagonal
     i0, i1, j0, j1 = _columns(grid, c, a, b, reach)
     for i in range(i0, i1 + 1):

@@ -344,6 +344,26 @@ def _longest_path(motions: MotionArrays, t0: float, t1: float) -> float:
 
 
 @njit(cache=True)
+def _obstacle_speed(
+    motions: MotionArrays,
+    shape_motions: MotionArrays,
+    cloud_motions: MotionArrays,
+    t: float,
+    t_end: float,
+) -> tuple[float, float]:
+    """`_sphere_speed` over the spheres, the shapes and the clouds at once: the largest speed of
+    any from t on, and until when it holds."""
+    fastest, until = _sphere_speed(motions, t, t_end)
+    if shape_motions.first.shape[0] > 1:
+        speed, end = _sphere_speed(shape_motions, t, t_end)
+        fastest, until = max(fastest, speed), min(until, end)
+    if cloud_motions.first.shape[0] > 1:
+        speed, end = _sphere_speed(cloud_motions, t, t_end)
+        fastest, until = max(fastest, speed), min(until, end)
+    return fastest, until
+
+
+@njit(cache=True)
 def sweep_obstacles(
     chain: ChainArrays,
     offsets: FloatArray,
@@ -370,12 +390,16 @@ def sweep_obstacles(
     n_shapes = geometry[0].shape[0]
     cloud_motions, references, grid = clouds
     n_clouds = references.shape[0]
-    centers = np.empty((s, 3))
-    velocities = np.empty((s, 3))
-    shape_centers = np.empty((n_shapes, 3))
-    shape_velocities = np.empty((n_shapes, 3))
-    cloud_offsets = np.empty((n_clouds, 3))
-    cloud_velocities = np.empty((n_clouds, 3))
+    # where every obstacle is at a sample: the spheres' centres and velocities, the shapes',
+    # the clouds' offsets and velocities
+    buffers = (
+        np.empty((s, 3)),
+        np.empty((s, 3)),
+        np.empty((n_shapes, 3)),
+        np.empty((n_shapes, 3)),
+        np.empty((n_clouds, 3)),
+        np.empty((n_clouds, 3)),
+    )
     # the farthest any obstacle travels along its path within the step
     longest = max(_longest_path(motions, t0, t1), _longest_path(shape_motions, t0, t1))
     if n_clouds > 0:
@@ -386,26 +410,12 @@ def sweep_obstacles(
     near = _near_shapes(chain, q0, t0, t1, arm, shape_motions, geometry)
     cap = 2.0 * (arm + longest)
     scene = (motions, radii, shape_motions, geometry, near, (cloud_motions, references, grid, cap))
-    buffers = (
-        centers,
-        velocities,
-        shape_centers,
-        shape_velocities,
-        cloud_offsets,
-        cloud_velocities,
-    )
     arm_speed = arm / (t1 - t0)
     contact = CONTACT * (reach + np.sum(offsets))
     t, clearance = t0, clearance0
     q = np.empty_like(q0)
     for sample in range(MAX_SAMPLES):
-        sphere_speed, until = _sphere_speed(motions, t, t1)
-        if n_shapes > 0:
-            shape_speed, shape_until = _sphere_speed(shape_motions, t, t1)
-            sphere_speed, until = max(sphere_speed, shape_speed), min(until, shape_until)
-        if n_clouds > 0:
-            cloud_speed, cloud_until = _sphere_speed(cloud_motions, t, t1)
-            sphere_speed, until = max(sphere_speed, cloud_speed), min(until, cloud_until)
+        sphere_speed, until = _obstacle_speed(motions, shape_motions, cloud_motions, t, t1)
         speed = arm_speed + sphere_speed
         advance = max(0.5 * clearance, contact) / speed if speed > 0 else np.inf
         t = min(t + advance, until)
