@@ -10,6 +10,10 @@ on; ``owner`` says which shape each one stands for.
 A proxy is a real point of the obstacle, so every other capsule seeing it is kept at least as far
 from the shape; the capsule it was made for sees exactly its distance to the shape and, from the
 closest points, the shape's normal there.
+
+Point clouds (`sidestep.geometry.cloud`) are fed the same way, after the shapes: per capsule
+(and the tip) and cloud, the cloud's nearest point within reach, found through its voxel grid, as
+a proxy on that point's ball (`fill_cloud_proxies`).
 """
 
 from __future__ import annotations
@@ -17,9 +21,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sidestep.geometry.cloud import CloudArrays, GridFields, cloud_arrays, segment_cloud
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.geometry.shape_distance import segment_shape
-from sidestep.geometry.shapes import ShapeArrays
+from sidestep.geometry.shapes import ShapeArrays, static_shape_arrays
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import body_segments, joint_poses
 
@@ -91,6 +96,121 @@ def fill_proxies(
     return row - first
 
 
+#: `CloudArrays.fields` at one instant: the grid's fields, offsets, velocities, safety and
+#: full-priority margins.
+CloudFields = tuple[GridFields, FloatArray, FloatArray, FloatArray, FloatArray]
+
+
+@njit(cache=True)
+def _written(centers: FloatArray, first: int, row: int, owner: IntArray, shape: int) -> bool:
+    """Whether the centre in row ``row`` equals that of a proxy of ``shape`` written since row
+    ``first``."""
+    for k in range(first, row):
+        if (
+            owner[k - first] == shape
+            and centers[k, 0] == centers[row, 0]
+            and centers[k, 1] == centers[row, 1]
+            and centers[k, 2] == centers[row, 2]
+        ):
+            return True
+    return False
+
+
+@njit(cache=True)
+def fill_cloud_proxies(
+    starts: FloatArray,
+    ends: FloatArray,
+    body_radii: FloatArray,
+    tip: FloatArray,
+    tip_radius: float,
+    clouds: CloudFields,
+    horizon: float,
+    first: int,
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    owner: IntArray,
+    owner_base: int,
+    hints: IntArray,
+) -> tuple[int, float]:
+    """`fill_proxies` for point clouds: for capsule b (then the tip) and cloud c, the point of
+    the cloud's balls closest to the segment (`sidestep.geometry.cloud.segment_cloud`), kept
+    while nearer than `REACH` safety margins plus the capsule's radius plus the cloud's travel
+    in ``horizon`` seconds; written from row ``first`` on, each with owner ``owner_base + c``
+    (the shapes come first). ``hints``, shape (k + 1, C), int64: each capsule's nearest point
+    of each cloud at the last call (-1: none), a start for the grid's query
+    (`sidestep.geometry.cloud.nearest_point`), updated in place.
+
+    A point already written for the same cloud (the nearest point of several capsules, bare
+    points) is not written again: every capsule sees it once, at its own distance.
+
+    Returns:
+        count: how many proxies were written.
+        floor: a lower bound of every capsule's clearance to the clouds (inf without clouds):
+            the clearance of those with a proxy, the reach less the radius for the others.
+    """
+    grid, offsets, velocities, margins, full_margins = clouds
+    out_centers, out_velocities, out_safety, out_full = out
+    n_bodies = starts.shape[0]
+    row = first
+    floor = np.inf
+    for b in range(n_bodies + 1):
+        a = tip if b == n_bodies else starts[b]
+        e = tip if b == n_bodies else ends[b]
+        radius = tip_radius if b == n_bodies else body_radii[b]
+        for c in range(margins.shape[0]):
+            speed = np.sqrt(np.sum(velocities[c] ** 2))
+            limit = REACH * margins[c] + radius + speed * horizon
+            d, found = segment_cloud(
+                grid, c, a, e, offsets[c], limit, out_centers[row], hints[b, c]
+            )
+            hints[b, c] = found
+            if b < n_bodies:
+                floor = min(floor, min(d, limit) - radius)
+            if d >= limit or _written(out_centers, first, row, owner, owner_base + c):
+                continue
+            out_velocities[row] = velocities[c]
+            out_safety[row] = margins[c]
+            out_full[row] = full_margins[c]
+            owner[row - first] = owner_base + c
+            row += 1
+    return row - first, floor
+
+
+@njit(cache=True)
+def fill_all_proxies(
+    starts: FloatArray,
+    ends: FloatArray,
+    chain: ChainArrays,
+    tip: FloatArray,
+    shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    clouds: CloudFields,
+    horizon: float,
+    first: int,
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    owner: IntArray,
+    hints: IntArray,
+) -> tuple[int, float]:
+    """`fill_proxies` then `fill_cloud_proxies` from row ``first`` on (the clouds' owners after
+    the shapes'): how many were written, and the clouds' clearance floor."""
+    count = fill_proxies(
+        starts, ends, chain.body_radii, tip, chain.tip_radius, shapes, horizon, first, out, owner
+    )
+    more, floor = fill_cloud_proxies(
+        starts,
+        ends,
+        chain.body_radii,
+        tip,
+        chain.tip_radius,
+        clouds,
+        horizon,
+        first + count,
+        out,
+        owner[count:],
+        shapes[0].shape[0],
+        hints,
+    )
+    return count + more, floor
+
+
 @njit(cache=True)
 def owner_of_proxies(closest: IntArray, n_spheres: int, owner: IntArray) -> None:
     """Turn proxy rows in ``closest`` (per link, shape (n,)) into obstacle indices in place:
@@ -106,14 +226,17 @@ def _with_proxies(
     q: FloatArray,
     spheres: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
     shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    clouds: CloudFields,
     horizon: float,
+    hints: IntArray,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, IntArray]:
     """`with_proxies` over arrays: the five sphere arrays with the proxies appended, and each
-    proxy's shape."""
+    proxy's shape (the clouds counted after the shapes)."""
     centers, velocities, radii, safety, full = spheres
     s = centers.shape[0]
     n_bodies = chain.body_links.shape[0]
-    total = s + proxy_count(n_bodies, shapes[0].shape[0])
+    n_shapes = shapes[0].shape[0]
+    total = s + proxy_count(n_bodies, n_shapes + clouds[3].shape[0])
     out = (np.empty((total, 3)), np.empty((total, 3)), np.empty(total), np.empty(total))
     out[0][:s] = centers
     out[1][:s] = velocities
@@ -123,8 +246,8 @@ def _with_proxies(
     rotations, origins, _ = joint_poses(chain, q)
     starts, ends = body_segments(chain, rotations, origins)
     tip = origins[q.shape[0]]
-    count = fill_proxies(
-        starts, ends, chain.body_radii, tip, chain.tip_radius, shapes, horizon, s, out, owner
+    count, _ = fill_all_proxies(
+        starts, ends, chain, tip, shapes, clouds, horizon, s, out, owner, hints
     )
     n = s + count
     all_radii = np.zeros(n)
@@ -139,18 +262,45 @@ def _with_proxies(
     )
 
 
+def _shape_fields(shapes: ShapeArrays | None) -> tuple:  # type: ignore[type-arg]
+    """The shapes' fields as the kernels take them (none for None)."""
+    if shapes is None:
+        shapes = static_shape_arrays(())
+
+    def dense(array: FloatArray) -> FloatArray:
+        return np.ascontiguousarray(array, dtype=np.float64)
+
+    return (
+        np.ascontiguousarray(shapes.kinds, dtype=np.int64),
+        dense(shapes.centers),
+        dense(shapes.velocities),
+        dense(shapes.rotations),
+        dense(shapes.half_extents),
+        dense(shapes.safety_margins),
+        dense(shapes.full_priority_margins),
+    )
+
+
 def with_proxies(
     chain: ChainArrays,
     q: FloatArray,
     spheres: SphereArrays,
-    shapes: ShapeArrays,
+    shapes: ShapeArrays | None,
     horizon: float = 0.0,
+    clouds: CloudArrays | None = None,
+    hints: IntArray | None = None,
 ) -> tuple[SphereArrays, IntArray]:
-    """The spheres followed by the shapes' proxies near the arm at q (fresh arrays), and the
-    shape each proxy stands for (for `owner_of_proxies`); the spheres alone, unchanged, without
-    shapes. ``horizon``: the law's look-ahead and period, s (`fill_proxies`)."""
-    if len(shapes.kinds) == 0:
+    """The spheres followed by the shapes' and the clouds' proxies near the arm at q (fresh
+    arrays), and the shape each proxy stands for (for `owner_of_proxies`; cloud c counts as
+    shape ``S + c``); the spheres alone, unchanged, without shapes or clouds. ``horizon``: the
+    law's look-ahead and period, s (`fill_proxies`); ``hints``: `fill_cloud_proxies`' (shape
+    (k + 1, C), updated in place; None: none kept)."""
+    n_shapes = 0 if shapes is None else len(shapes.kinds)
+    n_clouds = 0 if clouds is None else len(clouds.safety_margins)
+    if n_shapes == 0 and n_clouds == 0:
         return spheres, np.empty(0, dtype=np.int64)
+    if clouds is None:
+        clouds = cloud_arrays(())
 
     def dense(array: FloatArray) -> FloatArray:
         return np.ascontiguousarray(array, dtype=np.float64)
@@ -165,15 +315,11 @@ def with_proxies(
             dense(spheres[3]),
             dense(spheres[4]),
         ),
-        (
-            np.ascontiguousarray(shapes.kinds, dtype=np.int64),
-            dense(shapes.centers),
-            dense(shapes.velocities),
-            dense(shapes.rotations),
-            dense(shapes.half_extents),
-            dense(shapes.safety_margins),
-            dense(shapes.full_priority_margins),
-        ),
+        _shape_fields(shapes),
+        clouds.fields(),
         float(horizon),
+        np.full((chain.body_links.shape[0] + 1, n_clouds), -1, dtype=np.int64)
+        if hints is None
+        else hints,
     )
     return SphereArrays(centers, velocities, radii, safety, full), owner
