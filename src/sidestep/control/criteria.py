@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from sidestep.robots.chain import ChainArrays, FloatArray
-from sidestep.robots.kinematics import joint_poses, tip_jacobian
+from sidestep.robots.kinematics import joint_poses, scaled_tip_jacobian
 
 #: Central-difference step of the manipulability gradient, in the law's joint metric.
 _STEP = 1e-6
@@ -35,11 +35,7 @@ CAP = 1.0
 def _scaled_jacobian(chain: ChainArrays, q: FloatArray, scales: FloatArray) -> FloatArray:
     """The task Jacobian at q in the law's metric (columns times ``scales``), shape (m, n)."""
     _, origins, axes = joint_poses(chain, q)
-    J = tip_jacobian(chain, origins, axes)
-    for r in range(J.shape[0]):
-        for i in range(q.shape[0]):
-            J[r, i] *= scales[i]
-    return J
+    return scaled_tip_jacobian(chain, origins, axes, scales)
 
 
 @njit(cache=True)

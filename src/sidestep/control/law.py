@@ -64,7 +64,12 @@ from sidestep.control.unfold import add_unfolding
 from sidestep.geometry.distance import segment_distance
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
-from sidestep.robots.kinematics import body_segments, distance_gradient, joint_poses, tip_jacobian
+from sidestep.robots.kinematics import (
+    body_segments,
+    distance_gradient,
+    joint_poses,
+    scaled_tip_jacobian,
+)
 
 #: The velocity damper stops a pair this fraction of its zone band (d_m - contact) short of
 #: contact, so the discrete steps' second-order error cannot carry it across.
@@ -1205,10 +1210,7 @@ def joint_velocity(
     rotations, origins, axes = joint_poses(chain, q)
     starts, ends = body_segments(chain, rotations, origins)
     scales = params.joint_scales
-    J = tip_jacobian(chain, origins, axes)
-    for r in range(J.shape[0]):
-        for i in range(n):
-            J[r, i] *= scales[i]
+    J = scaled_tip_jacobian(chain, origins, axes, scales)
     J_pinv, P = pinv_and_projector(J, params.sigma0, params.eps_j)
     pairs = _pairs_in_zone(chain, starts, ends, spheres, params)
     gradients, floors, targets = _pair_rows(

@@ -138,7 +138,7 @@ def plan(
         return plan_stepwise(problem, method, progress)
     law = registered.configure(chain, problem.params, path.dt)
     first = _plan_compiled(problem, method, law, progress)
-    if _recovery_plan(problem, method, law) is None:
+    if not _recovers(problem, method):
         return first
     return plan_restarts(
         first,
@@ -464,11 +464,18 @@ def with_room(records: Records, rows: int) -> Records:
     return Records._make(grown(array) for array in records)
 
 
+def _recovers(problem: Problem, method: str) -> bool:
+    """Whether the plan recovers from stalls and failures (the self-motion search and the
+    restarts from the first step): a method the registry says ``recovers``, the problem's
+    ``recovery`` on, and obstacles to recover from."""
+    return bool(get_method(method).recovers and problem.params.recovery and problem.obstacles)
+
+
 def _recovery_plan(problem: Problem, method: str, law: LawParams) -> RecoveryPlan | None:
     """How the plan recovers from stalls (`sidestep.planning.recovery`), or None where the
     method does not (every method but the registry's ``recovers`` ones) or the problem says
-    not to, or there are no obstacles."""
-    if not (get_method(method).recovers and problem.params.recovery and problem.obstacles):
+    not to, or there are no obstacles (`_recovers`)."""
+    if not _recovers(problem, method):
         return None
     return RecoveryPlan.create(
         int(problem.stall_steps),

@@ -179,3 +179,16 @@ def tip_jacobian(chain: ChainArrays, origins: FloatArray, axes: FloatArray) -> F
                 if chain.joint_types[j] != PRISMATIC:
                     J[r, j] = axes[j, row - 3]
     return J
+
+
+@njit(cache=True)
+def scaled_tip_jacobian(
+    chain: ChainArrays, origins: FloatArray, axes: FloatArray, scales: FloatArray
+) -> FloatArray:
+    """`tip_jacobian` in a joint metric, shape (m, n): column j times ``scales[j]``, the Jacobian
+    of the tip in u = q / scales (`sidestep.control.law.LawParams.joint_scales`)."""
+    J = tip_jacobian(chain, origins, axes)
+    for r in range(J.shape[0]):
+        for i in range(scales.shape[0]):
+            J[r, i] *= scales[i]
+    return J
