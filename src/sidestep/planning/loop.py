@@ -1,8 +1,9 @@
-"""The planning loop compiled: every step of a position-path plan with a kernel method in numba.
+"""The planning loop compiled: every step of a plan with a kernel method in numba.
 
-`run_steps` is `sidestep.planning.planner.plan_stepwise`'s loop for the common case (a position
-path, obstacles static or moving piecewise-linearly, a method of the velocity-law kernel), with the
-same kernels for each part: the path's (`sidestep.planning.path`), the obstacles' motion
+`run_steps` is `sidestep.planning.planner.plan_stepwise`'s loop for a method of the velocity-law
+kernel (a position path or a full pose, obstacles static or moving piecewise-linearly), with the
+same kernels for each part: the path's (`sidestep.planning.path`, the orientation's included),
+the obstacles' motion
 (`sidestep.geometry.obstacles.spheres_at`), the velocity law
 (`sidestep.control.law.joint_velocity`, called directly) and the sweep between steps
 (`sidestep.planning.sweep.sweep_step`). Both loops end a step with `step_outcome` and record into
@@ -27,7 +28,7 @@ from sidestep.geometry.proxies import (
     proxy_count,
 )
 from sidestep.geometry.shape_distance import segment_shape
-from sidestep.planning.path import next_target, position_command, position_remaining
+from sidestep.planning.path import next_pose_target, path_command, pose_remaining
 from sidestep.planning.sweep import sweep_obstacles
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import body_segments, joint_poses
@@ -297,13 +298,13 @@ def _record(
 
 
 @njit(cache=True)
-def _tip(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """The tip's task position, shape (m,), and orientation (3, 3) at q (a position task)."""
+def _tip(chain: ChainArrays, q: FloatArray, m_p: int) -> tuple[FloatArray, FloatArray]:
+    """The tip's task position, shape (m_p,) (the task's first ``m_p`` rows, its position rows),
+    and orientation (3, 3) at q."""
     rotations, origins, _ = joint_poses(chain, q)
     n = q.shape[0]
-    m = chain.task_rows.shape[0]
-    tip = np.empty(m)
-    for r in range(m):
+    tip = np.empty(m_p)
+    for r in range(m_p):
         tip[r] = origins[n, chain.task_rows[r]]
     return tip, rotations[n].copy()
 
@@ -368,7 +369,7 @@ def _law_with_proxies(
 def run_steps(
     chain_fields: tuple,  # type: ignore[type-arg]
     law_fields: tuple,  # type: ignore[type-arg]
-    path: tuple[FloatArray, FloatArray, float, float, float, float],
+    path: tuple[FloatArray, FloatArray, float, float, float, float, FloatArray, float, float],
     motion_fields: tuple[FloatArray, FloatArray, IntArray],
     zones: tuple[FloatArray, FloatArray, FloatArray],
     motion_ends: FloatArray,
@@ -389,10 +390,13 @@ def run_steps(
     The named tuples come as plain tuples of their fields (numba's dispatch types those fast).
 
     Args:
-        chain_fields: `ChainArrays` of a position task.
+        chain_fields: `ChainArrays` of a position task (its m rows) or of the full pose
+            (`sidestep.robots.chain.POSE_ROWS`).
         law_fields: the method's `LawParams`.
-        path: the path's points (k + 1, m), the length beyond each (`TipPath.rest`), step,
-            speed, dt and tolerance.
+        path: the path's points (k + 1, m_p), the length beyond each (`TipPath.rest`), step,
+            speed, dt and tolerance, then its orientations as unit quaternions
+            (`TipPath.quaternions`: (k + 1, 4) for a full pose, (0, 4) for a position path),
+            angular speed and angular tolerance.
         motion_fields: the spheres' `MotionArrays`.
         zones: the spheres' radii, safety radii and full-priority radii.
         motion_ends: when each sphere's motion ends (`Obstacles.motion_ends`).
@@ -419,7 +423,9 @@ def run_steps(
     law = LawParams(*law_fields)
     motions = MotionArrays(*motion_fields)
     records = Records(*record_fields)
-    points, rest, step_length, speed, dt, tolerance = path
+    points, rest, step_length, speed, dt, tolerance, quaternions, angular_speed, turn = path
+    motion = (step_length, speed, angular_speed, dt)
+    tolerances = (tolerance, turn)  # the angular tolerance, rad
     radii, safety_radii, full_priority_radii = zones
     offsets, reach = levers
     max_steps, stall_steps = limits
@@ -433,6 +439,7 @@ def run_steps(
     n_clouds = cloud_margins.shape[0]
     has_proxies = n_shapes + n_clouds > 0
     m = chain.task_rows.shape[0]
+    m_p = points.shape[1]  # the task's position rows (all m but for a full pose)
     n_waypoints = points.shape[0] - 1
     min_progress = 0.25 * step_length
     # the spheres, then the shapes' proxy slots (`sidestep.geometry.proxies`; none without shapes)
@@ -467,16 +474,16 @@ def run_steps(
     step = state[STEP]
     while step < stop:
         t = step * dt
-        tip, rotation = _tip(chain, q)
-        target = next_target(points, tolerance, tip, target)
+        tip, rotation = _tip(chain, q, m_p)
+        target = next_pose_target(points, quaternions, tolerances, tip, rotation, target)
         done = target > n_waypoints
         aim = min(target, n_waypoints)
         if done or hold:
             xd = np.zeros(m)
             waypoint[:] = np.nan
         else:
-            xd = position_command(points, step_length, speed, dt, tip, aim)
-            for r in range(m):
+            xd = path_command(points, quaternions, motion, tip, rotation, aim)
+            for r in range(m_p):
                 waypoint[chain.task_rows[r]] = points[aim, r]
         spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
         # a recovery's self-motion (``hold``) makes no progress by design: not a stall either
@@ -526,7 +533,11 @@ def run_steps(
         clearance = out[1].min() if total > 0 else np.inf
         _record(records, row, t, q, tip, rotation, out, aim)
         row += 1
-        remaining = 0.0 if done else position_remaining(points, rest, tip, aim)
+        remaining = 0.0
+        if not done:
+            remaining = pose_remaining(
+                points, rest, quaternions, (speed, angular_speed), tip, rotation, aim
+            )
         status = step_outcome(
             qd,
             clearance,
@@ -563,7 +574,7 @@ def run_steps(
                 min(clearance, cloud_floor),
             )
             if not np.isnan(t_hit):  # record where, within the step, the arm meets the obstacle
-                tip_hit, rotation_hit = _tip(chain, q_hit)
+                tip_hit, rotation_hit = _tip(chain, q_hit, m_p)
                 spheres_at(motions.times, motions.points, motions.first, t_hit, centers, velocities)
                 if has_proxies:
                     live = _shape_proxies(

@@ -3,9 +3,11 @@
 A path may also carry an orientation at every point (a full-pose task): along each segment the
 commanded orientation is interpolated (slerp) in proportion to the progress along the segment.
 
-The position part is a set of numba kernels over the path's arrays (`aim_point`,
-`position_command`, `next_target`, `position_remaining`): `TipPath` calls them, and so does the
-compiled planning loop (`sidestep.planning.loop`), so both follow the path with the same code.
+Both parts are numba kernels over the path's arrays, the position's (`aim_point`,
+`position_command`, `next_target`, `position_remaining`) and the orientation's over its unit
+quaternions (`sidestep.geometry.rotations`: `orientation_command`, `angular_command`,
+`angle_to`, and `next_pose_target`, `pose_remaining` for both): `TipPath` calls them, and so does
+the compiled planning loop (`sidestep.planning.loop`), so both follow the path with the same code.
 """
 
 from __future__ import annotations
@@ -21,6 +23,19 @@ from numba import njit, types
 from numba.extending import intrinsic
 
 from sidestep.frozen import KeepsArraysReadOnly
+from sidestep.geometry.rotations import (
+    Quaternion,
+    RotationVector,
+    angle,
+    conjugate,
+    from_matrix,
+    multiply,
+    quaternions_of,
+    rotation_vector,
+    row,
+    slerp,
+    to_matrix,
+)
 from sidestep.robots.chain import FloatArray, IntArray
 
 
@@ -118,6 +133,114 @@ def position_remaining(points: FloatArray, rest: FloatArray, tip: FloatArray, ta
     return _norm(points[target] - tip) + rest[target]
 
 
+@njit(cache=True)
+def angle_to(quaternions: FloatArray, R_world_tip: FloatArray, target: int) -> float:
+    """Angle, rad, still to turn from the tip's orientation R_world_tip (3, 3) to waypoint
+    ``target``'s (``quaternions``: the path's, shape (k + 1, 4))."""
+    return angle(multiply(row(quaternions, target), conjugate(from_matrix(R_world_tip))))
+
+
+@njit(cache=True)
+def orientation_command(
+    points: FloatArray, quaternions: FloatArray, step: float, tip: FloatArray, target: int
+) -> Quaternion:
+    """The commanded orientation toward waypoint ``target``: the slerp between the segment's end
+    orientations at the fraction of the `aim_point` (`position_command`'s)."""
+    _, fraction = aim_point(points, step, tip, target)
+    return slerp(row(quaternions, target - 1), row(quaternions, target), fraction)
+
+
+@njit(cache=True)
+def angular_command(
+    points: FloatArray,
+    quaternions: FloatArray,
+    step: float,
+    angular_speed: float,
+    dt: float,
+    tip: FloatArray,
+    R_world_tip: FloatArray,
+    target: int,
+) -> RotationVector:
+    """Tip angular velocity toward the `orientation_command` (world frame, rad/s): the rotation
+    from R_world_tip (3, 3) to it, to make in one ``dt``, at most ``angular_speed``."""
+    command = orientation_command(points, quaternions, step, tip, target)
+    x, y, z = rotation_vector(multiply(command, conjugate(from_matrix(R_world_tip))))
+    turn = float(np.sqrt(x * x + y * y + z * z))
+    if turn <= 0.0:
+        return 0.0, 0.0, 0.0
+    scale = min(angular_speed, turn / dt) / turn
+    return x * scale, y * scale, z * scale
+
+
+@njit(cache=True)
+def path_command(
+    points: FloatArray,
+    quaternions: FloatArray,
+    motion: tuple[float, float, float, float],
+    tip: FloatArray,
+    R_world_tip: FloatArray,
+    target: int,
+) -> FloatArray:
+    """The task command toward waypoint ``target``, shape (m_p,) for a position path
+    (`position_command`), (m_p + 3,) for a full pose (``quaternions`` not empty: then the
+    `angular_command` after it); ``motion``: step, speed, angular_speed and dt."""
+    step, speed, angular_speed, dt = motion
+    xd = position_command(points, step, speed, dt, tip, target)
+    if quaternions.shape[0] == 0:
+        return xd
+    m_p = xd.shape[0]
+    out = np.empty(m_p + 3)
+    out[:m_p] = xd
+    out[m_p:] = angular_command(
+        points, quaternions, step, angular_speed, dt, tip, R_world_tip, target
+    )
+    return out
+
+
+@njit(cache=True)
+def next_pose_target(
+    points: FloatArray,
+    quaternions: FloatArray,
+    tolerances: tuple[float, float],
+    tip: FloatArray,
+    R_world_tip: FloatArray,
+    target: int,
+) -> int:
+    """`next_target` for a path that may carry orientations (``quaternions``, shape (k + 1, 4),
+    or (0, 4) for none): a waypoint is reached within ``tolerances`` (length, rad) of its
+    position and, if it has one, of its orientation."""
+    tolerance, angular_tolerance = tolerances
+    if quaternions.shape[0] == 0:
+        return next_target(points, tolerance, tip, target)
+    while (
+        target < points.shape[0]
+        and near_waypoint(points, tolerance, tip, target)
+        and angle_to(quaternions, R_world_tip, target) <= angular_tolerance
+    ):
+        target += 1
+    return target
+
+
+@njit(cache=True)
+def pose_remaining(
+    points: FloatArray,
+    rest: FloatArray,
+    quaternions: FloatArray,
+    speeds: tuple[float, float],
+    tip: FloatArray,
+    R_world_tip: FloatArray,
+    target: int,
+) -> float:
+    """`position_remaining`, plus for a path with orientations (``quaternions`` not empty) the
+    angle still to turn toward waypoint ``target``'s orientation as the length the tip travels
+    in the time it takes (angle x speed / angular_speed; ``speeds``: speed, angular_speed)."""
+    distance = position_remaining(points, rest, tip, target)
+    if quaternions.shape[0] == 0:
+        return distance
+    speed, angular_speed = speeds
+    return distance + angle_to(quaternions, R_world_tip, target) * speed / angular_speed
+
+
 @dataclass(frozen=True, eq=False)
 class TipPath(KeepsArraysReadOnly):
     """A polyline from the start position through the waypoints.
@@ -141,6 +264,7 @@ class TipPath(KeepsArraysReadOnly):
     angular_speed: float = 0.5
     angular_tolerance: float = 0.01
     _rest: FloatArray = field(init=False, repr=False)
+    _quaternions: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         points = np.ascontiguousarray(self.points, dtype=float)
@@ -160,11 +284,19 @@ class TipPath(KeepsArraysReadOnly):
             if rotations.shape != (len(points), 3, 3):
                 raise ValueError(f"rotations must have shape ({len(points)}, 3, 3)")
             object.__setattr__(self, "rotations", rotations)
+        rotations = np.empty((0, 3, 3)) if self.rotations is None else self.rotations
+        object.__setattr__(self, "_quaternions", quaternions_of(rotations))
 
     @property
     def has_orientation(self) -> bool:
         """True for a full-pose path."""
         return self.rotations is not None
+
+    @property
+    def quaternions(self) -> FloatArray:
+        """The orientation at every point as a unit quaternion (x, y, z, w), shape (k + 1, 4),
+        read-only; shape (0, 4) for a position path (the form the kernels take)."""
+        return self._quaternions
 
     @property
     def dt(self) -> float:
@@ -185,10 +317,6 @@ class TipPath(KeepsArraysReadOnly):
         """Length of the polyline beyond each point, shape (k + 1,) (0 at the last waypoint)."""
         return self._rest
 
-    def _aim(self, tip: FloatArray, target: int) -> tuple[FloatArray, float]:
-        """See `aim_point`."""
-        return aim_point(self.points, float(self.step), _vector(tip), int(target))
-
     def command(self, tip: FloatArray, target: int) -> FloatArray:
         """Tip velocity toward waypoint ``target`` (1-based index into ``points``), shape (m,).
 
@@ -202,35 +330,46 @@ class TipPath(KeepsArraysReadOnly):
 
     def orientation_at(self, tip: FloatArray, target: int) -> FloatArray:
         """Commanded orientation, shape (3, 3): the slerp between the segment's end orientations
-        at the fraction of the aim point (`command`'s), toward waypoint ``target``."""
-        from scipy.spatial.transform import Rotation, Slerp  # slow to import: pose paths only
-
-        assert self.rotations is not None
-        ends = Rotation.from_matrix(self.rotations[target - 1 : target + 1])
-        _, fraction = self._aim(tip, target)
-        return Slerp([0.0, 1.0], ends)(fraction).as_matrix()
+        at the fraction of the aim point (`command`'s), toward waypoint ``target``
+        (`orientation_command`)."""
+        self._need_orientation()
+        out = np.empty((3, 3))
+        to_matrix(
+            orientation_command(
+                self.points, self._quaternions, float(self.step), _vector(tip), int(target)
+            ),
+            out,
+        )
+        return out
 
     def angular_command(self, tip: FloatArray, R_world_tip: FloatArray, target: int) -> FloatArray:
         """Tip angular velocity toward the commanded orientation, shape (3,), rad/s (world frame):
-        the rotation still to make in one time step, at most ``angular_speed``."""
-        from scipy.spatial.transform import Rotation
-
-        error = Rotation.from_matrix(
-            self.orientation_at(tip, target) @ np.asarray(R_world_tip).T
-        ).as_rotvec()
-        angle = float(np.linalg.norm(error))
-        if angle <= 0:
-            return np.zeros(3)
-        return error * (min(self.angular_speed, angle / self.dt) / angle)
+        the rotation still to make in one time step, at most ``angular_speed``
+        (`angular_command`)."""
+        self._need_orientation()
+        return np.array(
+            angular_command(
+                self.points,
+                self._quaternions,
+                float(self.step),
+                float(self.angular_speed),
+                self.dt,
+                _vector(tip),
+                _vector(R_world_tip),
+                int(target),
+            )
+        )
 
     def at_waypoint(self, tip: FloatArray, R_world_tip: FloatArray | None, target: int) -> bool:
         """True when the tip is within the tolerances of waypoint ``target``'s position (and,
-        for a full-pose path, orientation)."""
-        if not near_waypoint(self.points, float(self.tolerance), _vector(tip), int(target)):
-            return False
+        for a full-pose path, orientation): `next_pose_target` would pass it."""
         if self.rotations is None or R_world_tip is None:
-            return True
-        return self._angle_to(target, R_world_tip) <= self.angular_tolerance
+            return bool(near_waypoint(self.points, float(self.tolerance), _vector(tip), target))
+        tolerances = (float(self.tolerance), float(self.angular_tolerance))
+        passed = next_pose_target(
+            self.points, self._quaternions, tolerances, _vector(tip), _vector(R_world_tip), target
+        )
+        return bool(passed > target)
 
     def remaining(
         self, tip: FloatArray, target: int, R_world_tip: FloatArray | None = None
@@ -239,20 +378,30 @@ class TipPath(KeepsArraysReadOnly):
 
         For a full-pose path the angle still to turn toward the waypoint's orientation counts too,
         as the length the tip travels in the time it takes (angle x speed / angular_speed), so a
-        tip turning in place is making progress.
+        tip turning in place is making progress (`pose_remaining`).
         """
-        distance = position_remaining(self.points, self._rest, _vector(tip), int(target))
         if self.rotations is None or R_world_tip is None:
-            return distance
-        return distance + self._angle_to(target, R_world_tip) * self.speed / self.angular_speed
+            return float(position_remaining(self.points, self._rest, _vector(tip), int(target)))
+        return float(
+            pose_remaining(
+                self.points,
+                self._rest,
+                self._quaternions,
+                (float(self.speed), float(self.angular_speed)),
+                _vector(tip),
+                _vector(R_world_tip),
+                int(target),
+            )
+        )
 
     def _angle_to(self, target: int, R_world_tip: FloatArray) -> float:
         """Angle, rad, still to turn from the tip's orientation to waypoint ``target``'s."""
-        from scipy.spatial.transform import Rotation
+        self._need_orientation()
+        return float(angle_to(self._quaternions, _vector(R_world_tip), int(target)))
 
-        assert self.rotations is not None
-        error = Rotation.from_matrix(self.rotations[target] @ np.asarray(R_world_tip).T)
-        return float(error.magnitude())
+    def _need_orientation(self) -> None:
+        if self.rotations is None:
+            raise ValueError("a position path has no orientations")
 
     def nominal_points(self) -> tuple[FloatArray, IntArray]:
         """Where a tip that follows the path exactly is at each step: the start, then along every
@@ -277,15 +426,18 @@ class TipPath(KeepsArraysReadOnly):
     def nominal_rotations(self) -> FloatArray:
         """The orientation (world from tip) at each of `nominal_points`, shape (L, 3, 3): along
         each segment the slerp between its ends at the point's fraction (`orientation_at`'s)."""
-        from scipy.spatial.transform import Rotation, Slerp
-
-        if self.rotations is None:
-            raise ValueError("a position path has no orientations")
+        self._need_orientation()
+        assert self.rotations is not None
         rotations = [self.rotations[0]]
+        quaternions = self._quaternions
         for target, fractions in enumerate(self._nominal_fractions(), start=1):
-            if fractions:
-                ends = Rotation.from_matrix(self.rotations[target - 1 : target + 1])
-                rotations += list(Slerp([0.0, 1.0], ends)(fractions).as_matrix())
+            for fraction in fractions:
+                rotation = np.empty((3, 3))
+                to_matrix(
+                    slerp(row(quaternions, target - 1), row(quaternions, target), fraction),
+                    rotation,
+                )
+                rotations.append(rotation)
         return np.array(rotations)
 
     def _nominal_fractions(self) -> list[list[float]]:
@@ -322,5 +474,5 @@ class TipPath(KeepsArraysReadOnly):
 
 
 def _vector(value: FloatArray) -> FloatArray:
-    """A tip position as the kernels take it: contiguous float64."""
+    """A tip position, or orientation (3, 3), as the kernels take it: contiguous float64."""
     return np.ascontiguousarray(value, dtype=np.float64)

@@ -1,8 +1,8 @@
 """The planning loop (METHOD.md section 6, the paper's Remark 1).
 
 `plan` runs a plan in one compiled call where it can (`sidestep.planning.loop.run_steps`: a
-position path with a method of the velocity-law kernel) and step by step in Python otherwise
-(`plan_stepwise`: full-pose paths and the peer methods, which are Python objects). Both loops use
+method of the velocity-law kernel, on a position path or a full pose) and step by step in Python
+otherwise (`plan_stepwise`: the peer methods, which are Python objects). Both loops use
 the same kernels for the path, the obstacles, the sweep between steps and the end of a step, and
 record into the same arrays; `_trajectory` turns those into the `Trajectory`, reason included.
 """
@@ -57,7 +57,7 @@ from sidestep.planning.restart import plan_restarts, restart_laws
 from sidestep.planning.shape_support import check_shapes
 from sidestep.planning.sweep import first_collision_between, levers
 from sidestep.planning.trajectory import Status, Trajectory
-from sidestep.robots.chain import ChainArrays
+from sidestep.robots.chain import POSE_ROWS, ChainArrays
 from sidestep.robots.kinematics import body_segments, joint_poses
 
 ProgressCallback = Callable[[int, int], None]
@@ -104,12 +104,12 @@ def plan(
     `sidestep.planning.loop.step_outcome`) or the step limit; a non-finite joint velocity ends it as
     ``diverged``. The failure is the trajectory's status, not an exception. A recovering
     method's plan that does not reach is planned again from the first step with other null-space
-    criteria (`sidestep.planning.restart`, the paper's Remark 1) where the compiled loop plans it.
+    criteria (`sidestep.planning.restart`, the paper's Remark 1).
 
-    A position path with a method of the velocity-law kernel (every method but the peers) is
-    planned in one compiled call (`sidestep.planning.loop.run_steps`); a full-pose path or a
-    peer method step by step in Python (`plan_stepwise`), with the same result for the same
-    method. A method that plans the whole path at once (``global``,
+    A method of the velocity-law kernel (every method but the peers) is planned in one compiled
+    call (`sidestep.planning.loop.run_steps`), on a position path or a full pose; a peer method
+    step by step in Python (`plan_stepwise`), which gives the kernel's methods the same result.
+    A method that plans the whole path at once (``global``,
     `sidestep.control.methods.Method.planner`) is called with the problem (``progress`` unused).
 
     Args:
@@ -129,12 +129,7 @@ def plan(
         trajectory: Trajectory = registered.path_planner()(problem, method)
         return trajectory
     chain, path = problem.chain, problem.path
-    if (
-        registered.configure is None
-        or path.has_orientation
-        or chain.has_orientation
-        or path.points.shape[1] != chain.task_dim
-    ):
+    if registered.configure is None or not _compiled_task(problem):
         return plan_stepwise(problem, method, progress)
     law = registered.configure(chain, problem.params, path.dt)
     first = _plan_compiled(problem, method, law, progress)
@@ -147,11 +142,20 @@ def plan(
     )
 
 
+def _compiled_task(problem: Problem) -> bool:
+    """The path and the chain's task are what `run_steps` takes: a position path of the task's
+    coordinates, or a full-pose path (positions in space, orientations) of a `POSE_ROWS` task."""
+    chain, path = problem.chain, problem.path
+    if path.has_orientation:
+        return tuple(chain.task_rows) == POSE_ROWS and path.points.shape[1] == 3
+    return not chain.has_orientation and path.points.shape[1] == chain.task_dim
+
+
 def plan_stepwise(
     problem: Problem, method: str = DEFAULT_METHOD, progress: ProgressCallback | None = None
 ) -> Trajectory:
     """`plan` step by step in Python, for any method (each step through its `StepController`)
-    and any path, a full pose included: what `plan` uses for peers and full-pose paths.
+    and any path, a full pose included: what `plan` uses for the peers.
 
     Args:
         problem, method: as `plan`'s.
@@ -329,7 +333,7 @@ def _store(
 def _plan_compiled(
     problem: Problem, method: str, law: LawParams, progress: ProgressCallback | None
 ) -> Trajectory:
-    """`plan` for a position path and a kernel method, in `run_steps`: the loop runs in chunks
+    """`plan` for a kernel method, in `run_steps`: the loop runs in chunks
     (`CHUNK_STEPS`, a progress report or a due recovery ends one sooner), the records grown
     between them, a stuck plan handed to `recover` where the method has a recovery."""
     chain = problem.chain
@@ -339,10 +343,11 @@ def _plan_compiled(
         raise ValueError(f"q must have shape ({n},) for {chain.name}, got {q.shape}")
     arguments = _loop_arguments(problem, law)
     no_bias = np.zeros(n)
-    _compile_loop(arguments, q, n, chain.task_dim)
+    tip_dim = len(chain.position_rows)
+    _compile_loop(arguments, q, n, tip_dim)
     recovery = _recovery_plan(problem, method, law)
     started = time.perf_counter()
-    records = Records.allocate(min(problem.max_steps + 2, CHUNK_STEPS), n, chain.task_dim)
+    records = Records.allocate(min(problem.max_steps + 2, CHUNK_STEPS), n, tip_dim)
     state, fstate = initial_state()
     law_state = initial_law_state(n)
     last = problem.max_steps + 1
@@ -394,6 +399,9 @@ def _loop_arguments(problem: Problem, law: LawParams) -> LoopArguments:
             float(path.speed),
             float(path.dt),
             float(path.tolerance),
+            path.quaternions,
+            float(path.angular_speed),
+            float(path.angular_tolerance),
         ),
         tuple(obstacles.motion_arrays()),
         (spheres.radii, spheres.safety_radii, spheres.full_priority_radii),
@@ -404,12 +412,12 @@ def _loop_arguments(problem: Problem, law: LawParams) -> LoopArguments:
     )
 
 
-def _compile_loop(arguments: LoopArguments, q: np.ndarray, n: int, task_dim: int) -> None:
+def _compile_loop(arguments: LoopArguments, q: np.ndarray, n: int, tip_dim: int) -> None:
     """Compile (or load) `run_steps` for these argument types with a run of no steps, so that
     the plan's wall_time_s is planning; nothing under NUMBA_DISABLE_JIT=1 (no dispatcher)."""
     if not getattr(run_steps, "signatures", True):
         state, fstate = initial_state()
-        records = Records.allocate(1, n, task_dim)
+        records = Records.allocate(1, n, tip_dim)
         run_steps(
             *arguments,
             q.copy(),
