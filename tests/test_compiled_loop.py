@@ -1,7 +1,7 @@
 """The compiled planning loop (`sidestep.planning.loop`) plans what the step-by-step loop plans.
 
 Three references: `plan_stepwise` (the Python loop over a `StepController`, which `plan` keeps for
-peers and full-pose paths), trajectories recorded with the planner as it was before the compiled
+the peers), trajectories recorded with the planner as it was before the compiled
 loop (tests/data/planner, see make_reference.py there), and numpy versions of the ported pieces
 written out here as they were.
 """
@@ -25,7 +25,7 @@ from sidestep.planning.problem import Problem, tip_position
 from sidestep.planning.sweep import clearances, displacement_bound, first_collision_between
 from sidestep.planning.trajectory import Trajectory
 from sidestep.robots import planar
-from sidestep.scenario import Scenario, builtin_scenarios, load_scenario
+from sidestep.scenario import Scenario, builtin_scenarios, load_scenario, read_document
 
 REFERENCE = np.load(Path(__file__).parent / "data" / "planner" / "reference_stepwise.npz")
 CASES = [tuple(REFERENCE[key][:2]) for key in REFERENCE.files if key.endswith("/case")]
@@ -53,6 +53,10 @@ def _problem(name: str) -> Problem:
 
 def _position_scenarios() -> list[str]:
     return [name for name in builtin_scenarios() if not _problem(name).path.has_orientation]
+
+
+def _pose_scenarios() -> list[str]:
+    return [name for name in builtin_scenarios() if _problem(name).path.has_orientation]
 
 
 #: Tolerances against trajectories recorded on another machine (tests/data/planner, an Intel
@@ -109,6 +113,60 @@ def test_compiled_plan_equals_the_stepwise_plan(
         problem, params=dataclasses.replace(problem.params, recovery=False)
     )
     assert_same(_compiled(problem, method, monkeypatch), plan_stepwise(problem, method))
+
+
+def _without_recovery(problem: Problem) -> Problem:
+    """The problem with the recoveries off: the step-by-step loop has none."""
+    return dataclasses.replace(problem, params=dataclasses.replace(problem.params, recovery=False))
+
+
+def _pose_with_a_moving_sphere() -> Problem:
+    """robots/panda-rail-pose with a second sphere crossing the arm's way at 0.2 m/s for the
+    first 6 s (the law is active against it while it moves)."""
+    data = read_document("robots/panda-rail-pose")[0]
+    data["name"] = "pose-moving-sphere"
+    crossing = {"center": [0.5, -0.6, 0.74], "radius": 0.05}
+    data["obstacles"].append(crossing | {"motion": {"to": [0.5, 0.6, 0.74], "duration": 6.0}})
+    return Scenario.from_dict(data).problem
+
+
+# A full pose: the same kernels in both loops (the orientation's in `sidestep.planning.path`,
+# `TipPath` calls them), so the plans are the same bit for bit on this machine (measured); the
+# comparison allows 1e-12 relative, as for position paths above, for numba compiling a kernel
+# inlined into `run_steps` with other contractions than alone. The integer fields and the
+# status are compared exactly.
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("name", _pose_scenarios())
+def test_compiled_full_pose_plan_equals_the_stepwise_plan(
+    name: str, method: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    problem = _without_recovery(_problem(name))
+    assert problem.chain.task_dim == 6
+    assert_same(_compiled(problem, method, monkeypatch), plan_stepwise(problem, method))
+
+
+@pytest.mark.parametrize("method", ["gp-wadv", "mk85"])
+def test_a_full_pose_with_a_moving_sphere_plans_alike(
+    method: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    problem = _without_recovery(_pose_with_a_moving_sphere())
+    assert problem.obstacles.moving
+    compiled = _compiled(problem, method, monkeypatch)
+    assert compiled.status == {"gp-wadv": "reached", "mk85": "stalled"}[method]
+    moving = compiled.t < problem.obstacles.motion_ends()[1]
+    assert np.any(compiled.closest_sphere[moving][compiled.n_active[moving] > 0] == 1)
+    assert_same(compiled, plan_stepwise(problem, method))
+
+
+def test_full_pose_plans_recover_in_the_compiled_loop(monkeypatch: pytest.MonkeyPatch) -> None:
+    # robots/panda-rail-pose makes no progress for 173 steps (fewer than stall_steps) while the
+    # sphere holds the forearm; with the recoveries a self-motion is kept there instead
+    problem = _problem("robots/panda-rail-pose")
+    plain = plan(_without_recovery(problem))
+    recovered = _compiled(problem, "gp-wadv", monkeypatch)
+    assert plain.reached and recovered.reached
+    assert recovered.steps != plain.steps
+    np.testing.assert_array_equal(recovered.q[:400], plain.q[:400])  # the same until the stall
 
 
 @pytest.mark.parametrize("case", range(len(CASES)), ids=[" ".join(c) for c in CASES])
@@ -182,14 +240,11 @@ def test_progress_is_reported_between_chunks_without_changing_the_plan() -> None
     assert_same(trajectory, plan(problem))
 
 
-def test_full_pose_paths_and_peers_plan_step_by_step(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_peers_plan_step_by_step(monkeypatch: pytest.MonkeyPatch) -> None:
     def refuse(*args: object) -> None:
         raise AssertionError("compiled")
 
     monkeypatch.setattr(planner, "run_steps", refuse)
-    pose = dataclasses.replace(_problem("robots/panda-rail-pose"), max_steps=3)
-    assert pose.path.has_orientation
-    assert plan(pose).steps == 3
     pytest.importorskip("roboticstoolbox")
     short = dataclasses.replace(_problem("paper/case1"), max_steps=3)
     assert plan(short, "neo").steps == 3

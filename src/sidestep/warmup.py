@@ -105,7 +105,7 @@ def warm_up() -> WarmupReport:
     paper, robot and robustness scenarios needs, so that none of them compiles later.
 
     Plans every built-in scenario with each of `WARMUP_METHODS` (a full-pose one with its own
-    method only: its step-by-step loop is the same for every method), writes each result without
+    method only: every method runs it in the same compiled loop), writes each result without
     figures (those of `WARMUP_FIGURES` with them and with the replay), and plans those of
     `WARMUP_GLOBAL` also with the global planner, all into a temporary folder.
     """

@@ -10,5 +10,5 @@ from sidestep import load_scenario, plan
 
 @pytest.fixture(scope="session", autouse=True)
 def compiled_kernels() -> None:
-    for name in ("paper/case1", "robots/panda-rail-pose"):  # the compiled loop, the stepwise one
+    for name in ("paper/case1", "robots/panda-rail-pose"):  # a position path, a full pose
         plan(load_scenario(name).problem)
