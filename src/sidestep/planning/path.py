@@ -333,14 +333,11 @@ class TipPath(KeepsArraysReadOnly):
         at the fraction of the aim point (`command`'s), toward waypoint ``target``
         (`orientation_command`)."""
         self._need_orientation()
-        out = np.empty((3, 3))
-        to_matrix(
+        return _matrix(
             orientation_command(
                 self.points, self._quaternions, float(self.step), _vector(tip), int(target)
-            ),
-            out,
+            )
         )
-        return out
 
     def angular_command(self, tip: FloatArray, R_world_tip: FloatArray, target: int) -> FloatArray:
         """Tip angular velocity toward the commanded orientation, shape (3,), rad/s (world frame):
@@ -367,7 +364,12 @@ class TipPath(KeepsArraysReadOnly):
             return bool(near_waypoint(self.points, float(self.tolerance), _vector(tip), target))
         tolerances = (float(self.tolerance), float(self.angular_tolerance))
         passed = next_pose_target(
-            self.points, self._quaternions, tolerances, _vector(tip), _vector(R_world_tip), target
+            self.points,
+            self._quaternions,
+            tolerances,
+            _vector(tip),
+            _vector(R_world_tip),
+            int(target),
         )
         return bool(passed > target)
 
@@ -400,6 +402,7 @@ class TipPath(KeepsArraysReadOnly):
         return float(angle_to(self._quaternions, _vector(R_world_tip), int(target)))
 
     def _need_orientation(self) -> None:
+        """ValueError for a position path."""
         if self.rotations is None:
             raise ValueError("a position path has no orientations")
 
@@ -431,13 +434,8 @@ class TipPath(KeepsArraysReadOnly):
         rotations = [self.rotations[0]]
         quaternions = self._quaternions
         for target, fractions in enumerate(self._nominal_fractions(), start=1):
-            for fraction in fractions:
-                rotation = np.empty((3, 3))
-                to_matrix(
-                    slerp(row(quaternions, target - 1), row(quaternions, target), fraction),
-                    rotation,
-                )
-                rotations.append(rotation)
+            ends = row(quaternions, target - 1), row(quaternions, target)
+            rotations += [_matrix(slerp(*ends, fraction)) for fraction in fractions]
         return np.array(rotations)
 
     def _nominal_fractions(self) -> list[list[float]]:
@@ -476,3 +474,10 @@ class TipPath(KeepsArraysReadOnly):
 def _vector(value: FloatArray) -> FloatArray:
     """A tip position, or orientation (3, 3), as the kernels take it: contiguous float64."""
     return np.ascontiguousarray(value, dtype=np.float64)
+
+
+def _matrix(quaternion: Quaternion) -> FloatArray:
+    """The rotation matrix (3, 3) of a unit quaternion (`to_matrix`)."""
+    out = np.empty((3, 3))
+    to_matrix(quaternion, out)
+    return out
