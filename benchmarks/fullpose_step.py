@@ -7,7 +7,9 @@ Usage: python benchmarks/fullpose_step.py [--repeats 7] [--compile]
    orientations left out of its waypoints (m = 3: the same arm, start, positions, sphere and
    step), planned in one process after a warm-up plan (kernels compiled or loaded), each
    ``--repeats`` times in turn: the plan's own wall time (`Trajectory.wall_time_s`) per recorded
-   step, median and spread. The recoveries are off, so every step is one recorded row; gp-wadv
+   step, median and spread, and the CPU time of the whole `plan` call (the thread's, so time
+   the process waited for a CPU is left out; set-up included) per step, median: on a shared
+   machine the ratios are taken from it. The recoveries are off, so every step is one recorded row; gp-wadv
    and pinv (the law without avoidance, where the path's share is largest), in the compiled loop
    (`plan`) and, for the full pose, step by step in Python (`plan_stepwise`, what `plan` used for
    full-pose paths before).
@@ -22,6 +24,7 @@ import argparse
 import dataclasses
 import statistics
 import tempfile
+import time
 from collections.abc import Callable
 from pathlib import Path
 
@@ -53,7 +56,7 @@ Planner = Callable[[Problem, str], Trajectory]
 
 
 def per_step(repeats: int) -> tuple[list[str], dict[str, float]]:
-    """The table of section 1 and the median per-step times, us, by row label."""
+    """The table of section 1 and the median per-step CPU times, us, by row label."""
     runs: list[tuple[str, str, Problem, Planner]] = []
     for label, problem in problems().items():
         for method in METHODS:
@@ -62,29 +65,35 @@ def per_step(repeats: int) -> tuple[list[str], dict[str, float]]:
                 runs.append((f"{label}, step by step", method, problem, plan_stepwise))
     for _, method, problem, planner in runs:
         planner(problem, method)  # warm-up: compile or load
-    times: list[list[float]] = [[] for _ in runs]
+    walls: list[list[float]] = [[] for _ in runs]
+    cpus: list[list[float]] = [[] for _ in runs]
     steps = [0] * len(runs)
     for _ in range(repeats):
         for k, (_, method, problem, planner) in enumerate(runs):
+            started = time.thread_time()
             trajectory = planner(problem, method)
+            cpu = time.thread_time() - started
             steps[k] = trajectory.steps
-            times[k].append(trajectory.wall_time_s / trajectory.steps * 1e6)
+            walls[k].append(trajectory.wall_time_s / trajectory.steps * 1e6)
+            cpus[k].append(cpu / trajectory.steps * 1e6)
     lines = [
-        "| path | method | steps | per step, median (us) | min-max (us) |",
-        "|---|---|---|---|---|",
+        "| path | method | steps | wall per step, median (us) | min-max (us) | CPU per step, "
+        "median (us) |",
+        "|---|---|---|---|---|---|",
     ]
     medians: dict[str, float] = {}
-    for (label, method, _, _), count, values in zip(runs, steps, times, strict=True):
-        median = statistics.median(values)
-        medians[f"{label} {method}"] = median
+    for (label, method, _, _), count, wall, cpu in zip(runs, steps, walls, cpus, strict=True):
+        medians[f"{label} {method}"] = statistics.median(cpu)
         lines.append(
-            f"| {label} | {method} | {count} | {median:.1f} | {min(values):.1f}-{max(values):.1f} |"
+            f"| {label} | {method} | {count} | {statistics.median(wall):.1f} | "
+            f"{min(wall):.1f}-{max(wall):.1f} | {statistics.median(cpu):.1f} |"
         )
     return lines, medians
 
 
 def ratios(medians: dict[str, float]) -> list[str]:
-    """Full pose over position per step, compiled, per method; and step by step over compiled."""
+    """Full pose over position per step (CPU), compiled, per method; and step by step over
+    compiled."""
     lines = []
     for method in METHODS:
         pose = medians[f"full pose (m = 6), compiled {method}"]
@@ -122,7 +131,7 @@ def main() -> None:
         "# Full-pose plans per step",
         "",
         generated_by("fullpose_step.py", machine_info())
-        + f" Load average {load_before} before the plans.",
+        + f" Load average {load_before:.1f} before the plans.",
         "",
         f"## `{POSE}` and its position-only twin (median of {args.repeats}, recoveries off)",
         "",
