@@ -9,10 +9,10 @@ Usage: python benchmarks/fullpose_step.py [--repeats 7] [--compile]
    ``--repeats`` times in turn: the plan's own wall time (`Trajectory.wall_time_s`) per recorded
    step, median and spread, and the CPU time of the whole `plan` call (the thread's, so time
    the process waited for a CPU is left out; set-up included) per step, median: on a shared
-   machine the ratios are taken from it. The recoveries are off, so every step is one recorded row; gp-wadv
-   and pinv (the law without avoidance, where the path's share is largest), in the compiled loop
-   (`plan`) and, for the full pose, step by step in Python (`plan_stepwise`, what `plan` used for
-   full-pose paths before).
+   machine the ratios are taken from it. The recoveries are off, so every step is one recorded
+   row; gp-wadv and pinv (the law without avoidance, where the path's share is largest), in the
+   compiled loop (`plan`) and, for the full pose, step by step in Python (`plan_stepwise`, what
+   `plan` used for full-pose paths before).
 2. With ``--compile``: fresh processes of ``sidestep run NAME --no-figures`` on an empty numba
    cache (a temporary ``NUMBA_CACHE_DIR``), ``paper/case1`` and ``robots/panda-rail-pose``, wall
    and CPU (one run each; `compile_time.timed`). ``PYTHONPATH`` chooses the checkout timed.
