@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from sidestep.control.law import LawParams, joint_velocity
+from sidestep.control.self_avoidance import self_avoidance
 from sidestep.geometry.cloud import segment_cloud
 from sidestep.geometry.distance import point_segment_distance
 from sidestep.geometry.obstacles import MotionArrays, SphereArrays, spheres_at
@@ -26,8 +27,10 @@ from sidestep.geometry.proxies import (
     owner_of_proxies,
     proxy_count,
 )
+from sidestep.geometry.self_pairs import SelfFields
 from sidestep.geometry.shape_distance import segment_shape
 from sidestep.planning.path import next_target, position_command, position_remaining
+from sidestep.planning.self_sweep import sweep_self
 from sidestep.planning.sweep import sweep_obstacles
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import body_segments, joint_poses
@@ -365,6 +368,48 @@ def _law_with_proxies(
 
 
 @njit(cache=True)
+def _self_bias(
+    chain: ChainArrays,
+    q: FloatArray,
+    self_fields: SelfFields,
+    law: LawParams,
+    size: float,
+    bias: FloatArray,
+) -> tuple[FloatArray, float]:
+    """``bias`` plus the self-collision pairs' escape velocity at q
+    (`sidestep.control.self_avoidance`; ``size``: the arm's, for its damping), and the pairs'
+    least clearance; ``bias`` itself and inf without pairs."""
+    if self_fields[0].shape[0] == 0:
+        return bias, np.inf
+    out = bias.copy()
+    least = self_avoidance(chain, q, self_fields, law.escape_speed, size, out)
+    return out, least
+
+
+@njit(cache=True)
+def _first_hit(
+    chain: ChainArrays,
+    levers: tuple[FloatArray, float],
+    self_fields: SelfFields,
+    q: FloatArray,
+    q_next: FloatArray,
+    t: float,
+    dt: float,
+    self_clearance: float,
+    t_hit: float,
+    q_hit: FloatArray,
+) -> tuple[float, FloatArray]:
+    """The obstacles' first contact on the step (``t_hit``, ``q_hit``; NaN if none) or the
+    self-collision's (`sweep_self`), whichever comes first."""
+    if self_fields[0].shape[0] == 0:
+        return t_hit, q_hit
+    _, f, q_self = sweep_self(chain, levers[0], levers[1], self_fields, q, q_next, self_clearance)
+    if not np.isnan(f) and (np.isnan(t_hit) or t + f * dt < t_hit):
+        return t + f * dt, q_self
+    return t_hit, q_hit
+
+
+@njit(cache=True)
 def run_steps(
     chain_fields: tuple,  # type: ignore[type-arg]
     law_fields: tuple,  # type: ignore[type-arg]
@@ -423,7 +468,12 @@ def run_steps(
     radii, safety_radii, full_priority_radii = zones
     offsets, reach = levers
     max_steps, stall_steps = limits
-    shape_motion_fields, kinds, rotations, halves, margins, full_margins, shape_ends, cloud = shapes
+    shape_motion_fields, kinds, rotations, halves, margins, full_margins, shape_ends, cloud = (
+        shapes[:8]
+    )
+    self_fields = shapes[8]
+    n_self = self_fields[0].shape[0]
+    size = reach + np.sum(offsets)  # the arm's size (`sidestep.planning.sweep.CONTACT`)
     shape_motions = MotionArrays(*shape_motion_fields)
     geometry = (kinds, rotations, halves)
     cloud_motion_fields, references, grid, cloud_margins, cloud_full, cloud_ends = cloud
@@ -514,16 +564,18 @@ def run_steps(
                 shape_ends,
                 t,
             )
+        step_bias, self_clearance = _self_bias(chain, q, self_fields, law, size, bias)
         if has_proxies:
             out = _law_with_proxies(
-                chain, q, xd, slots, all_radii, s + live, law, law_state, bias, waypoint
+                chain, q, xd, slots, all_radii, s + live, law, law_state, step_bias, waypoint
             )
             owner_of_proxies(out[2], s, owner)
         else:
             spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
-            out = joint_velocity(chain, q, xd, spheres, law, law_state, bias, waypoint)
+            out = joint_velocity(chain, q, xd, spheres, law, law_state, step_bias, waypoint)
         qd = out[0]
         clearance = out[1].min() if total > 0 else np.inf
+        clearance = min(clearance, self_clearance)
         _record(records, row, t, q, tip, rotation, out, aim)
         row += 1
         remaining = 0.0 if done else position_remaining(points, rest, tip, aim)
@@ -546,7 +598,8 @@ def run_steps(
         if not np.all(np.isfinite(q_next)):
             status = OVERFLOW
             break
-        if total > 0:
+        if total > 0 or n_self > 0:
+            obstacle_clearance = min(out[1].min(), cloud_floor)
             _, t_hit, q_hit = sweep_obstacles(
                 chain,
                 offsets,
@@ -560,7 +613,10 @@ def run_steps(
                 q_next,
                 t,
                 t + dt,
-                min(clearance, cloud_floor),
+                obstacle_clearance,
+            )
+            t_hit, q_hit = _first_hit(
+                chain, levers, self_fields, q, q_next, t, dt, self_clearance, t_hit, q_hit
             )
             if not np.isnan(t_hit):  # record where, within the step, the arm meets the obstacle
                 tip_hit, rotation_hit = _tip(chain, q_hit)
@@ -589,14 +645,14 @@ def run_steps(
                         s + live,
                         law,
                         law_state,
-                        bias,
+                        step_bias,
                         waypoint,
                     )
                     owner_of_proxies(out[2], s, owner)
                 else:
                     spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
                     out = joint_velocity(
-                        chain, q_hit, np.zeros(m), spheres, law, law_state, bias, waypoint
+                        chain, q_hit, np.zeros(m), spheres, law, law_state, step_bias, waypoint
                     )
                 _record(records, row, t_hit, q_hit, tip_hit, rotation_hit, out, aim)
                 row += 1

@@ -26,6 +26,7 @@ from sidestep.control.methods import (
 )
 from sidestep.geometry.cloud import cloud_references
 from sidestep.geometry.obstacles import Obstacles
+from sidestep.geometry.self_pairs import least_self_clearance
 from sidestep.planning.loop import (
     COLLISION,
     COLLISION_BETWEEN,
@@ -59,6 +60,7 @@ from sidestep.planning.sweep import first_collision_between, levers
 from sidestep.planning.trajectory import Status, Trajectory
 from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import body_segments, joint_poses
+from sidestep.robots.self_collision import no_self_fields
 
 ProgressCallback = Callable[[int, int], None]
 
@@ -400,8 +402,14 @@ def _loop_arguments(problem: Problem, law: LawParams) -> LoopArguments:
         obstacles.motion_ends(),
         (offsets, reach),
         (int(problem.max_steps), int(problem.stall_steps)),
-        _shape_fields(obstacles),
+        (*_shape_fields(obstacles), _self_fields(problem)),
     )
+
+
+def _self_fields(problem: Problem) -> tuple[Any, ...]:
+    """The self-collision pairs as `run_steps` takes them (none when off)."""
+    pairs = problem.self_collision
+    return no_self_fields() if pairs is None else pairs.fields
 
 
 def _compile_loop(arguments: LoopArguments, q: np.ndarray, n: int, task_dim: int) -> None:
@@ -487,6 +495,27 @@ def _recovery_plan(problem: Problem, method: str, law: LawParams) -> RecoveryPla
     )
 
 
+def _collision_reason(problem: Problem, kept: Records, t: float) -> str:
+    """What the last recorded row collides with: two of the arm's capsules where their pair's
+    clearance is the least there (`sidestep.geometry.self_proxies.least_self_clearance`), else
+    the link and the obstacle of the least clearance."""
+    link = int(np.argmin(kept.link_clearance[-1]))
+    clearance = float(kept.link_clearance[-1, link])
+    pairs = problem.self_collision
+    if pairs is not None and len(pairs.pairs):
+        q = np.ascontiguousarray(kept.q[-1])
+        gap, pair = least_self_clearance(problem.chain.arrays(), q, pairs.fields)
+        if gap < 0 and gap <= clearance:
+            return (
+                f"self-collision: {pairs.pair_label(pair)} at t = {t:.6g} s (clearance {gap:.4g})"
+            )
+    hit = problem.obstacles.label(int(kept.closest_sphere[-1, link]))
+    return (
+        f"link {link + 1} hit {hit} (obstacles.json index) at t = {t:.6g} s "
+        f"(clearance {clearance:.4g})"
+    )
+
+
 def _trajectory(
     problem: Problem,
     method: str,
@@ -505,12 +534,7 @@ def _trajectory(
     if code == DIVERGED:
         reason = f"the joint velocity is not finite at t = {t:.6g} s"
     elif code in (COLLISION, COLLISION_BETWEEN):
-        link = int(np.argmin(kept.link_clearance[-1]))
-        hit = problem.obstacles.label(int(kept.closest_sphere[-1, link]))
-        reason = (
-            f"link {link + 1} hit {hit} (obstacles.json index) at t = {t:.6g} s "
-            f"(clearance {kept.link_clearance[-1, link]:.4g})"
-        )
+        reason = _collision_reason(problem, kept, t)
         if code == COLLISION_BETWEEN:
             reason += " (between steps)"
     elif code == REACHED:

@@ -10,6 +10,7 @@ from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import Obstacles
 from sidestep.planning.path import TipPath
 from sidestep.robots.chain import POSE_ROWS, Chain, FloatArray
+from sidestep.robots.self_collision import SelfCollision
 
 
 def tip_position(chain: Chain, q: FloatArray) -> FloatArray:
@@ -39,6 +40,8 @@ class Problem:
         stall_steps: the plan stalls when the remaining path has not shrunk by a quarter step for
             this many steps.
         description: one line on what the scenario shows.
+        self_collision: the arm's capsule pairs checked against each other and avoided
+            (`sidestep.robots.self_collision`); None: self-collision is not looked at.
     """
 
     name: str
@@ -50,6 +53,7 @@ class Problem:
     max_steps: int = 5000
     stall_steps: int = 200
     description: str = ""
+    self_collision: SelfCollision | None = None
 
     @classmethod
     def create(
@@ -69,6 +73,7 @@ class Problem:
         orientations: FloatArray | None = None,
         angular_speed: float = 0.5,
         angular_tolerance: float = 0.01,
+        self_collision: SelfCollision | None = None,
     ) -> Problem:
         """A problem whose path starts at the tip's pose at ``q0``.
 
@@ -78,6 +83,8 @@ class Problem:
             orientations: tip orientations (world from tip) at the waypoints, shape (k, 3, 3),
                 for a full-pose task (the chain's task becomes `POSE_ROWS`); None: position only.
             angular_speed, angular_tolerance: see `TipPath`.
+            self_collision: see the attribute (`sidestep.robots.self_collision.self_collision`
+                gives a chain's).
         """
         q0 = np.asarray(q0, dtype=float)
         start, R_start = tip_pose(chain, q0)
@@ -95,4 +102,15 @@ class Problem:
             angular_speed,
             angular_tolerance,
         )
-        return cls(name, chain, q0, path, obstacles, params, max_steps, stall_steps, description)
+        return cls(
+            name,
+            chain,
+            q0,
+            path,
+            obstacles,
+            params,
+            max_steps,
+            stall_steps,
+            description,
+            self_collision,
+        )

@@ -139,6 +139,12 @@ class Chain(KeepsArraysReadOnly):
         length_unit: the unit of every length of the chain, for labels: ``"m"`` for an arm from
             a URDF (the format's convention) and the built-in arms; ``""`` when the chain does not
             know it (`planar`, `sliding`: the scenario's description may name it).
+        base_bodies: capsules fixed to the base, in the world (base) frame, with ``links`` -1:
+            they never move, so no obstacle can be avoided by them and only self-collision
+            (`sidestep.robots.self_collision`) reads them; None for none (a URDF's base link
+            geometry; on a rail the base rides joint 0 and its capsules are in ``bodies``).
+        body_names: the URDF link each capsule of ``bodies`` then ``base_bodies`` belongs to
+            (an SRDF names pairs by them); empty when the chain does not know them.
     """
 
     name: str
@@ -155,6 +161,8 @@ class Chain(KeepsArraysReadOnly):
     bodies: Bodies | None = None
     acceleration_limits: FloatArray = field(default_factory=_no_limits)
     length_unit: str = ""
+    base_bodies: Bodies | None = None
+    body_names: tuple[str, ...] = ()
     _arrays: ChainArrays = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -238,6 +246,16 @@ class Chain(KeepsArraysReadOnly):
             _readonly(radii),
         )
         object.__setattr__(self, "bodies", frozen)
+        base = self.base_bodies
+        if base is not None:
+            object.__setattr__(
+                self,
+                "base_bodies",
+                Bodies(*(_readonly(np.asarray(array)) for array in base)),
+            )
+        named = k + (0 if base is None else len(base.links))
+        if self.body_names and len(self.body_names) != named:
+            raise ValueError(f"Chain.body_names must name all {named} capsules, or none")
 
     @property
     def n_joints(self) -> int:

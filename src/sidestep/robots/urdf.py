@@ -294,14 +294,15 @@ def load_urdf(
     chain_types = np.array(joints.types, dtype=np.int64)
     T_parent_joint = np.stack(joints.T_parents)
     n = len(joints.types)
-    capsules = (
+    shapes = (
         _urdf_capsules(robot, joints.frames, n, Path(path), float(link_radius))
         if collision == "urdf"
-        else [[] for _ in range(n)]
+        else _Shapes([[] for _ in range(n)], [[] for _ in range(n)], [], [])
     )
     defaults = link_segments(
         chain_types, T_parent_joint, joints.T_tip, np.full(n, float(link_radius))
     )
+    bodies, names = _bodies(shapes, defaults, _moved_links(joints.frames, n))
     return Chain(
         name=robot.robot.name + ("-on-rail" if rail is not None else ""),
         joint_types=chain_types,
@@ -314,8 +315,10 @@ def load_urdf(
         lower=np.array(joints.lower, dtype=float),
         upper=np.array(joints.upper, dtype=float),
         velocity_limits=np.array(joints.speed, dtype=float),
-        bodies=_bodies(capsules, defaults),
+        bodies=bodies,
         length_unit="m",
+        base_bodies=_base_bodies(shapes.base),
+        body_names=names + tuple(shapes.base_names),
     )
 
 
@@ -400,35 +403,77 @@ def _mount_on_rail(joints: _Joints, rail: Rail) -> None:
     joints.frames = {name: (index + 1, T) for name, (index, T) in joints.frames.items()}
 
 
+@dataclass
+class _Shapes:
+    """The capsules of a URDF's links: per moving joint those its frame carries (``own``,
+    ``names``: each capsule's URDF link), and those fixed to the base (``base``, ``base_names``,
+    in the base frame)."""
+
+    own: list[list[_Capsule]]
+    names: list[list[str]]
+    base: list[_Capsule]
+    base_names: list[str]
+
+
 def _urdf_capsules(
     robot: yourdfpy.URDF,
     frames: dict[str, tuple[int, FloatArray]],
     n: int,
     urdf: Path,
     link_radius: float,
-) -> list[list[_Capsule]]:
+) -> _Shapes:
     """Per moving joint (``n`` of them), the capsules of every link its frame carries
-    (`_capsules`); warns for each joint that carries none (`_warn_bare_links`)."""
-    capsules: list[list[_Capsule]] = [[] for _ in range(n)]
+    (`_capsules`), and the base's; warns for each joint that carries none (`_warn_bare_links`)."""
+    shapes = _Shapes([[] for _ in range(n)], [[] for _ in range(n)], [], [])
     for name, (index, T) in frames.items():
+        found = _capsules(robot.link_map[name], T, urdf)
         if index >= 0:
-            capsules[index].extend(_capsules(robot.link_map[name], T, urdf))
-    _warn_bare_links(robot, frames, capsules, urdf, link_radius)
-    return capsules
+            shapes.own[index].extend(found)
+            shapes.names[index].extend([name] * len(found))
+        else:
+            shapes.base.extend(found)
+            shapes.base_names.extend([name] * len(found))
+    _warn_bare_links(robot, frames, shapes.own, urdf, link_radius)
+    return shapes
 
 
-def _bodies(capsules: list[list[_Capsule]], defaults: Bodies) -> Bodies:
+def _moved_links(frames: dict[str, tuple[int, FloatArray]], n: int) -> list[str]:
+    """Per moving joint, the URDF link it moves (the first link its frame carries)."""
+    moved = [""] * n
+    for name, (index, _) in reversed(frames.items()):
+        if index >= 0:
+            moved[index] = name
+    return moved
+
+
+def _bodies(shapes: _Shapes, defaults: Bodies, moved: list[str]) -> tuple[Bodies, tuple[str, ...]]:
     """The chain's collision bodies: each joint's capsules, or its default segment
-    (``defaults``, one per joint) where it has none."""
-    links, starts, ends, radii = [], [], [], []
-    for i, own in enumerate(capsules):
-        for start, end, radius in own or [
-            (defaults.starts[i], defaults.ends[i], float(defaults.radii[i]))
-        ]:
+    (``defaults``, one per joint) where it has none; and each one's URDF link (``moved``: the
+    link each joint moves, a default segment's)."""
+    links, starts, ends, radii, names = [], [], [], [], []
+    for i, own in enumerate(shapes.own):
+        default = (defaults.starts[i], defaults.ends[i], float(defaults.radii[i]))
+        for (start, end, radius), name in zip(
+            own or [default], shapes.names[i] or [moved[i]], strict=True
+        ):
             links.append(i)
             starts.append(start)
             ends.append(end)
             radii.append(radius)
-    return Bodies(
+            names.append(name)
+    bodies = Bodies(
         np.array(links, dtype=np.int64), np.array(starts), np.array(ends), np.array(radii)
+    )
+    return bodies, tuple(names)
+
+
+def _base_bodies(base: list[_Capsule]) -> Bodies | None:
+    """The base's capsules as `Bodies` on link -1 (None without any)."""
+    if not base:
+        return None
+    return Bodies(
+        np.full(len(base), -1, dtype=np.int64),
+        np.array([start for start, _, _ in base]),
+        np.array([end for _, end, _ in base]),
+        np.array([radius for _, _, radius in base]),
     )

@@ -1,0 +1,90 @@
+"""Self-collision avoidance as a secondary null-space velocity (docs/self-collision.md).
+
+For every checked pair (`sidestep.robots.self_collision`) inside its safety zone, gap
+g < m (surface to surface), the joint velocity that opens the gap at the law's escape speed
+(eq 13-14 on the pair's distance between axes, with the pair's zones) weighted by its priority
+(eq 17) is
+
+    u = lambda(g) alpha(g) v0 grad g / (|grad g|^2 + eps^2),
+    grad g = J_a(x_a)^T n - J_b(x_b)^T n,   n = (x_a - x_b) / |x_a - x_b|,
+
+x_a, x_b the closest points of the two segments, eps = `RELATIVE_DAMPING` of the chain's reach
+(per radian), summed over the pairs. The law (`sidestep.control.law.joint_velocity`) takes it as
+its ``bias``: its null-space part is added before the safety filter, so it never moves the tip
+and never works against an obstacle's damper or a joint limit.
+
+Why not proxy spheres, as boxes, planes and clouds reach the law (`sidestep.geometry.proxies`):
+the law sees every sphere from every capsule, so a point standing for capsule b is also seen by
+b and by the links between a and b. Measured on ``robots/panda-spheres`` with the middle of the
+gap as the proxy (each side seeing g / 2, half zones): the wrist's capsules, adjacent to both
+links of the start's closest pair, lie over that middle, the law reads them as inside an
+obstacle, and the arm froze at the start (stalled, 200 steps). A pair row that only its own two
+capsules see needs a mask in the law.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from sidestep.control.law import escape_gain, priority
+from sidestep.geometry.capsule_distance import segment_segment
+from sidestep.geometry.self_pairs import SelfFields, all_radii
+from sidestep.robots.chain import ChainArrays, FloatArray
+from sidestep.robots.kinematics import distance_gradient, joint_poses
+from sidestep.robots.self_collision import all_segments
+
+#: The rows' damping, as a share of the chain's reach (the law's `RELATIVE_DAMPING` idea: a pair
+#: the joints can hardly open gets a bounded velocity).
+RELATIVE_DAMPING = 0.05
+
+
+@njit(cache=True)
+def self_avoidance(
+    chain: ChainArrays,
+    q: FloatArray,
+    self_fields: SelfFields,
+    escape_speed: float,
+    reach: float,
+    out: FloatArray,
+) -> float:
+    """Add the pairs' escape velocity at q (see the module docstring) to ``out`` (shape (n,),
+    joint units per second) and return the least clearance of all pairs (inf with none)."""
+    pairs, base_starts, base_ends, base_radii, margin, full_margin = self_fields
+    if pairs.shape[0] == 0:
+        return np.inf
+    _, origins, axes = joint_poses(chain, q)
+    starts, ends = all_segments(chain, q, base_starts, base_ends)
+    radii = all_radii(chain, base_radii)
+    k_chain = chain.body_links.shape[0]
+    n = q.shape[0]
+    on_a = np.empty(3)
+    on_b = np.empty(3)
+    normal = np.empty(3)
+    row_a = np.empty(n)
+    row_b = np.empty(n)
+    eps = RELATIVE_DAMPING * reach
+    least = np.inf
+    for k in range(pairs.shape[0]):
+        a, b = pairs[k, 0], pairs[k, 1]
+        d = segment_segment(starts[a], ends[a], starts[b], ends[b], on_a, on_b)
+        both = radii[a] + radii[b]
+        gap = d - both
+        least = min(least, gap)
+        if gap >= margin or d <= 0.0:
+            continue
+        for r in range(3):
+            normal[r] = (on_a[r] - on_b[r]) / d
+        link_a = chain.body_links[a] if a < k_chain else -1
+        link_b = chain.body_links[b] if b < k_chain else -1
+        distance_gradient(chain.joint_types, origins, axes, link_a, on_a, normal, row_a)
+        distance_gradient(chain.joint_types, origins, axes, link_b, on_b, normal, row_b)
+        norm_sq = 0.0
+        for i in range(n):
+            row_a[i] -= row_b[i]
+            norm_sq += row_a[i] * row_a[i]
+        speed = escape_gain(max(d, 1e-3 * margin + both), margin + both) * escape_speed
+        speed *= priority(gap, full_margin, margin)
+        for i in range(n):
+            out[i] += speed * row_a[i] / (norm_sq + eps * eps)
+    return least
