@@ -31,6 +31,7 @@ from sidestep.errors import RobotModelError, ScenarioError, brief, brief_repr
 from sidestep.geometry.cloud import PointCloud
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
 from sidestep.geometry.rings import ring_count, sphere_ring
+from sidestep.geometry.self_pairs import least_self_clearance
 from sidestep.geometry.shapes import Box, Plane, Shape
 from sidestep.limits import (
     MAX_CLOUDS,
@@ -44,6 +45,7 @@ from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import clearances, cloud_distances, shape_distances
 from sidestep.robots.chain import Chain
 from sidestep.robots.models import SLIDING_LINK_LENGTH_MM, builtin_arm, planar, sliding
+from sidestep.robots.self_collision import SelfCollision, self_collision
 from sidestep.robots.urdf import CollisionModel, Rail, load_urdf
 from sidestep.yamldoc import load_yaml, read_text
 
@@ -398,6 +400,7 @@ class ScenarioSpec(_Strict):
     method: str | None = None
     max_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 5000
     stall_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 200
+    self_collision: bool = False
 
 
 _UNION_TAGS = {
@@ -740,6 +743,8 @@ class Scenario:
         )
         fields = [field for field, _ in located + shapes + clouds]
         self._check_start(chain, q0, obstacles, fields)
+        pairs = self_collision(chain) if spec.self_collision else None
+        self._check_self_start(chain, q0, pairs)
         self._check_waypoints(chain, waypoints, obstacles, fields)
         a = spec.avoidance
         params = AvoidanceParams(
@@ -783,7 +788,21 @@ class Scenario:
             orientations=orientations,
             angular_speed=spec.path.angular_speed,
             angular_tolerance=spec.path.angular_tolerance,
+            self_collision=pairs,
         )
+
+    def _check_self_start(self, chain: Chain, q0: np.ndarray, pairs: SelfCollision | None) -> None:
+        """No two checked capsules of the arm may overlap at the start."""
+        if pairs is None:
+            return
+        q = np.ascontiguousarray(q0, dtype=np.float64)
+        gap, pair = least_self_clearance(chain.arrays(), q, pairs.fields)
+        if gap < 0:
+            raise ScenarioError(
+                self.source,
+                "q0",
+                f"the start is in self-collision: {pairs.pair_label(pair)} overlap by {-gap:.4g}",
+            )
 
     def _waypoints(self, chain: Chain) -> tuple[np.ndarray, np.ndarray | None]:
         """Waypoint positions, shape (k, m_p), and orientations, shape (k, 3, 3) or None."""

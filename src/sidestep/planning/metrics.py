@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from sidestep.geometry.self_pairs import least_self_clearance
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import clearances, first_collision_between
 from sidestep.planning.trajectory import Trajectory
@@ -186,9 +187,34 @@ def hold_report(problem: Problem, trajectory: Trajectory) -> dict[str, Any] | No
 
 def clearance_by_kind(problem: Problem, trajectory: Trajectory) -> dict[str, float]:
     """The least clearance of the arm to each kind of obstacle over the recorded states:
-    ``{"sphere": ..., "box": ..., "plane": ..., "cloud": ...}`` for the kinds the problem has.
-    Without shapes or clouds it is the trajectory's own least clearance; with them every row is
-    measured again (`sidestep.planning.sweep.clearances`)."""
+    ``{"sphere": ..., "box": ..., "plane": ..., "cloud": ...}`` for the kinds the problem has,
+    and ``"self"``, the least clearance of the arm's checked capsule pairs, where the problem
+    checks self-collision (`self_clearance`)."""
+    least = _obstacle_clearance_by_kind(problem, trajectory)
+    if problem.self_collision is not None and len(problem.self_collision.pairs):
+        least["self"] = self_clearance(problem, trajectory)
+    return least
+
+
+def self_clearance(problem: Problem, trajectory: Trajectory) -> float:
+    """The least clearance of the problem's checked self-collision pairs over the recorded
+    states (inf with none)."""
+    pairs = problem.self_collision
+    if pairs is None:
+        return float("inf")
+    arrays = problem.chain.arrays()
+    return min(
+        (
+            float(least_self_clearance(arrays, np.ascontiguousarray(q), pairs.fields)[0])
+            for q in trajectory.q
+        ),
+        default=float("inf"),
+    )
+
+
+def _obstacle_clearance_by_kind(problem: Problem, trajectory: Trajectory) -> dict[str, float]:
+    """`clearance_by_kind` of the obstacles: without shapes or clouds the trajectory's own least
+    clearance; with them every row measured again (`sidestep.planning.sweep.clearances`)."""
     obstacles = problem.obstacles
     if not (obstacles.shapes or obstacles.clouds):
         return {"sphere": float(trajectory.link_clearance.min())} if len(obstacles) else {}
