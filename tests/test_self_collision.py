@@ -157,7 +157,7 @@ def panda_spheres():  # type: ignore[no-untyped-def]
 
 
 def test_without_self_collision_the_spheres_fold_the_panda_into_itself(panda_spheres) -> None:  # type: ignore[no-untyped-def]
-    off, planned_off, on, _ = panda_spheres
+    _, planned_off, on, _ = panda_spheres
     assert planned_off.status == "reached"  # obstacles alone: clear
     assert self_clearance(on.problem, planned_off) < 0.0  # yet two capsules of the arm overlap
 

@@ -46,6 +46,7 @@ from sidestep.planning.sweep import clearances, cloud_distances, shape_distances
 from sidestep.robots.chain import Chain
 from sidestep.robots.models import SLIDING_LINK_LENGTH_MM, builtin_arm, planar, sliding
 from sidestep.robots.self_collision import SelfCollision, self_collision
+from sidestep.robots.srdf import read_disabled_pairs, urdf_link_names
 from sidestep.robots.urdf import CollisionModel, Rail, load_urdf
 from sidestep.yamldoc import load_yaml, read_text
 
@@ -114,6 +115,14 @@ class UrdfRobot(_Strict):
     link_radius: NonNegative = 0.0
     collision: CollisionModel = "urdf"
     rail: RailSpec | None = None
+    srdf: Annotated[str, Field(min_length=1)] | None = None
+
+    def disabled_pairs(self, folder: FilePath) -> tuple[tuple[str, str], ...]:
+        """The SRDF's ``disable_collisions`` pairs (``srdf`` relative to the scenario file's
+        folder), none without one."""
+        if self.srdf is None:
+            return ()
+        return read_disabled_pairs(folder / self.srdf, urdf_link_names(folder / self.file))
 
     def chain(self, folder: FilePath) -> Chain:
         rail = None if self.rail is None else self.rail.rail()
@@ -400,7 +409,20 @@ class ScenarioSpec(_Strict):
     method: str | None = None
     max_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 5000
     stall_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 200
-    self_collision: bool = False
+    self_collision: bool | None = None
+
+
+#: Whether a scenario checks and avoids self-collision when it does not say (``self_collision``):
+#: on for the arms with a URDF's envelope (a folded arm is a collision an engineer expects to be
+#: told of); off for the paper's planar and sliding arms, whose published behaviour (links of
+#: radius 0, no joint limits) the paper's scenarios reproduce (docs/self-collision.md).
+SELF_COLLISION_DEFAULT = {
+    "planar": False,
+    "sliding": False,
+    "urdf": True,
+    "panda": True,
+    "iiwa14": True,
+}
 
 
 _UNION_TAGS = {
@@ -743,7 +765,7 @@ class Scenario:
         )
         fields = [field for field, _ in located + shapes + clouds]
         self._check_start(chain, q0, obstacles, fields)
-        pairs = self_collision(chain) if spec.self_collision else None
+        pairs = self._self_pairs(chain)
         self._check_self_start(chain, q0, pairs)
         self._check_waypoints(chain, waypoints, obstacles, fields)
         a = spec.avoidance
@@ -790,6 +812,24 @@ class Scenario:
             angular_tolerance=spec.path.angular_tolerance,
             self_collision=pairs,
         )
+
+    def _self_pairs(self, chain: Chain) -> SelfCollision | None:
+        """The arm's self-collision pairs (`sidestep.robots.self_collision`), None where the
+        scenario does not check them (``self_collision``, default `SELF_COLLISION_DEFAULT` of
+        the robot's type)."""
+        spec = self.spec
+        on = spec.self_collision
+        if on is None:
+            on = SELF_COLLISION_DEFAULT[spec.robot.type]
+        if not on:
+            return None
+        disabled: tuple[tuple[str, str], ...] = ()
+        if isinstance(spec.robot, UrdfRobot):
+            try:
+                disabled = spec.robot.disabled_pairs(self.folder)
+            except RobotModelError as error:
+                raise ScenarioError(self.source, f"robot.{error.field}", error.reason) from None
+        return self_collision(chain, disabled=disabled)
 
     def _check_self_start(self, chain: Chain, q0: np.ndarray, pairs: SelfCollision | None) -> None:
         """No two checked capsules of the arm may overlap at the start."""

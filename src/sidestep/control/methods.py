@@ -51,12 +51,14 @@ from sidestep.control.law import (
     initial_law_state,
     joint_velocity_from_tuples,
 )
+from sidestep.control.self_avoidance import self_avoidance
 from sidestep.errors import ControllerInputError, MethodUnavailableError
 from sidestep.geometry.cloud import CloudArrays, PointCloud, cloud_arrays
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.geometry.proxies import owner_of_proxies, with_proxies
 from sidestep.geometry.shapes import ShapeArrays
 from sidestep.robots.chain import PRISMATIC, Chain, FloatArray, IntArray
+from sidestep.robots.self_collision import SelfCollision
 
 NullspaceForm = Literal["derived", "literal"]
 LimitKind = Literal["", "position", "velocity", "acceleration"]
@@ -262,16 +264,22 @@ class Method:
         return planner
 
     def controller(
-        self, chain: Chain, params: AvoidanceParams, period: float = 0.0
+        self,
+        chain: Chain,
+        params: AvoidanceParams,
+        period: float = 0.0,
+        self_collision: SelfCollision | None = None,
     ) -> StepController:
-        """A fresh controller of this method for the chain.
+        """A fresh controller of this method for the chain; ``self_collision``: the pairs a
+        kernel method's `Controller` keeps apart (a peer does not avoid them: the planner
+        only checks them).
 
         Raises:
             MethodUnavailableError: a peer whose library is not installed.
             ValueError: a method that plans the whole path (it has no controller).
         """
         if self.configure is not None:
-            return Controller(chain, params, self.name, period)
+            return Controller(chain, params, self.name, period, self_collision)
         return self.adapter_class()(chain, params, period)
 
     def adapter_class(self) -> ControllerFactory:
@@ -482,6 +490,9 @@ class Controller:
         method: a name in `METHODS`.
         period: the control period, s (the planner's time step), finite and >= 0; with
             ``params.lookahead_steps`` it sets how far ahead moving spheres are anticipated.
+        self_collision: the arm's capsule pairs to keep apart
+            (`sidestep.robots.self_collision.self_collision`; their escape velocity is added
+            through the null space, `sidestep.control.self_avoidance`); None: none.
     """
 
     def __init__(
@@ -490,6 +501,7 @@ class Controller:
         params: AvoidanceParams,
         method: str = DEFAULT_METHOD,
         period: float = 0.0,
+        self_collision: SelfCollision | None = None,
     ) -> None:
         if isinstance(period, str | bool) or not self._finite_at_least_zero(period):
             raise ControllerInputError(
@@ -510,6 +522,7 @@ class Controller:
         self._law_tuple = tuple(self._law)
         self._law_state = initial_law_state(chain.n_joints)
         self._no_bias = np.zeros(chain.n_joints)
+        self._self_fields = None if self_collision is None else self_collision.fields
         # each capsule's nearest point of each cloud at the last cycle: where the grid's query
         # starts (any point will do: a new cloud's rows are as good a start as any)
         self._cloud_hints = np.full((len(chain.collision.radii) + 1, 0), -1, dtype=np.int64)
@@ -628,6 +641,9 @@ class Controller:
         bias = self._no_bias
         if posture is not None:
             bias = self._posture_bias(q, posture, posture_gain)
+        if self._self_fields is not None and len(self._self_fields[0]):
+            bias = bias.copy()
+            self_avoidance(self._arrays, q, self._self_fields, self._law.escape_speed, bias)
         n_shapes = 0 if shapes is None else len(shapes.kinds)
         if shapes is not None and n_shapes and not all(np.all(np.isfinite(a)) for a in shapes):
             raise ControllerInputError("shapes: every number must be finite")

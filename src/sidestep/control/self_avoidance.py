@@ -8,10 +8,12 @@ g < m (surface to surface), the joint velocity that opens the gap at the law's e
     u = lambda(g) alpha(g) v0 grad g / (|grad g|^2 + eps^2),
     grad g = J_a(x_a)^T n - J_b(x_b)^T n,   n = (x_a - x_b) / |x_a - x_b|,
 
-x_a, x_b the closest points of the two segments, eps = `RELATIVE_DAMPING` of the chain's reach
-(per radian), summed over the pairs. The law (`sidestep.control.law.joint_velocity`) takes it as
-its ``bias``: its null-space part is added before the safety filter, so it never moves the tip
-and never works against an obstacle's damper or a joint limit.
+x_a, x_b the closest points of the two segments, eps = `RELATIVE_DAMPING` of the arm's size
+(`Chain.reach`, per radian), summed over the pairs. The law
+(`sidestep.control.law.joint_velocity`) takes it as its ``bias``: its null-space part is added
+before the safety filter, so it never moves the tip and never works against an obstacle's damper
+or a joint limit (nor does the filter hold a damper row for a pair: the sweep between steps is
+what proves a step free of self-collision).
 
 Why not proxy spheres, as boxes, planes and clouds reach the law (`sidestep.geometry.proxies`):
 the law sees every sphere from every capsule, so a point standing for capsule b is also seen by
@@ -45,12 +47,11 @@ def self_avoidance(
     q: FloatArray,
     self_fields: SelfFields,
     escape_speed: float,
-    reach: float,
     out: FloatArray,
 ) -> float:
     """Add the pairs' escape velocity at q (see the module docstring) to ``out`` (shape (n,),
     joint units per second) and return the least clearance of all pairs (inf with none)."""
-    pairs, base_starts, base_ends, base_radii, margin, full_margin = self_fields
+    pairs, base_starts, base_ends, base_radii, margin, full_margin, size = self_fields
     if pairs.shape[0] == 0:
         return np.inf
     _, origins, axes = joint_poses(chain, q)
@@ -63,7 +64,7 @@ def self_avoidance(
     normal = np.empty(3)
     row_a = np.empty(n)
     row_b = np.empty(n)
-    eps = RELATIVE_DAMPING * reach
+    eps = RELATIVE_DAMPING * size
     least = np.inf
     for k in range(pairs.shape[0]):
         a, b = pairs[k, 0], pairs[k, 1]

@@ -10,8 +10,8 @@ from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.self_collision import all_segments
 
 #: `sidestep.robots.self_collision.SelfCollision.fields`: pairs (P, 2), the base capsules'
-#: starts and ends (B, 3) and radii (B,), the safety and full-priority margins.
-SelfFields = tuple[IntArray, FloatArray, FloatArray, FloatArray, float, float]
+#: starts and ends (B, 3) and radii (B,), the safety and full-priority margins, the arm's size.
+SelfFields = tuple[IntArray, FloatArray, FloatArray, FloatArray, float, float, float]
 
 
 @njit(cache=True)
@@ -29,7 +29,7 @@ def least_self_clearance(
     chain: ChainArrays, q: FloatArray, self_fields: SelfFields
 ) -> tuple[float, int]:
     """The least clearance of the checked pairs at q and its pair (inf and -1 with none)."""
-    pairs, base_starts, base_ends, base_radii, _, _ = self_fields
+    pairs, base_starts, base_ends, base_radii = self_fields[:4]
     if pairs.shape[0] == 0:
         return np.inf, -1
     starts, ends = all_segments(chain, q, base_starts, base_ends)

@@ -373,16 +373,15 @@ def _self_bias(
     q: FloatArray,
     self_fields: SelfFields,
     law: LawParams,
-    size: float,
     bias: FloatArray,
 ) -> tuple[FloatArray, float]:
     """``bias`` plus the self-collision pairs' escape velocity at q
-    (`sidestep.control.self_avoidance`; ``size``: the arm's, for its damping), and the pairs'
-    least clearance; ``bias`` itself and inf without pairs."""
+    (`sidestep.control.self_avoidance`), and the pairs' least clearance; ``bias`` itself and
+    inf without pairs."""
     if self_fields[0].shape[0] == 0:
         return bias, np.inf
     out = bias.copy()
-    least = self_avoidance(chain, q, self_fields, law.escape_speed, size, out)
+    least = self_avoidance(chain, q, self_fields, law.escape_speed, out)
     return out, least
 
 
@@ -473,7 +472,6 @@ def run_steps(
     )
     self_fields = shapes[8]
     n_self = self_fields[0].shape[0]
-    size = reach + np.sum(offsets)  # the arm's size (`sidestep.planning.sweep.CONTACT`)
     shape_motions = MotionArrays(*shape_motion_fields)
     geometry = (kinds, rotations, halves)
     cloud_motion_fields, references, grid, cloud_margins, cloud_full, cloud_ends = cloud
@@ -564,7 +562,7 @@ def run_steps(
                 shape_ends,
                 t,
             )
-        step_bias, self_clearance = _self_bias(chain, q, self_fields, law, size, bias)
+        step_bias, self_clearance = _self_bias(chain, q, self_fields, law, bias)
         if has_proxies:
             out = _law_with_proxies(
                 chain, q, xd, slots, all_radii, s + live, law, law_state, step_bias, waypoint

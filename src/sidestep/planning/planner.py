@@ -55,6 +55,7 @@ from sidestep.planning.loop import (
 from sidestep.planning.problem import Problem, tip_pose
 from sidestep.planning.recovery import MAX_RECOVERIES, RecoveryPlan, recover, stuck
 from sidestep.planning.restart import plan_restarts, restart_laws
+from sidestep.planning.self_sweep import sweep_self
 from sidestep.planning.shape_support import check_shapes
 from sidestep.planning.sweep import first_collision_between, levers
 from sidestep.planning.trajectory import Status, Trajectory
@@ -160,7 +161,9 @@ def plan_stepwise(
         progress: called as ``progress(step, max_steps)`` after every step.
     """
     path = problem.path
-    controller = get_method(method).controller(problem.chain, problem.params, path.dt)
+    controller = get_method(method).controller(
+        problem.chain, problem.params, path.dt, problem.self_collision
+    )
     return _run_stepwise(problem, method, controller, progress)
 
 
@@ -204,13 +207,14 @@ def _run_stepwise(
         ) or _moving_shape(arrays, q, obstacles, t)
         command = _evaluate(controller, q, xd, obstacles, t, None if done else path.points[aim])
         clearance = float(command.link_clearance.min()) if len(obstacles) else np.inf
+        self_gap = _self_clearance(problem, q)
         records = with_room(records, row + 2)  # this step's row and a contact's
         _store(records, row, t, q, tip, rotation, command, aim)
         row += 1
         remaining = 0.0 if done else path.remaining(tip, aim, rotation)
         status = step_outcome(
             command.qd,
-            clearance,
+            min(clearance, self_gap),
             done,
             remaining,
             obstacle_moving,
@@ -228,6 +232,7 @@ def _run_stepwise(
             status = OVERFLOW
             break
         hit = first_collision_between(chain, obstacles, q, q_next, t, t + dt, clearance)
+        hit = _first_self_hit(problem, q, q_next, t, dt, self_gap, hit)
         if hit is not None:  # record where, within the step, the arm meets the sphere
             t_hit, q_hit = hit
             tip_hit, rotation_hit = tip_pose(chain, q_hit)
@@ -241,6 +246,44 @@ def _run_stepwise(
             progress(step + 1, problem.max_steps)
     state[TARGET], state[ROWS], state[STATUS] = target, row, status
     return _trajectory(problem, method, records, state, fstate, started)
+
+
+def _self_clearance(problem: Problem, q: np.ndarray) -> float:
+    """The least clearance of the problem's self-collision pairs at q (inf with none)."""
+    pairs = problem.self_collision
+    if pairs is None:
+        return np.inf
+    arrays = problem.chain.arrays()
+    return float(least_self_clearance(arrays, np.ascontiguousarray(q), pairs.fields)[0])
+
+
+def _first_self_hit(
+    problem: Problem,
+    q: np.ndarray,
+    q_next: np.ndarray,
+    t: float,
+    dt: float,
+    self_gap: float,
+    hit: tuple[float, np.ndarray] | None,
+) -> tuple[float, np.ndarray] | None:
+    """``hit``, the obstacles' first contact on the step, or the self-collision's
+    (`sidestep.planning.self_sweep.sweep_self`) where it comes first."""
+    pairs = problem.self_collision
+    if pairs is None or not len(pairs.pairs):
+        return hit
+    offsets, reach = levers(problem.chain)
+    _, f, q_self = sweep_self(
+        problem.chain.arrays(),
+        offsets,
+        reach,
+        pairs.fields,
+        np.ascontiguousarray(q),
+        np.ascontiguousarray(q_next),
+        self_gap,
+    )
+    if np.isnan(f) or (hit is not None and hit[0] <= t + f * dt):
+        return hit
+    return t + f * dt, q_self
 
 
 def _evaluate(

@@ -65,6 +65,8 @@ class SelfCollision(KeepsArraysReadOnly):
         links: shape (k + B,), int64, the link carrying each capsule (-1: the base).
         base_starts, base_ends: shape (B, 3), the base capsules' world segments; base_radii: (B,).
         safety_margin, full_priority_margin: the pairs' zones, from surface to surface (length).
+        size: the arm's size (`Chain.reach`), the escape rows' damping scale
+            (`sidestep.control.self_avoidance`).
         candidates: how many pairs were left after the adjacency and SRDF rules.
         samples: how many configurations decided the rest (`SAMPLES`).
     """
@@ -77,12 +79,14 @@ class SelfCollision(KeepsArraysReadOnly):
     base_radii: FloatArray
     safety_margin: float
     full_priority_margin: float
+    size: float
     candidates: int
     samples: int
 
     @property
-    def fields(self) -> tuple[IntArray, FloatArray, FloatArray, FloatArray, float, float]:
-        """The form the kernels take: pairs, base starts, ends and radii, the two margins."""
+    def fields(self) -> tuple[IntArray, FloatArray, FloatArray, FloatArray, float, float, float]:
+        """The form the kernels take: pairs, base starts, ends and radii, the two margins, the
+        size."""
         return (
             self.pairs,
             self.base_starts,
@@ -90,6 +94,7 @@ class SelfCollision(KeepsArraysReadOnly):
             self.base_radii,
             self.safety_margin,
             self.full_priority_margin,
+            self.size,
         )
 
     def pair_label(self, pair: int) -> str:
@@ -98,7 +103,7 @@ class SelfCollision(KeepsArraysReadOnly):
         return f"{self.names[a]} and {self.names[b]}"
 
 
-def no_self_fields() -> tuple[IntArray, FloatArray, FloatArray, FloatArray, float, float]:
+def no_self_fields() -> tuple[IntArray, FloatArray, FloatArray, FloatArray, float, float, float]:
     """`SelfCollision.fields` with no pairs (self-collision off), read-only as a
     `SelfCollision`'s arrays are (numba would compile the loop again for writable ones)."""
     arrays = (
@@ -109,7 +114,7 @@ def no_self_fields() -> tuple[IntArray, FloatArray, FloatArray, FloatArray, floa
     )
     for array in arrays:
         array.setflags(write=False)
-    return (*arrays, 1.0, 0.5)
+    return (*arrays, 1.0, 0.5, 1.0)
 
 
 @njit(cache=True)
@@ -253,6 +258,7 @@ def _compute(
         base_radii,
         safety,
         full,
+        chain.reach,
         len(candidates),
         SAMPLES,
     )
