@@ -48,15 +48,29 @@ class PinocchioArm:
         self.geometry_data = pin.GeometryData(self.geometry)
         self.lower = self.model.lowerPositionLimit.copy()
         self.upper = self.model.upperPositionLimit.copy()
-        # shapes on the fixed base cannot move: the planner does not model them
+        # shapes on the fixed base cannot move: no obstacle is avoided by them (self-collision
+        # checks them, `named`)
         self.moving = [k for k, g in enumerate(self.geometry.geometryObjects) if g.parentJoint != 0]
+        self.index = {g.name: k for k, g in enumerate(self.geometry.geometryObjects)}
+
+    def named(self, q: np.ndarray, names: list[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`capsules` of the shapes ``names`` (Pinocchio's: ``panda_link3_1`` is the second
+        collision element of panda_link3), base shapes included."""
+        self._place(q)
+        return self._segments([self.index[name] for name in names])
+
+    def _place(self, q: np.ndarray) -> None:
+        pin.forwardKinematics(self.model, self.data, q)
+        pin.updateGeometryPlacements(self.model, self.data, self.geometry, self.geometry_data)
 
     def capsules(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """World segment ends, each shape (k, 3), and radii (k,) of the moving shapes at q."""
-        pin.forwardKinematics(self.model, self.data, q)
-        pin.updateGeometryPlacements(self.model, self.data, self.geometry, self.geometry_data)
+        self._place(q)
+        return self._segments(self.moving)
+
+    def _segments(self, shapes: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         starts, ends, radii = [], [], []
-        for k in self.moving:
+        for k in shapes:
             shape = self.geometry.geometryObjects[k].geometry
             placement = self.geometry_data.oMg[k]
             center = placement.translation
@@ -212,3 +226,45 @@ def test_the_summary_reports_the_limits(planned) -> None:  # type: ignore[no-unt
     report = summarize(scenario.problem, trajectory)["joint_limits"]
     assert report["max_violation"] == 0.0
     assert report["steps_scaled"] == int(np.count_nonzero(trajectory.limit_scale < 1))
+
+
+def pinocchio_names(names: tuple[str, ...]) -> list[str]:
+    """sidestep's capsules (`SelfCollision.names`: each one's URDF link) by Pinocchio's names:
+    the i-th capsule of a link is ``link_i``."""
+    seen: dict[str, int] = {}
+    out = []
+    for name in names:
+        out.append(f"{name}_{seen.get(name, 0)}")
+        seen[name] = seen.get(name, 0) + 1
+    return out
+
+
+def coal_self_clearance(arm: PinocchioArm, q: np.ndarray, pairs) -> float:  # type: ignore[no-untyped-def]
+    """The least distance of the checked pairs at q: Pinocchio's placements, coal's distances."""
+    coal = pytest.importorskip("coal")
+    starts, ends, radii = arm.named(q, pinocchio_names(pairs.names))
+    least = np.inf
+    for a, b in pairs.pairs:
+        one, pose_one = coal_capsule(starts[a], ends[a], float(radii[a]))
+        two, pose_two = coal_capsule(starts[b], ends[b], float(radii[b]))
+        result = coal.DistanceResult()
+        distance = coal.distance(one, pose_one, two, pose_two, coal.DistanceRequest(), result)
+        least = min(least, float(distance))
+    return least
+
+
+def test_no_self_collision_everywhere_by_pinocchio_and_coal(planned) -> None:  # type: ignore[no-untyped-def]
+    """The arm's checked capsule pairs (on by default for these arms) stay apart at every step
+    and between steps, by Pinocchio's placements and coal's capsule distances."""
+    name, scenario, trajectory = planned
+    pairs = scenario.problem.self_collision
+    assert pairs is not None and len(pairs.pairs), name
+    spec = scenario.spec.robot
+    rail = None if spec.rail is None else [float(v) for v in spec.rail.axis]
+    arm = PinocchioArm(spec.type, rail)
+    worst = np.inf
+    for k in range(trajectory.steps):
+        for f in np.linspace(0.0, 1.0, SUBSAMPLES + 1)[:-1]:
+            q = (1 - f) * trajectory.q[k] + f * trajectory.q[k + 1]
+            worst = min(worst, coal_self_clearance(arm, q, pairs))
+    assert worst > 0.0, (name, worst)

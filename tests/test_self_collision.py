@@ -15,28 +15,17 @@ from hypothesis import strategies as st
 from sidestep import load_scenario, plan
 from sidestep.geometry.capsule_distance import segment_segment
 from sidestep.planning.metrics import self_clearance
-from sidestep.robots.models import BUILTIN_ARMS, iiwa14, panda
+from sidestep.robots.models import iiwa14, panda
 from sidestep.robots.self_collision import _compute, self_collision
 from sidestep.scenario import Scenario
+from test_robot_scenarios import PinocchioArm, coal_capsule, coal_self_clearance
 
 coal = pytest.importorskip("coal")
-pin = pytest.importorskip("pinocchio")
 
 SUBSAMPLES = 4
 
 coordinate = st.floats(-2.0, 2.0, allow_nan=False)
 point = st.tuples(coordinate, coordinate, coordinate).map(np.array)
-
-
-def coal_capsule(a: np.ndarray, b: np.ndarray, radius: float):  # type: ignore[no-untyped-def]
-    """coal's capsule along a-b (its axis is its frame's z) and its pose."""
-    length = float(np.linalg.norm(b - a))
-    axis = (b - a) / length if length > 0 else np.array([0.0, 0.0, 1.0])
-    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, axis)
-    x /= np.linalg.norm(x)
-    frame = np.column_stack([x, np.cross(axis, x), axis])
-    return coal.Capsule(radius, length), coal.Transform3s(frame, 0.5 * (a + b))
 
 
 def coal_distance(a0, a1, ra, b0, b1, rb) -> float:  # type: ignore[no-untyped-def]
@@ -115,40 +104,6 @@ def test_a_start_in_self_collision_is_refused() -> None:
         Scenario.from_dict(data, "folded.yaml").problem  # noqa: B018
 
 
-class PinocchioCapsules:
-    """Every collision capsule of a built-in arm, base included, as Pinocchio places them,
-    named by URDF link and index within the link (``panda_link3_1``)."""
-
-    def __init__(self, robot_type: str) -> None:
-        path = Path(str(resources.files("sidestep.robots") / "data" / BUILTIN_ARMS[robot_type][0]))
-        self.model = pin.buildModelFromUrdf(str(path))
-        self.geometry = pin.buildGeomFromUrdf(self.model, str(path), pin.GeometryType.COLLISION)
-        self.data = self.model.createData()
-        self.geometry_data = pin.GeometryData(self.geometry)
-        self.index = {g.name: k for k, g in enumerate(self.geometry.geometryObjects)}
-
-    def capsule(self, name: str) -> tuple[np.ndarray, np.ndarray, float]:
-        k = self.index[name]
-        shape = self.geometry.geometryObjects[k].geometry
-        placement = self.geometry_data.oMg[k]
-        half = getattr(shape, "halfLength", 0.0) * placement.rotation[:, 2]
-        return placement.translation - half, placement.translation + half, float(shape.radius)
-
-    def place(self, q: np.ndarray) -> None:
-        pin.forwardKinematics(self.model, self.data, q)
-        pin.updateGeometryPlacements(self.model, self.data, self.geometry, self.geometry_data)
-
-
-def _pinocchio_names(names: tuple[str, ...]) -> list[str]:
-    """sidestep's capsules by Pinocchio's names: the i-th capsule of a link is ``link_i``."""
-    seen: dict[str, int] = {}
-    out = []
-    for name in names:
-        out.append(f"{name}_{seen.get(name, 0)}")
-        seen[name] = seen.get(name, 0) + 1
-    return out
-
-
 @pytest.fixture(scope="module")
 def panda_spheres():  # type: ignore[no-untyped-def]
     off = _scenario("robots/panda-spheres", False)
@@ -167,13 +122,76 @@ def test_with_self_collision_no_two_capsules_meet_by_pinocchio_and_coal(panda_sp
     assert trajectory.status == "reached", trajectory.reason
     pairs = on.problem.self_collision
     assert pairs is not None
-    arm = PinocchioCapsules("panda")
-    names = _pinocchio_names(pairs.names)
+    arm = PinocchioArm("panda", None)
     worst = np.inf
     for k in range(trajectory.steps):
         for f in np.linspace(0.0, 1.0, SUBSAMPLES + 1)[:-1]:
-            arm.place((1 - f) * trajectory.q[k] + f * trajectory.q[k + 1])
-            for a, b in pairs.pairs:
-                worst = min(worst, coal_distance(*arm.capsule(names[a]), *arm.capsule(names[b])))
+            q = (1 - f) * trajectory.q[k] + f * trajectory.q[k + 1]
+            worst = min(worst, coal_self_clearance(arm, q, pairs))
     assert worst > 0.0
     assert self_clearance(on.problem, trajectory) == pytest.approx(worst, abs=5e-3)
+
+
+def _urdf_scenario(tmp_path: Path, srdf: str | None) -> dict:  # type: ignore[type-arg]
+    """robots/panda-table-shelf with the built-in Panda given as a URDF file beside it, and
+    an SRDF of text ``srdf`` (None: no srdf field)."""
+    urdf = tmp_path / "panda.urdf"
+    urdf.write_bytes((resources.files("sidestep.robots") / "data" / "panda.urdf").read_bytes())
+    data = load_scenario("robots/panda-table-shelf").spec.model_dump(exclude_none=True)
+    data["robot"] = {
+        "type": "urdf",
+        "file": "panda.urdf",
+        "base_link": "panda_link0",
+        "tip_link": "panda_link8",
+    }
+    if srdf is not None:
+        (tmp_path / "panda.srdf").write_text(srdf)
+        data["robot"]["srdf"] = "panda.srdf"
+    return data
+
+
+def _disable(link1: str, link2: str) -> str:
+    return f'<robot name="panda"><disable_collisions link1="{link1}" link2="{link2}"/></robot>'
+
+
+def test_an_srdf_s_disabled_pairs_are_not_checked(tmp_path: Path) -> None:
+    plain = Scenario.from_dict(_urdf_scenario(tmp_path, None), "s.yaml", tmp_path)
+    srdf = _disable("panda_link7", "panda_link0")
+    given = Scenario.from_dict(_urdf_scenario(tmp_path, srdf), "s.yaml", tmp_path)
+    before, after = plain.problem.self_collision, given.problem.self_collision
+    assert before is not None and after is not None
+
+    def named(pairs) -> set[frozenset[str]]:  # type: ignore[no-untyped-def]
+        return {frozenset((pairs.names[a], pairs.names[b])) for a, b in pairs.pairs}
+
+    assert frozenset(("panda_link7", "panda_link0")) in named(before)
+    assert named(after) == named(before) - {frozenset(("panda_link7", "panda_link0"))}
+
+
+@pytest.mark.parametrize(
+    ("srdf", "field", "words"),
+    [
+        ("<robot", "robot.srdf", "is not valid XML"),
+        ('<robot><disable_collisions link1="panda_link0"/></robot>', "link2", "missing"),
+        (_disable("panda_link0", "panda_lnk7"), "link2", "no link 'panda_lnk7'"),
+    ],
+)
+def test_srdf_errors_name_the_file_and_field(
+    tmp_path: Path, srdf: str, field: str, words: str
+) -> None:
+    from sidestep.errors import ScenarioError
+
+    with pytest.raises(ScenarioError) as error:
+        Scenario.from_dict(_urdf_scenario(tmp_path, srdf), "s.yaml", tmp_path).problem  # noqa: B018
+    assert field in error.value.field
+    assert words in str(error.value)
+    assert "panda.srdf" in str(error.value)
+
+
+def test_a_missing_srdf_is_named(tmp_path: Path) -> None:
+    from sidestep.errors import ScenarioError
+
+    data = _urdf_scenario(tmp_path, None)
+    data["robot"]["srdf"] = "nowhere.srdf"
+    with pytest.raises(ScenarioError, match=r"no such SRDF file: .*nowhere\.srdf"):
+        Scenario.from_dict(data, "s.yaml", tmp_path).problem  # noqa: B018
