@@ -58,6 +58,7 @@ nav:
       - The peer methods (NEO, mink): peers.md
       - The global planner: global-plan.md
       - Obstacle shapes: shapes.md
+      - Self-collision: self-collision.md
   - Playing a plan on a robot: playback.md
   - Architecture: architecture.md
   - Contributing: contributing.md

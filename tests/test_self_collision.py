@@ -195,3 +195,36 @@ def test_a_missing_srdf_is_named(tmp_path: Path) -> None:
     data["robot"]["srdf"] = "nowhere.srdf"
     with pytest.raises(ScenarioError, match=r"no such SRDF file: .*nowhere\.srdf"):
         Scenario.from_dict(data, "s.yaml", tmp_path).problem  # noqa: B018
+
+
+def test_the_self_sweep_never_passes_a_step_with_a_collision_inside() -> None:
+    """No tunnelling: a step the sweep passes has no colliding state among 400 evenly spaced
+    ones; one it stops has a colliding state there (or contact within the scan's resolution)."""
+    from sidestep.geometry.self_pairs import least_self_clearance
+    from sidestep.planning.self_sweep import sweep_self
+    from sidestep.planning.sweep import levers
+    from sidestep.robots.models import planar
+
+    chain = planar([1.0, 1.0, 1.0, 1.0], 0.1)
+    pairs = self_collision(chain)
+    arrays, (offsets, reach) = chain.arrays(), levers(chain)
+    rng = np.random.default_rng(3)
+    passed = stopped = 0
+    for _ in range(400):
+        q0 = rng.uniform(-np.pi, np.pi, 4)
+        q1 = q0 + rng.uniform(-1.5, 1.5, 4)
+        ends = [least_self_clearance(arrays, q, pairs.fields)[0] for q in (q0, q1)]
+        if min(ends) < 0:
+            continue
+        _, f, q_hit = sweep_self(arrays, offsets, reach, pairs.fields, q0, q1)
+        dense = [
+            least_self_clearance(arrays, (1 - s) * q0 + s * q1, pairs.fields)[0]
+            for s in np.linspace(0, 1, 401)
+        ]
+        if np.isnan(f):
+            passed += 1
+            assert min(dense) >= 0.0
+        else:
+            stopped += 1
+            assert least_self_clearance(arrays, q_hit, pairs.fields)[0] < 1e-6
+    assert passed > 20 and stopped > 5  # both kinds of step were tried

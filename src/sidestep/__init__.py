@@ -56,6 +56,7 @@ from sidestep.robots import (
     planar,
     sliding,
 )
+from sidestep.robots.self_collision import SelfCollision, self_collision
 from sidestep.scenario import Scenario, builtin_scenarios, load_scenario
 
 try:
@@ -93,6 +94,7 @@ __all__ = [
     "RobotModelWarning",
     "Scenario",
     "ScenarioError",
+    "SelfCollision",
     "ShapeArrays",
     "ShapeUnsupportedError",
     "SidestepError",
@@ -114,6 +116,7 @@ __all__ = [
     "panda",
     "plan",
     "planar",
+    "self_collision",
     "sliding",
     "sphere_ring",
     "summarize",

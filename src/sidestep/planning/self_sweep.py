@@ -6,14 +6,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.geometry.self_pairs import SelfFields, least_self_clearance
-from sidestep.planning.sweep import (
-    CONTACT,
-    MAX_SAMPLES,
-    SCAN_SAMPLES,
-    _displacement_bound,
-)
+from sidestep.geometry.capsule_distance import segment_segment
+from sidestep.geometry.self_pairs import SelfFields, all_radii, least_self_clearance
+from sidestep.planning.sweep import CONTACT, MAX_SAMPLES, SCAN_SAMPLES, joint_travel
 from sidestep.robots.chain import ChainArrays, FloatArray
+from sidestep.robots.self_collision import all_segments
 
 
 @njit(cache=True)
@@ -24,6 +21,46 @@ def _between(q0: FloatArray, q1: FloatArray, f: float, q: FloatArray) -> None:
 
 
 @njit(cache=True)
+def _pair_travel(chain: ChainArrays, travel: FloatArray, self_fields: SelfFields) -> FloatArray:
+    """How far each checked pair's gap can shrink over the step, shape (P,): only the joints
+    between its two links move one capsule relative to the other (both ride the joints before
+    the lower link rigidly, which keeps their distance), so the bound is the sum of those
+    joints' `joint_travel`, lower link (exclusive) to upper link (inclusive; the base is -1)."""
+    pairs = self_fields[0]
+    k_chain = chain.body_links.shape[0]
+    out = np.zeros(pairs.shape[0])
+    for k in range(pairs.shape[0]):
+        a, b = pairs[k, 0], pairs[k, 1]
+        link_a = chain.body_links[a] if a < k_chain else -1
+        link_b = chain.body_links[b] if b < k_chain else -1
+        for j in range(min(link_a, link_b) + 1, max(link_a, link_b) + 1):
+            out[k] += travel[j]
+    return out
+
+
+@njit(cache=True)
+def _advance(
+    chain: ChainArrays, q: FloatArray, self_fields: SelfFields, travel: FloatArray
+) -> tuple[float, float]:
+    """At q: the least pair clearance, and the largest share of the step over which no pair
+    can lose half its clearance (inf if none can close)."""
+    pairs, base_starts, base_ends, base_radii = self_fields[:4]
+    starts, ends = all_segments(chain, q, base_starts, base_ends)
+    radii = all_radii(chain, base_radii)
+    on_a = np.empty(3)
+    on_b = np.empty(3)
+    least, share = np.inf, np.inf
+    for k in range(pairs.shape[0]):
+        a, b = pairs[k, 0], pairs[k, 1]
+        gap = segment_segment(starts[a], ends[a], starts[b], ends[b], on_a, on_b)
+        gap -= radii[a] + radii[b]
+        least = min(least, gap)
+        if travel[k] > 0.0:
+            share = min(share, 0.5 * max(gap, 0.0) / travel[k])
+    return least, share
+
+
+@njit(cache=True)
 def sweep_self(
     chain: ChainArrays,
     offsets: FloatArray,
@@ -31,39 +68,42 @@ def sweep_self(
     self_fields: SelfFields,
     q0: FloatArray,
     q1: FloatArray,
-    clearance0: float,
 ) -> tuple[int, float, FloatArray]:
     """The first self-collision on the step q0 -> q1 (q moving linearly), or none.
 
-    No point of the arm moves farther than the step's `displacement_bound` D, so two points of
-    it close by at most 2 D over the step: from a state with least pair clearance c the next
-    one checked is a share c / (4 D) of the step on (at least `CONTACT` of the arm's size), so
-    no pair can close by more than c / 2 in between. A step needing more than `MAX_SAMPLES`
-    states is scanned on at `SCAN_SAMPLES` even states; the first colliding one is the answer,
-    else the state where the advancement stopped counts as a contact (as the obstacles' sweep).
+    Conservative advancement per pair: a pair's gap shrinks over the step by at most the
+    `joint_travel` of the joints between its links (`_pair_travel`), so from a state the next
+    one checked is the largest share of the step over which no pair can lose half its clearance
+    (at least `CONTACT` of the arm's size). A step needing more than `MAX_SAMPLES` states is
+    scanned on at `SCAN_SAMPLES` even states; the first colliding one is the answer, else the
+    state where the advancement stopped counts as a contact (as the obstacles' sweep).
 
     Args:
         self_fields: the checked pairs (`sidestep.robots.self_collision.SelfCollision.fields`).
-        clearance0: the least pair clearance at q0, not above the true one.
 
     Returns:
-        samples: how many states were checked (0: none needed).
+        samples: how many states were checked after q0 (0: none needed).
         f: the share of the step at the first colliding state, NaN if none.
         q: the joint positions there (q1 if none).
     """
     if self_fields[0].shape[0] == 0:
         return 0, np.nan, q1
-    closing = 2.0 * _displacement_bound(chain.joint_types, offsets, reach, q0, q1)
-    if closing < 0.5 * clearance0:
+    travel = _pair_travel(
+        chain, joint_travel(chain.joint_types, offsets, reach, q0, q1), self_fields
+    )
+    size = reach + np.sum(offsets)
+    least, share = _advance(chain, q0, self_fields, travel)
+    if least < 0:
+        return 0, 0.0, q0.copy()
+    if share >= 1.0:
         return 0, np.nan, q1
-    contact = CONTACT * (reach + np.sum(offsets))
-    f, clearance = 0.0, clearance0
+    f = 0.0
     q = np.empty_like(q0)
     for sample in range(MAX_SAMPLES):
-        f = min(1.0, f + max(0.5 * clearance, contact) / closing)
+        f = min(1.0, f + max(share, CONTACT * size / max(np.max(travel), 1e-300)))
         _between(q0, q1, f, q)
-        clearance = least_self_clearance(chain, q, self_fields)[0]
-        if clearance < 0:
+        least, share = _advance(chain, q, self_fields, travel)
+        if least < 0:
             return sample + 1, f, q
         if f >= 1.0:
             return sample + 1, np.nan, q1

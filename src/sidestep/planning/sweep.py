@@ -600,6 +600,19 @@ def _displacement_bound(
     joint_types: IntArray, offsets: FloatArray, reach: float, q0: FloatArray, q1: FloatArray
 ) -> float:
     """`displacement_bound` over the chain's joint types and `levers`."""
+    travel = joint_travel(joint_types, offsets, reach, q0, q1)
+    total = 0.0
+    for j in range(travel.shape[0]):
+        total += travel[j]
+    return total
+
+
+@njit(cache=True)
+def joint_travel(
+    joint_types: IntArray, offsets: FloatArray, reach: float, q0: FloatArray, q1: FloatArray
+) -> FloatArray:
+    """Each joint's share of `displacement_bound`, shape (n,): how far joint j's motion alone
+    can carry any point beyond it (|dq_j| times its lever, or |dq_j| for a prismatic joint)."""
     n = q0.shape[0]
     travel = np.empty(n)
     beyond = 0.0  # fixed offsets and prismatic extensions of the joints after j
@@ -612,10 +625,7 @@ def _displacement_bound(
             travel[j] = dq * (beyond + reach)
             extension = 0.0
         beyond += offsets[j] + extension
-    total = 0.0
-    for j in range(n):
-        total += travel[j]
-    return total
+    return travel
 
 
 #: Per chain (dropped with it): the fixed offsets' lengths, shape (n,), and the tip's reach.
