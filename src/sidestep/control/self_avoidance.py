@@ -31,10 +31,9 @@ from numba import njit
 
 from sidestep.control.law import escape_gain, priority
 from sidestep.geometry.capsule_distance import segment_segment
-from sidestep.geometry.self_pairs import SelfFields, all_radii
+from sidestep.geometry.self_pairs import SelfFields, all_radii, all_segments
 from sidestep.robots.chain import ChainArrays, FloatArray
 from sidestep.robots.kinematics import distance_gradient, joint_poses
-from sidestep.robots.self_collision import all_segments
 
 #: The rows' damping, as a share of the chain's reach (the law's `RELATIVE_DAMPING` idea: a pair
 #: the joints can hardly open gets a bounded velocity).

@@ -5,13 +5,30 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.geometry.capsule_distance import segment_segment
+from sidestep.geometry.capsule_distance import pair_clearances
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
-from sidestep.robots.self_collision import all_segments
+from sidestep.robots.kinematics import body_segments, joint_poses
 
 #: `sidestep.robots.self_collision.SelfCollision.fields`: pairs (P, 2), the base capsules'
 #: starts and ends (B, 3) and radii (B,), the safety and full-priority margins, the arm's size.
 SelfFields = tuple[IntArray, FloatArray, FloatArray, FloatArray, float, float, float]
+
+
+@njit(cache=True)
+def all_segments(
+    chain: ChainArrays, q: FloatArray, base_starts: FloatArray, base_ends: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """World segments of every capsule at q, the chain's then the base's, each (k + B, 3)."""
+    rotations, origins, _ = joint_poses(chain, q)
+    starts, ends = body_segments(chain, rotations, origins)
+    k = starts.shape[0]
+    all_starts = np.empty((k + base_starts.shape[0], 3))
+    all_ends = np.empty_like(all_starts)
+    all_starts[:k] = starts
+    all_ends[:k] = ends
+    all_starts[k:] = base_starts
+    all_ends[k:] = base_ends
+    return all_starts, all_ends
 
 
 @njit(cache=True)
@@ -25,22 +42,20 @@ def all_radii(chain: ChainArrays, base_radii: FloatArray) -> FloatArray:
 
 
 @njit(cache=True)
+def pair_gaps(chain: ChainArrays, q: FloatArray, self_fields: SelfFields) -> FloatArray:
+    """The clearance of every checked pair at q, shape (P,)."""
+    pairs, base_starts, base_ends, base_radii = self_fields[:4]
+    starts, ends = all_segments(chain, q, base_starts, base_ends)
+    return pair_clearances(starts, ends, all_radii(chain, base_radii), pairs)
+
+
+@njit(cache=True)
 def least_self_clearance(
     chain: ChainArrays, q: FloatArray, self_fields: SelfFields
 ) -> tuple[float, int]:
     """The least clearance of the checked pairs at q and its pair (inf and -1 with none)."""
-    pairs, base_starts, base_ends, base_radii = self_fields[:4]
-    if pairs.shape[0] == 0:
+    if self_fields[0].shape[0] == 0:
         return np.inf, -1
-    starts, ends = all_segments(chain, q, base_starts, base_ends)
-    radii = all_radii(chain, base_radii)
-    on_a = np.empty(3)
-    on_b = np.empty(3)
-    least, which = np.inf, -1
-    for k in range(pairs.shape[0]):
-        a, b = pairs[k, 0], pairs[k, 1]
-        gap = segment_segment(starts[a], ends[a], starts[b], ends[b], on_a, on_b)
-        gap -= radii[a] + radii[b]
-        if gap < least:
-            least, which = gap, k
-    return least, which
+    gaps = pair_gaps(chain, q, self_fields)
+    which = int(np.argmin(gaps))
+    return gaps[which], which

@@ -6,11 +6,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.geometry.capsule_distance import segment_segment
-from sidestep.geometry.self_pairs import SelfFields, all_radii, least_self_clearance
+from sidestep.geometry.self_pairs import SelfFields, least_self_clearance, pair_gaps
 from sidestep.planning.sweep import CONTACT, MAX_SAMPLES, SCAN_SAMPLES, joint_travel
 from sidestep.robots.chain import ChainArrays, FloatArray
-from sidestep.robots.self_collision import all_segments
 
 
 @njit(cache=True)
@@ -44,20 +42,12 @@ def _advance(
 ) -> tuple[float, float]:
     """At q: the least pair clearance, and the largest share of the step over which no pair
     can lose half its clearance (inf if none can close)."""
-    pairs, base_starts, base_ends, base_radii = self_fields[:4]
-    starts, ends = all_segments(chain, q, base_starts, base_ends)
-    radii = all_radii(chain, base_radii)
-    on_a = np.empty(3)
-    on_b = np.empty(3)
-    least, share = np.inf, np.inf
-    for k in range(pairs.shape[0]):
-        a, b = pairs[k, 0], pairs[k, 1]
-        gap = segment_segment(starts[a], ends[a], starts[b], ends[b], on_a, on_b)
-        gap -= radii[a] + radii[b]
-        least = min(least, gap)
+    gaps = pair_gaps(chain, q, self_fields)
+    share = np.inf
+    for k in range(gaps.shape[0]):
         if travel[k] > 0.0:
-            share = min(share, 0.5 * max(gap, 0.0) / travel[k])
-    return least, share
+            share = min(share, 0.5 * max(gaps[k], 0.0) / travel[k])
+    return gaps.min(), share
 
 
 @njit(cache=True)

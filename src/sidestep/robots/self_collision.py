@@ -27,9 +27,8 @@ import numpy as np
 from numba import njit
 
 from sidestep.frozen import KeepsArraysReadOnly
-from sidestep.geometry.capsule_distance import pair_clearances
+from sidestep.geometry.self_pairs import SelfFields, pair_gaps
 from sidestep.robots.chain import PRISMATIC, Chain, ChainArrays, FloatArray, IntArray
-from sidestep.robots.kinematics import body_segments, joint_poses
 
 #: Configurations drawn to find the pairs that never come close (MoveIt's default density).
 SAMPLES = 10_000
@@ -84,7 +83,7 @@ class SelfCollision(KeepsArraysReadOnly):
     samples: int
 
     @property
-    def fields(self) -> tuple[IntArray, FloatArray, FloatArray, FloatArray, float, float, float]:
+    def fields(self) -> SelfFields:
         """The form the kernels take: pairs, base starts, ends and radii, the two margins, the
         size."""
         return (
@@ -103,7 +102,7 @@ class SelfCollision(KeepsArraysReadOnly):
         return f"{self.names[a]} and {self.names[b]}"
 
 
-def no_self_fields() -> tuple[IntArray, FloatArray, FloatArray, FloatArray, float, float, float]:
+def no_self_fields() -> SelfFields:
     """`SelfCollision.fields` with no pairs (self-collision off), read-only as a
     `SelfCollision`'s arrays are (numba would compile the loop again for writable ones)."""
     arrays = (
@@ -118,38 +117,17 @@ def no_self_fields() -> tuple[IntArray, FloatArray, FloatArray, FloatArray, floa
 
 
 @njit(cache=True)
-def all_segments(
-    chain: ChainArrays, q: FloatArray, base_starts: FloatArray, base_ends: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """World segments of every capsule at q, the chain's then the base's, each (k + B, 3)."""
-    rotations, origins, _ = joint_poses(chain, q)
-    starts, ends = body_segments(chain, rotations, origins)
-    k = starts.shape[0]
-    all_starts = np.empty((k + base_starts.shape[0], 3))
-    all_ends = np.empty_like(all_starts)
-    all_starts[:k] = starts
-    all_ends[:k] = ends
-    all_starts[k:] = base_starts
-    all_ends[k:] = base_ends
-    return all_starts, all_ends
-
-
-@njit(cache=True)
 def _sampled(
-    chain: ChainArrays,
-    draws: FloatArray,
-    base_starts: FloatArray,
-    base_ends: FloatArray,
-    radii: FloatArray,
-    pairs: IntArray,
+    chain: ChainArrays, draws: FloatArray, fields: SelfFields
 ) -> tuple[FloatArray, IntArray]:
-    """Over the configurations ``draws`` (shape (N, n)): each pair's least clearance, shape
-    (P,), and in how many draws it collides, (P,)."""
+    """Over the configurations ``draws`` (shape (N, n)): each pair of ``fields`` (as
+    `SelfCollision.fields`) its least clearance, shape (P,), and in how many draws it
+    collides, (P,)."""
+    pairs = fields[0]
     least = np.full(pairs.shape[0], np.inf)
     hits = np.zeros(pairs.shape[0], dtype=np.int64)
     for i in range(draws.shape[0]):
-        starts, ends = all_segments(chain, draws[i], base_starts, base_ends)
-        clearance = pair_clearances(starts, ends, radii, pairs)
+        clearance = pair_gaps(chain, draws[i], fields)
         for k in range(pairs.shape[0]):
             least[k] = min(least[k], clearance[k])
             if clearance[k] < 0.0:
@@ -236,15 +214,16 @@ def _compute(
     candidates = candidate_pairs(links, names, disabled)
     lower, upper = sampling_box(chain)
     draws = np.random.default_rng(SEED).uniform(lower, upper, size=(SAMPLES, chain.n_joints))
-    radii = np.concatenate([bodies.radii, base_radii])
-    least, hits = _sampled(
-        chain.arrays(),
-        np.ascontiguousarray(draws),
+    fields = (
+        candidates,
         np.ascontiguousarray(base_starts),
         np.ascontiguousarray(base_ends),
-        radii,
-        candidates,
+        np.ascontiguousarray(base_radii),
+        safety,
+        full,
+        chain.reach,
     )
+    least, hits = _sampled(chain.arrays(), np.ascontiguousarray(draws), fields)
     keep = (least < NEVER_CLOSE * safety) & (hits < ALWAYS * SAMPLES)
     pairs = np.ascontiguousarray(candidates[keep])
     for array in (pairs, links, base_starts, base_ends, base_radii):
