@@ -31,7 +31,7 @@ from numba import njit
 
 from sidestep.control.law import escape_gain, priority
 from sidestep.geometry.capsule_distance import segment_segment
-from sidestep.geometry.self_pairs import SelfFields, all_radii, all_segments
+from sidestep.geometry.self_pairs import SelfFields, all_radii, placed_segments
 from sidestep.robots.chain import ChainArrays, FloatArray
 from sidestep.robots.kinematics import distance_gradient, joint_poses
 
@@ -53,8 +53,8 @@ def self_avoidance(
     pairs, base_starts, base_ends, base_radii, margin, full_margin, size = self_fields
     if pairs.shape[0] == 0:
         return np.inf
-    _, origins, axes = joint_poses(chain, q)
-    starts, ends = all_segments(chain, q, base_starts, base_ends)
+    rotations, origins, axes = joint_poses(chain, q)
+    starts, ends = placed_segments(chain, rotations, origins, base_starts, base_ends)
     radii = all_radii(chain, base_radii)
     k_chain = chain.body_links.shape[0]
     n = q.shape[0]

@@ -30,21 +30,24 @@ def segment_parameters(
 ) -> tuple[float, float]:
     """Parameters (s, t), each in [0, 1], of the closest points P = p0 + s (p1 - p0) and
     Q = q0 + t (q1 - q0) of two segments (points of shape (3,)); zero-length segments are
-    points (parameter 0), parallel ones give the closest pair at the start of their overlap."""
-    d1 = p1 - p0
-    d2 = q1 - q0
-    r = p0 - q0
-    a = np.dot(d1, d1)
-    e = np.dot(d2, d2)
-    f = np.dot(d2, r)
+    points (parameter 0), parallel ones give the closest pair at the start of their overlap.
+    Scalar arithmetic only: no array is allocated (it runs for every pair every step)."""
+    a = e = b = c = f = 0.0
+    for r in range(3):
+        d1 = p1[r] - p0[r]
+        d2 = q1[r] - q0[r]
+        w = p0[r] - q0[r]
+        a += d1 * d1
+        e += d2 * d2
+        b += d1 * d2
+        c += d1 * w
+        f += d2 * w
     if a <= 0.0 and e <= 0.0:
         return 0.0, 0.0
     if a <= 0.0:
         return 0.0, _clamp01(f / e)
-    c = np.dot(d1, r)
     if e <= 0.0:
         return _clamp01(-c / a), 0.0
-    b = np.dot(d1, d2)
     denominator = a * e - b * b
     s = _clamp01((b * f - c * e) / denominator) if denominator > PARALLEL * a * e else 0.0
     t = (b * s + f) / e
@@ -67,10 +70,25 @@ def segment_segment(
     """Distance between segments p0-p1 and q0-q1 (each point shape (3,)); the closest points
     are written into ``on_p`` and ``on_q`` (each (3,))."""
     s, t = segment_parameters(p0, p1, q0, q1)
+    squared = 0.0
     for r in range(3):
         on_p[r] = p0[r] + s * (p1[r] - p0[r])
         on_q[r] = q0[r] + t * (q1[r] - q0[r])
-    return np.sqrt(np.sum((on_p - on_q) ** 2))
+        squared += (on_p[r] - on_q[r]) ** 2
+    return np.sqrt(squared)
+
+
+@njit(cache=True)
+def rows_distance(starts: FloatArray, ends: FloatArray, a: int, b: int) -> float:
+    """`segment_segment`'s distance between segments ``a`` and ``b`` of ``starts``/``ends``
+    (each (k, 3)), read in place (no row views: this runs for every pair in every sweep)."""
+    s, t = segment_parameters(starts[a], ends[a], starts[b], ends[b])
+    squared = 0.0
+    for r in range(3):
+        p = starts[a, r] + s * (ends[a, r] - starts[a, r])
+        q = starts[b, r] + t * (ends[b, r] - starts[b, r])
+        squared += (p - q) ** 2
+    return np.sqrt(squared)
 
 
 @njit(cache=True)
@@ -84,10 +102,7 @@ def pair_clearances(
         pairs: shape (P, 2), int64, capsule indices.
     """
     out = np.empty(pairs.shape[0])
-    on_a = np.empty(3)
-    on_b = np.empty(3)
     for k in range(pairs.shape[0]):
         a, b = pairs[k, 0], pairs[k, 1]
-        d = segment_segment(starts[a], ends[a], starts[b], ends[b], on_a, on_b)
-        out[k] = d - radii[a] - radii[b]
+        out[k] = rows_distance(starts, ends, a, b) - radii[a] - radii[b]
     return out

@@ -20,6 +20,19 @@ def all_segments(
 ) -> tuple[FloatArray, FloatArray]:
     """World segments of every capsule at q, the chain's then the base's, each (k + B, 3)."""
     rotations, origins, _ = joint_poses(chain, q)
+    return placed_segments(chain, rotations, origins, base_starts, base_ends)
+
+
+@njit(cache=True)
+def placed_segments(
+    chain: ChainArrays,
+    rotations: FloatArray,
+    origins: FloatArray,
+    base_starts: FloatArray,
+    base_ends: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """`all_segments` from the joint frames already placed (`joint_poses`' rotations and
+    origins)."""
     starts, ends = body_segments(chain, rotations, origins)
     k = starts.shape[0]
     all_starts = np.empty((k + base_starts.shape[0], 3))
