@@ -394,6 +394,7 @@ def _first_hit(
     q_next: FloatArray,
     t: float,
     dt: float,
+    self_clearance: float,
     t_hit: float,
     q_hit: FloatArray,
 ) -> tuple[float, FloatArray]:
@@ -401,7 +402,8 @@ def _first_hit(
     self-collision's (`sweep_self`), whichever comes first."""
     if self_fields[0].shape[0] == 0:
         return t_hit, q_hit
-    _, f, q_self = sweep_self(chain, levers[0], levers[1], self_fields, q, q_next)
+    offsets, reach = levers
+    _, f, q_self = sweep_self(chain, offsets, reach, self_fields, q, q_next, self_clearance)
     if not np.isnan(f) and (np.isnan(t_hit) or t + f * dt < t_hit):
         return t + f * dt, q_self
     return t_hit, q_hit
@@ -612,7 +614,9 @@ def run_steps(
                 t + dt,
                 obstacle_clearance,
             )
-            t_hit, q_hit = _first_hit(chain, levers, self_fields, q, q_next, t, dt, t_hit, q_hit)
+            t_hit, q_hit = _first_hit(
+                chain, levers, self_fields, q, q_next, t, dt, self_clearance, t_hit, q_hit
+            )
             if not np.isnan(t_hit):  # record where, within the step, the arm meets the obstacle
                 tip_hit, rotation_hit = _tip(chain, q_hit)
                 spheres_at(motions.times, motions.points, motions.first, t_hit, centers, velocities)

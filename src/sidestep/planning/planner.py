@@ -232,7 +232,7 @@ def _run_stepwise(
             status = OVERFLOW
             break
         hit = first_collision_between(chain, obstacles, q, q_next, t, t + dt, clearance)
-        hit = _first_self_hit(problem, q, q_next, t, dt, hit)
+        hit = _first_self_hit(problem, q, q_next, t, dt, self_gap, hit)
         if hit is not None:  # record where, within the step, the arm meets the sphere
             t_hit, q_hit = hit
             tip_hit, rotation_hit = tip_pose(chain, q_hit)
@@ -263,6 +263,7 @@ def _first_self_hit(
     q_next: np.ndarray,
     t: float,
     dt: float,
+    self_gap: float,
     hit: tuple[float, np.ndarray] | None,
 ) -> tuple[float, np.ndarray] | None:
     """``hit``, the obstacles' first contact on the step, or the self-collision's
@@ -278,6 +279,7 @@ def _first_self_hit(
         pairs.fields,
         np.ascontiguousarray(q),
         np.ascontiguousarray(q_next),
+        max(self_gap, 0.0),
     )
     if np.isnan(f) or (hit is not None and hit[0] <= t + f * dt):
         return hit

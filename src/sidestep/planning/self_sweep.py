@@ -58,6 +58,7 @@ def sweep_self(
     self_fields: SelfFields,
     q0: FloatArray,
     q1: FloatArray,
+    clearance0: float = 0.0,
 ) -> tuple[int, float, FloatArray]:
     """The first self-collision on the step q0 -> q1 (q moving linearly), or none.
 
@@ -70,6 +71,9 @@ def sweep_self(
 
     Args:
         self_fields: the checked pairs (`sidestep.robots.self_collision.SelfCollision.fields`).
+        clearance0: the least pair clearance at q0 if known (never above the true one; 0: not
+            known): a step over which no pair's gap can shrink by half of it is passed without
+            measuring the pairs again.
 
     Returns:
         samples: how many states were checked after q0 (0: none needed).
@@ -81,6 +85,8 @@ def sweep_self(
     travel = _pair_travel(
         chain, joint_travel(chain.joint_types, offsets, reach, q0, q1), self_fields
     )
+    if np.max(travel) < 0.5 * clearance0:
+        return 0, np.nan, q1
     size = reach + np.sum(offsets)
     least, share = _advance(chain, q0, self_fields, travel)
     if least < 0:
