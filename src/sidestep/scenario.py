@@ -409,20 +409,7 @@ class ScenarioSpec(_Strict):
     method: str | None = None
     max_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 5000
     stall_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 200
-    self_collision: bool | None = None
-
-
-#: Whether a scenario checks and avoids self-collision when it does not say (``self_collision``):
-#: on for the arms with a URDF's envelope (a folded arm is a collision an engineer expects to be
-#: told of); off for the paper's planar and sliding arms, whose published behaviour (links of
-#: radius 0, no joint limits) the paper's scenarios reproduce (docs/self-collision.md).
-SELF_COLLISION_DEFAULT = {
-    "planar": False,
-    "sliding": False,
-    "urdf": True,
-    "panda": True,
-    "iiwa14": True,
-}
+    self_collision: bool = False
 
 
 _UNION_TAGS = {
@@ -815,13 +802,10 @@ class Scenario:
 
     def _self_pairs(self, chain: Chain) -> SelfCollision | None:
         """The arm's self-collision pairs (`sidestep.robots.self_collision`), None where the
-        scenario does not check them (``self_collision``, default `SELF_COLLISION_DEFAULT` of
-        the robot's type)."""
+        scenario does not ask for them (``self_collision``, default false: docs/self-collision.md
+        says why)."""
         spec = self.spec
-        on = spec.self_collision
-        if on is None:
-            on = SELF_COLLISION_DEFAULT[spec.robot.type]
-        if not on:
+        if not spec.self_collision:
             return None
         disabled: tuple[tuple[str, str], ...] = ()
         if isinstance(spec.robot, UrdfRobot):

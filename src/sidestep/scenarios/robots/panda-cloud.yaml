@@ -23,3 +23,4 @@ avoidance:
   full_priority_radius: 0.08
   escape_speed: 0.1
 max_steps: 3000
+self_collision: true            # the arm's own capsules kept apart (docs/self-collision.md)

@@ -21,3 +21,4 @@ avoidance:
   full_priority_radius: 0.09
   escape_speed: 0.1
 max_steps: 4000
+self_collision: true            # the arm's own capsules kept apart (docs/self-collision.md)

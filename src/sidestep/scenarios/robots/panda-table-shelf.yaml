@@ -27,3 +27,4 @@ avoidance:
   safety_margin: 0.06          # boxes and planes: zones measured from the surface
   full_priority_margin: 0.02
 max_steps: 3000
+self_collision: true            # the arm's own capsules kept apart (docs/self-collision.md)
