@@ -26,6 +26,7 @@ from sidestep.control.methods import (
 )
 from sidestep.geometry.cloud import cloud_references
 from sidestep.geometry.obstacles import Obstacles
+from sidestep.geometry.self_pairs import least_self_clearance
 from sidestep.planning.loop import (
     COLLISION,
     COLLISION_BETWEEN,
@@ -54,11 +55,13 @@ from sidestep.planning.loop import (
 from sidestep.planning.problem import Problem, tip_pose
 from sidestep.planning.recovery import MAX_RECOVERIES, RecoveryPlan, recover, stuck
 from sidestep.planning.restart import plan_restarts, restart_laws
+from sidestep.planning.self_sweep import sweep_self
 from sidestep.planning.shape_support import check_shapes
 from sidestep.planning.sweep import first_collision_between, levers
 from sidestep.planning.trajectory import Status, Trajectory
 from sidestep.robots.chain import POSE_ROWS, ChainArrays
 from sidestep.robots.kinematics import body_segments, joint_poses
+from sidestep.robots.self_collision import no_self_fields
 
 ProgressCallback = Callable[[int, int], None]
 
@@ -162,7 +165,9 @@ def plan_stepwise(
         progress: called as ``progress(step, max_steps)`` after every step.
     """
     path = problem.path
-    controller = get_method(method).controller(problem.chain, problem.params, path.dt)
+    controller = get_method(method).controller(
+        problem.chain, problem.params, path.dt, problem.self_collision
+    )
     return _run_stepwise(problem, method, controller, progress)
 
 
@@ -206,13 +211,14 @@ def _run_stepwise(
         ) or _moving_shape(arrays, q, obstacles, t)
         command = _evaluate(controller, q, xd, obstacles, t, None if done else path.points[aim])
         clearance = float(command.link_clearance.min()) if len(obstacles) else np.inf
+        self_gap = _self_clearance(problem, q)
         records = with_room(records, row + 2)  # this step's row and a contact's
         _store(records, row, t, q, tip, rotation, command, aim)
         row += 1
         remaining = 0.0 if done else path.remaining(tip, aim, rotation)
         status = step_outcome(
             command.qd,
-            clearance,
+            min(clearance, self_gap),
             done,
             remaining,
             obstacle_moving,
@@ -230,6 +236,7 @@ def _run_stepwise(
             status = OVERFLOW
             break
         hit = first_collision_between(chain, obstacles, q, q_next, t, t + dt, clearance)
+        hit = _first_self_hit(problem, q, q_next, t, dt, self_gap, hit)
         if hit is not None:  # record where, within the step, the arm meets the sphere
             t_hit, q_hit = hit
             tip_hit, rotation_hit = tip_pose(chain, q_hit)
@@ -243,6 +250,44 @@ def _run_stepwise(
             progress(step + 1, problem.max_steps)
     state[TARGET], state[ROWS], state[STATUS] = target, row, status
     return _trajectory(problem, method, records, state, fstate, started)
+
+
+def _self_clearance(problem: Problem, q: np.ndarray) -> float:
+    """The least clearance of the problem's self-collision pairs at q (inf with none)."""
+    pairs = problem.self_collision
+    if pairs is None:
+        return np.inf
+    arrays = problem.chain.arrays()
+    return float(least_self_clearance(arrays, np.ascontiguousarray(q), pairs.fields)[0])
+
+
+def _first_self_hit(
+    problem: Problem,
+    q: np.ndarray,
+    q_next: np.ndarray,
+    t: float,
+    dt: float,
+    self_gap: float,
+    hit: tuple[float, np.ndarray] | None,
+) -> tuple[float, np.ndarray] | None:
+    """``hit``, the obstacles' first contact on the step, or the self-collision's
+    (`sidestep.planning.self_sweep.sweep_self`) where it comes first."""
+    pairs = problem.self_collision
+    if pairs is None or not len(pairs.pairs):
+        return hit
+    offsets, reach = levers(problem.chain)
+    _, f, q_self = sweep_self(
+        problem.chain.arrays(),
+        offsets,
+        reach,
+        pairs.fields,
+        np.ascontiguousarray(q),
+        np.ascontiguousarray(q_next),
+        max(self_gap, 0.0),
+    )
+    if np.isnan(f) or (hit is not None and hit[0] <= t + f * dt):
+        return hit
+    return t + f * dt, q_self
 
 
 def _evaluate(
@@ -408,8 +453,14 @@ def _loop_arguments(problem: Problem, law: LawParams) -> LoopArguments:
         obstacles.motion_ends(),
         (offsets, reach),
         (int(problem.max_steps), int(problem.stall_steps)),
-        _shape_fields(obstacles),
+        (*_shape_fields(obstacles), _self_fields(problem)),
     )
+
+
+def _self_fields(problem: Problem) -> tuple[Any, ...]:
+    """The self-collision pairs as `run_steps` takes them (none when off)."""
+    pairs = problem.self_collision
+    return no_self_fields() if pairs is None else pairs.fields
 
 
 def _compile_loop(arguments: LoopArguments, q: np.ndarray, n: int, tip_dim: int) -> None:
@@ -495,6 +546,27 @@ def _recovery_plan(problem: Problem, method: str, law: LawParams) -> RecoveryPla
     )
 
 
+def _collision_reason(problem: Problem, kept: Records, t: float) -> str:
+    """What the last recorded row collides with: two of the arm's capsules where their pair's
+    clearance is the least there (`sidestep.geometry.self_proxies.least_self_clearance`), else
+    the link and the obstacle of the least clearance."""
+    link = int(np.argmin(kept.link_clearance[-1]))
+    clearance = float(kept.link_clearance[-1, link])
+    pairs = problem.self_collision
+    if pairs is not None and len(pairs.pairs):
+        q = np.ascontiguousarray(kept.q[-1])
+        gap, pair = least_self_clearance(problem.chain.arrays(), q, pairs.fields)
+        if gap < 0 and gap <= clearance:
+            return (
+                f"self-collision: {pairs.pair_label(pair)} at t = {t:.6g} s (clearance {gap:.4g})"
+            )
+    hit = problem.obstacles.label(int(kept.closest_sphere[-1, link]))
+    return (
+        f"link {link + 1} hit {hit} (obstacles.json index) at t = {t:.6g} s "
+        f"(clearance {clearance:.4g})"
+    )
+
+
 def _trajectory(
     problem: Problem,
     method: str,
@@ -513,12 +585,7 @@ def _trajectory(
     if code == DIVERGED:
         reason = f"the joint velocity is not finite at t = {t:.6g} s"
     elif code in (COLLISION, COLLISION_BETWEEN):
-        link = int(np.argmin(kept.link_clearance[-1]))
-        hit = problem.obstacles.label(int(kept.closest_sphere[-1, link]))
-        reason = (
-            f"link {link + 1} hit {hit} (obstacles.json index) at t = {t:.6g} s "
-            f"(clearance {kept.link_clearance[-1, link]:.4g})"
-        )
+        reason = _collision_reason(problem, kept, t)
         if code == COLLISION_BETWEEN:
             reason += " (between steps)"
     elif code == REACHED:
