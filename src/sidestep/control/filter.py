@@ -280,12 +280,15 @@ def _projected_newton(
         f(u) = 1/2 (u - u_ref)^T H (u - u_ref) + sum_k max(0, h_k - G_k u)^2 / (2 delta_k),
 
     found by projected Newton steps (Bertsekas 1982, "Projected Newton methods for optimization
-    problems with simple constraints"): the rows with positive slack and the bounds the gradient
-    presses on fixed, a Newton step on the other joints, projected on the box and halved until f
-    falls (Armijo). f is quadratic between changes of that pattern, so the steps end on the
-    exact minimum. This is the case Hildreth's method is slowest at: rows that cannot all be met
-    (a link pinched between two spheres) with tiny deltas, where the multipliers must grow to
-    violation / delta (seen 0.4 off the minimum after 100 sweeps in a cluttered Panda scene).
+    problems with simple constraints"): the bounds the gradient presses on held, a Newton step
+    on the other joints (the Hessian counting the rows with positive slack), projected on the
+    box and halved until f falls (Armijo). f is quadratic between changes of that pattern, so
+    the steps end on the exact minimum once the pattern settles (in every case tested against
+    daqp); f never rises, and where the box clips a step into no descent, or the caps below are
+    met, the last u is kept (within the box, f no higher than at Hildreth's). This is the case
+    Hildreth's method is slowest at: rows that cannot all be met (a link pinched between two
+    spheres) with tiny deltas, where the multipliers must grow to violation / delta (seen 0.4
+    off the minimum after 100 sweeps in a cluttered Panda scene).
 
     Args:
         u_ref, H, G, h, delta, lo, hi, tolerance: as in `safety_filter` (delta > 0).
@@ -326,10 +329,15 @@ def _projected_newton(
             change = 0.0
             for j in range(n):
                 change += gradient[j] * (trial[j] - u[j])
+            if change >= 0.0:  # the box clipped the step into no descent: keep u
+                alpha = 0.0
+                break
             if _soft_cost(u_ref, H, G, h, delta, trial) <= value + ARMIJO * change:
                 break
             alpha *= 0.5
         else:
+            break
+        if alpha == 0.0:
             break
         u[:] = trial
     mu = np.zeros(p)

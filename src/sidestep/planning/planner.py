@@ -548,15 +548,16 @@ def _recovery_plan(problem: Problem, method: str, law: LawParams) -> RecoveryPla
 
 def _collision_reason(problem: Problem, kept: Records, t: float) -> str:
     """What the last recorded row collides with: two of the arm's capsules where their pair's
-    clearance is the least there (`sidestep.geometry.self_proxies.least_self_clearance`), else
-    the link and the obstacle of the least clearance."""
+    clearance is the least there (`sidestep.geometry.self_pairs.least_self_clearance`), else
+    the link and the obstacle of the least clearance. Either may still be positive where a
+    sweep between steps could not prove the step clear (it then reports a contact)."""
     link = int(np.argmin(kept.link_clearance[-1]))
     clearance = float(kept.link_clearance[-1, link])
     pairs = problem.self_collision
     if pairs is not None and len(pairs.pairs):
         q = np.ascontiguousarray(kept.q[-1])
         gap, pair = least_self_clearance(problem.chain.arrays(), q, pairs.fields)
-        if gap < 0 and gap <= clearance:
+        if gap <= clearance:
             return (
                 f"self-collision: {pairs.pair_label(pair)} at t = {t:.6g} s (clearance {gap:.4g})"
             )
