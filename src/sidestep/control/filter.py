@@ -22,17 +22,14 @@ one multiplier at a time exactly, mu_k <- max(0, mu_k + (h_k - G_k u - delta_k m
 (G_k H^-1 G_k^T + delta_k)). It converges to the QP's unique solution (the dual is concave and
 coordinate-wise exact); with a dozen variables and tens of rows a sweep costs a few hundred
 flops, and it needs no allocation per sweep. Where rows are nearly parallel it converges slowly,
-so its active set is then solved exactly (`_polish`); where that active set is not the
-optimum's (rows that cannot all be met, where the multipliers must grow to violation / delta),
-projected Newton steps on the box solve the QP exactly (`_projected_newton`). tests/test_filter.py
-checks it against independent QP solvers (daqp through qpsolvers, and SciPy's SLSQP).
+so its active set is then solved exactly (`_polish`). tests/test_filter.py checks it against an
+independent QP solver (daqp through qpsolvers, or SciPy's SLSQP).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
-from numpy.typing import NDArray
 
 from sidestep.robots.chain import FloatArray
 
@@ -162,16 +159,11 @@ def safety_filter(
                     change = max(change, abs(step) * Hinv[j, j])
         if change <= tolerance:
             break
-    polished, mu, bound_mu, exact = _polish(
-        u_ref, H, G, h, delta, lo, hi, u, mu, mu_lo - mu_hi, tolerance
-    )
+    u, mu, bound_mu = _polish(u_ref, H, G, h, delta, lo, hi, u, mu, mu_lo - mu_hi, tolerance)
     # the bounds are hard: where the sweeps stop short of them (a stiff H makes the dual ascent
     # slow: seen with rho 10^4 / reach^2, 2.4 times a joint's acceleration step), the nearest
     # velocity within them
-    inside = np.minimum(np.maximum(polished, lo), hi)
-    if exact or not np.all(delta > 0.0):
-        return inside, mu, bound_mu
-    return _projected_newton(u_ref, H, G, h, delta, lo, hi, inside, tolerance)
+    return np.minimum(np.maximum(u, lo), hi), mu, bound_mu
 
 
 @njit(cache=True)
@@ -187,7 +179,7 @@ def _polish(
     mu: FloatArray,
     bound_mu: FloatArray,
     tolerance: float,
-) -> tuple[FloatArray, FloatArray, FloatArray, bool]:
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Hildreth's iterate made exact where it has found the active set (the polishing step of
     OSQP, Stellato et al. 2020): the rows and bounds whose multipliers are positive are solved as
     equalities from the KKT system
@@ -195,10 +187,9 @@ def _polish(
         [H  -A^T] [u ]   [H u_ref]
         [A   D  ] [mu] = [b      ],   D = diag(delta) of the rows (0 for bounds),
 
-    and the result is kept if its multipliers are >= 0 and it meets every other row and bound
-    (the QP's optimality conditions: the last value returned is True); otherwise the iterate is
-    returned as it is, with False (dual ascent converges slowly where rows are nearly parallel
-    or cannot all be met, but it has usually found the active set long before)."""
+    and the result is kept if its multipliers are >= 0 and it meets every other row and bound;
+    otherwise the iterate is returned as it is (dual ascent converges slowly where rows are
+    nearly parallel, but it has usually found the active set long before)."""
     n = u.shape[0]
     p = G.shape[0]
     rows = np.empty(p + n, dtype=np.int64)  # k < p: row k; p + j: bound j
@@ -211,8 +202,8 @@ def _polish(
         if bound_mu[j] != 0.0:
             rows[count] = p + j
             count += 1
-    if count == 0:  # nothing binds: u is u_ref, which meets every row (else a multiplier grew)
-        return u, mu, bound_mu, True
+    if count == 0:
+        return u, mu, bound_mu
     size = n + count
     K = np.zeros((size, size))
     rhs = np.zeros(size)
@@ -236,14 +227,14 @@ def _polish(
             rhs[n + c] = sign * (lo[j] if sign > 0.0 else hi[j])
     solution = np.linalg.solve(K, rhs)
     if not np.all(np.isfinite(solution)):
-        return u, mu, bound_mu, False
+        return u, mu, bound_mu
     polished = solution[:n].copy()
     new_mu = np.zeros(p)
     new_bound = np.zeros(n)
     for c in range(count):
         r = rows[c]
         if solution[n + c] < 0.0:
-            return u, mu, bound_mu, False
+            return u, mu, bound_mu
         if r < p:
             new_mu[r] = solution[n + c]
         else:
@@ -254,194 +245,8 @@ def _polish(
         for i in range(n):
             rate += G[k, i] * polished[i]
         if rate + delta[k] * new_mu[k] < h[k] - tolerance:
-            return u, mu, bound_mu, False
+            return u, mu, bound_mu
     for j in range(n):
         if polished[j] < lo[j] - tolerance or polished[j] > hi[j] + tolerance:
-            return u, mu, bound_mu, False
-    return polished, new_mu, new_bound, True
-
-
-@njit(cache=True)
-def _projected_newton(
-    u_ref: FloatArray,
-    H: FloatArray,
-    G: FloatArray,
-    h: FloatArray,
-    delta: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
-    u: FloatArray,
-    tolerance: float,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """The QP solved exactly where every row is soft (delta > 0) and the dual ascent has not
-    converged: with the slacks eliminated, s_k = max(0, h_k - G_k u), it is the box-constrained
-    minimum of the convex, piecewise quadratic
-
-        f(u) = 1/2 (u - u_ref)^T H (u - u_ref) + sum_k max(0, h_k - G_k u)^2 / (2 delta_k),
-
-    found by projected Newton steps (Bertsekas 1982, "Projected Newton methods for optimization
-    problems with simple constraints"): the bounds the gradient presses on held, a Newton step
-    on the other joints (the Hessian counting the rows with positive slack), projected on the
-    box and halved until f falls (Armijo). f is quadratic between changes of that pattern, so
-    the steps end on the exact minimum once the pattern settles (in every case tested against
-    daqp); f never rises, and where the box clips a step into no descent, or the caps below are
-    met, the last u is kept (within the box, f no higher than at Hildreth's). This is the case
-    Hildreth's method is slowest at: rows that cannot all be met (a link pinched between two
-    spheres) with tiny deltas, where the multipliers must grow to violation / delta (seen 0.4
-    off the minimum after 100 sweeps in a cluttered Panda scene).
-
-    Args:
-        u_ref, H, G, h, delta, lo, hi, tolerance: as in `safety_filter` (delta > 0).
-        u: a start within the bounds, shape (n,) (Hildreth's iterate).
-
-    Returns:
-        as `safety_filter`: u, the rows' multipliers s_k / delta_k, the bounds' multipliers.
-    """
-    n = u.shape[0]
-    p = G.shape[0]
-    u = u.copy()
-    gradient = np.empty(n)
-    hessian = np.empty((n, n))
-    free = np.empty(n, dtype=np.bool_)
-    for _ in range(NEWTON_ITERATIONS):
-        value = _soft_cost(u_ref, H, G, h, delta, u)
-        _soft_derivatives(u_ref, H, G, h, delta, u, gradient, hessian)
-        stationary = 0.0
-        for j in range(n):
-            moved = min(max(u[j] - gradient[j], lo[j]), hi[j])
-            stationary = max(stationary, abs(moved - u[j]))
-            at_lo = u[j] <= lo[j] and gradient[j] > 0.0
-            at_hi = u[j] >= hi[j] and gradient[j] < 0.0
-            free[j] = not (at_lo or at_hi)
-        if stationary <= tolerance:
-            break
-        step = _free_newton_step(hessian, gradient, free)
-        decrease = 0.0
-        for j in range(n):
-            decrease += gradient[j] * step[j]
-        if decrease >= 0.0:  # not a descent direction (round-off at the minimum)
-            break
-        alpha = 1.0
-        trial = np.empty(n)
-        for _ in range(NEWTON_HALVINGS):
-            for j in range(n):
-                trial[j] = min(max(u[j] + alpha * step[j], lo[j]), hi[j])
-            change = 0.0
-            for j in range(n):
-                change += gradient[j] * (trial[j] - u[j])
-            if change >= 0.0:  # the box clipped the step into no descent: keep u
-                alpha = 0.0
-                break
-            if _soft_cost(u_ref, H, G, h, delta, trial) <= value + ARMIJO * change:
-                break
-            alpha *= 0.5
-        else:
-            break
-        if alpha == 0.0:
-            break
-        u[:] = trial
-    mu = np.zeros(p)
-    for k in range(p):
-        rate = 0.0
-        for i in range(n):
-            rate += G[k, i] * u[i]
-        mu[k] = max(0.0, h[k] - rate) / delta[k]
-    _soft_derivatives(u_ref, H, G, h, delta, u, gradient, hessian)
-    bound_mu = np.zeros(n)
-    for j in range(n):
-        if (u[j] <= lo[j] and gradient[j] > 0.0) or (u[j] >= hi[j] and gradient[j] < 0.0):
-            bound_mu[j] = gradient[j]
-    return u, mu, bound_mu
-
-
-NEWTON_ITERATIONS = 50
-"""At most this many projected Newton steps (each changes the pattern of rows and bounds that
-bind, of which there are finitely many; a dozen was the most seen)."""
-
-NEWTON_HALVINGS = 40
-"""At most this many halvings of a Newton step before it is given up."""
-
-ARMIJO = 1e-4
-"""The share of the first-order decrease a step must achieve (Armijo's rule)."""
-
-
-@njit(cache=True)
-def _soft_cost(
-    u_ref: FloatArray,
-    H: FloatArray,
-    G: FloatArray,
-    h: FloatArray,
-    delta: FloatArray,
-    u: FloatArray,
-) -> float:
-    """`_projected_newton`'s f(u)."""
-    n = u.shape[0]
-    cost = 0.0
-    for i in range(n):
-        row = 0.0
-        for j in range(n):
-            row += H[i, j] * (u[j] - u_ref[j])
-        cost += 0.5 * (u[i] - u_ref[i]) * row
-    for k in range(G.shape[0]):
-        rate = 0.0
-        for i in range(n):
-            rate += G[k, i] * u[i]
-        slack = h[k] - rate
-        if slack > 0.0:
-            cost += 0.5 * slack * slack / delta[k]
-    return cost
-
-
-@njit(cache=True)
-def _soft_derivatives(
-    u_ref: FloatArray,
-    H: FloatArray,
-    G: FloatArray,
-    h: FloatArray,
-    delta: FloatArray,
-    u: FloatArray,
-    gradient: FloatArray,
-    hessian: FloatArray,
-) -> None:
-    """`_projected_newton`'s gradient (n,) and generalised Hessian (n, n) of f at u, written
-    into the given arrays: the rows with positive slack count, the others do not."""
-    n = u.shape[0]
-    for i in range(n):
-        total = 0.0
-        for j in range(n):
-            total += H[i, j] * (u[j] - u_ref[j])
-            hessian[i, j] = H[i, j]
-        gradient[i] = total
-    for k in range(G.shape[0]):
-        rate = 0.0
-        for i in range(n):
-            rate += G[k, i] * u[i]
-        slack = h[k] - rate
-        if slack > 0.0:
-            for i in range(n):
-                gradient[i] -= slack / delta[k] * G[k, i]
-                for j in range(n):
-                    hessian[i, j] += G[k, i] * G[k, j] / delta[k]
-
-
-@njit(cache=True)
-def _free_newton_step(
-    hessian: FloatArray, gradient: FloatArray, free: NDArray[np.bool_]
-) -> FloatArray:
-    """The Newton step -B_FF^-1 g_F on the free joints F (0 on the others), shape (n,)."""
-    n = gradient.shape[0]
-    index = np.flatnonzero(free)
-    size = index.shape[0]
-    step = np.zeros(n)
-    if size == 0:
-        return step
-    B = np.empty((size, size))
-    g = np.empty(size)
-    for a in range(size):
-        g[a] = -gradient[index[a]]
-        for b in range(size):
-            B[a, b] = hessian[index[a], index[b]]
-    solved = np.linalg.solve(B, g)
-    for a in range(size):
-        step[index[a]] = solved[a]
-    return step
+            return u, mu, bound_mu
+    return polished, new_mu, new_bound
