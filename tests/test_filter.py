@@ -136,3 +136,52 @@ def test_filter_prefers_the_null_space_to_the_tip() -> None:
     )
     np.testing.assert_allclose(G @ u, [0.5], atol=1e-9)
     assert abs(u[0]) < 1e-3 and u[1] > 0.49
+
+
+def _pinched(seed: int, n: int, p: int) -> tuple[np.ndarray, ...]:
+    """A filter problem as the law meets it when a link is pinched: rows that cannot all be met
+    (pairs of opposite rows with floors summing above 0), slack penalties of the law's size
+    (delta ~ (0.1 eps)^2), a stiff tip weight and a joint box."""
+    rng = np.random.default_rng(seed)
+    u_ref = rng.normal(size=n) * 0.3
+    J = rng.normal(size=(3, n))
+    rho = float(rng.uniform(10.0, 100.0))
+    half = rng.normal(size=(p, n))
+    G = np.vstack((half, -half + 0.1 * rng.normal(size=(p, n))))
+    h = np.concatenate((rng.uniform(0.0, 0.05, p), rng.uniform(0.0, 0.05, p)))
+    delta = np.full(2 * p, float(rng.uniform(1e-6, 1e-4)))
+    lo = np.full(n, -0.8)
+    hi = np.full(n, 0.8)
+    return u_ref, J, rho, G, h, delta, lo, hi
+
+
+def _daqp(u_ref, J, rho, G, h, delta, lo, hi) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """The same QP by daqp (through qpsolvers), the slacks as variables."""
+    import qpsolvers
+
+    n, p = len(u_ref), len(h)
+    H = np.eye(n) + rho * J.T @ J
+    P = np.zeros((n + p, n + p))
+    P[:n, :n] = H
+    P[n:, n:] = np.diag(1.0 / delta)
+    q = np.concatenate((-H @ u_ref, np.zeros(p)))
+    rows = np.hstack((-G, -np.eye(p)))
+    low = np.concatenate((lo, np.zeros(p)))
+    high = np.concatenate((hi, np.full(p, np.inf)))
+    x = qpsolvers.solve_qp(P, q, rows, -h, lb=low, ub=high, solver="daqp")
+    assert x is not None
+    return np.asarray(x[:n])
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(3, 9), p=st.integers(2, 12))
+def test_filter_is_exact_where_the_rows_cannot_all_be_met(seed: int, n: int, p: int) -> None:
+    """With the law's sweep count (100) and slack penalties, rows that contradict each other:
+    dual ascent is far from converged there (the multipliers must grow to violation / delta),
+    and the answer must still be the QP's minimum (the dual active-set fallback)."""
+    args = _pinched(seed, n, p)
+    u, mu, _ = safety_filter(*args, 100, 1e-7)
+    expected = _daqp(*args)
+    np.testing.assert_allclose(u, expected, atol=1e-6)
+    G, h, delta = args[3], args[4], args[5]
+    np.testing.assert_allclose(mu, np.maximum(0.0, h - G @ u) / delta, rtol=1e-6, atol=1e-6)

@@ -31,12 +31,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sidestep.control.dual_active_set import SOLVED, dual_active_set
 from sidestep.robots.chain import FloatArray
 
 
 @njit(cache=True)
-def _cholesky_inverse(H: FloatArray) -> FloatArray:
-    """H^-1 for a symmetric positive definite H, shape (n, n), by Cholesky factorisation."""
+def _cholesky(H: FloatArray) -> FloatArray:
+    """The lower triangular L with H = L L^T, for a symmetric positive definite H, shape (n, n)."""
     n = H.shape[0]
     L = np.zeros((n, n))
     for i in range(n):
@@ -48,6 +49,14 @@ def _cholesky_inverse(H: FloatArray) -> FloatArray:
                 L[i, i] = np.sqrt(max(total, 1e-300))
             else:
                 L[i, j] = total / L[j, j]
+    return L
+
+
+@njit(cache=True)
+def _cholesky_inverse(H: FloatArray) -> FloatArray:
+    """H^-1 for a symmetric positive definite H, shape (n, n), by Cholesky factorisation."""
+    n = H.shape[0]
+    L = _cholesky(H)
     inverse = np.zeros((n, n))
     column = np.empty(n)
     for c in range(n):
@@ -97,8 +106,25 @@ def safety_filter(
         bound_mu: the bounds' multipliers, shape (n,), positive for a lower bound that binds,
             negative for an upper one.
     """
-    n = u_ref.shape[0]
-    p = G.shape[0]
+    H = _tip_weighted_metric(J, rho)
+    u, mu, bound_mu = _dual_ascent(u_ref, H, G, h, delta, lo, hi, max_sweeps, tolerance)
+    u, mu, bound_mu, exact = _polish(u_ref, H, G, h, delta, lo, hi, u, mu, bound_mu, tolerance)
+    if not exact:
+        solved, x, row_mu, solved_bound_mu = _solve_exactly(
+            u_ref, H, G, h, delta, lo, hi, tolerance
+        )
+        if solved:
+            u, mu, bound_mu = x, row_mu, solved_bound_mu
+    # the bounds are hard: where the sweeps stop short of them (a stiff H makes the dual ascent
+    # slow: seen with rho 10^4 / reach^2, 2.4 times a joint's acceleration step), the nearest
+    # velocity within them
+    return np.minimum(np.maximum(u, lo), hi), mu, bound_mu
+
+
+@njit(cache=True)
+def _tip_weighted_metric(J: FloatArray, rho: float) -> FloatArray:
+    """H = I + rho J^T J, shape (n, n): the QP's Hessian, for J of shape (m, n)."""
+    n = J.shape[1]
     H = np.eye(n)
     for i in range(n):
         for j in range(n):
@@ -106,6 +132,26 @@ def safety_filter(
             for r in range(J.shape[0]):
                 total += J[r, i] * J[r, j]
             H[i, j] += rho * total
+    return H
+
+
+@njit(cache=True)
+def _dual_ascent(
+    u_ref: FloatArray,
+    H: FloatArray,
+    G: FloatArray,
+    h: FloatArray,
+    delta: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    max_sweeps: int,
+    tolerance: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Hildreth's sweeps (the module docstring) from mu = 0 for `safety_filter`'s arguments, H
+    its Hessian (n, n). Returns the iterate u (n,), the rows' multipliers (p,) and the bounds'
+    (n,) (positive: a lower bound, negative: an upper one)."""
+    n = u_ref.shape[0]
+    p = G.shape[0]
     Hinv = _cholesky_inverse(H)
     M = np.zeros((p, n))  # rows of (H^-1 G^T)^T
     diag = np.empty(p)
@@ -159,11 +205,7 @@ def safety_filter(
                     change = max(change, abs(step) * Hinv[j, j])
         if change <= tolerance:
             break
-    u, mu, bound_mu = _polish(u_ref, H, G, h, delta, lo, hi, u, mu, mu_lo - mu_hi, tolerance)
-    # the bounds are hard: where the sweeps stop short of them (a stiff H makes the dual ascent
-    # slow: seen with rho 10^4 / reach^2, 2.4 times a joint's acceleration step), the nearest
-    # velocity within them
-    return np.minimum(np.maximum(u, lo), hi), mu, bound_mu
+    return u, mu, mu_lo - mu_hi
 
 
 @njit(cache=True)
@@ -179,20 +221,69 @@ def _polish(
     mu: FloatArray,
     bound_mu: FloatArray,
     tolerance: float,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, bool]:
     """Hildreth's iterate made exact where it has found the active set (the polishing step of
     OSQP, Stellato et al. 2020): the rows and bounds whose multipliers are positive are solved as
-    equalities from the KKT system
-
-        [H  -A^T] [u ]   [H u_ref]
-        [A   D  ] [mu] = [b      ],   D = diag(delta) of the rows (0 for bounds),
-
-    and the result is kept if its multipliers are >= 0 and it meets every other row and bound;
-    otherwise the iterate is returned as it is (dual ascent converges slowly where rows are
-    nearly parallel, but it has usually found the active set long before)."""
+    equalities (`_active_set_kkt`), and the result is kept if its multipliers are >= 0 and it
+    meets every other row and bound (the QP's optimality conditions: the last value returned is
+    True); otherwise the iterate is returned as it is, with False (dual ascent converges slowly
+    where rows are nearly parallel or cannot all be met, but it has usually found the active set
+    long before)."""
     n = u.shape[0]
     p = G.shape[0]
-    rows = np.empty(p + n, dtype=np.int64)  # k < p: row k; p + j: bound j
+    K, rhs, rows = _active_set_kkt(u_ref, H, G, h, delta, lo, hi, mu, bound_mu)
+    if rows.shape[0] == 0:  # nothing binds: u is u_ref, which meets every row (else a mu grew)
+        return u, mu, bound_mu, True
+    solution = np.linalg.solve(K, rhs)
+    if not np.all(np.isfinite(solution)):
+        return u, mu, bound_mu, False
+    polished = solution[:n].copy()
+    new_mu = np.zeros(p)
+    new_bound = np.zeros(n)
+    for c in range(rows.shape[0]):
+        r = rows[c]
+        if solution[n + c] < 0.0:
+            return u, mu, bound_mu, False
+        if r < p:
+            new_mu[r] = solution[n + c]
+        else:
+            j = r - p
+            new_bound[j] = solution[n + c] if bound_mu[j] > 0.0 else -solution[n + c]
+    for k in range(p):
+        rate = 0.0
+        for i in range(n):
+            rate += G[k, i] * polished[i]
+        if rate + delta[k] * new_mu[k] < h[k] - tolerance:
+            return u, mu, bound_mu, False
+    for j in range(n):
+        if polished[j] < lo[j] - tolerance or polished[j] > hi[j] + tolerance:
+            return u, mu, bound_mu, False
+    return polished, new_mu, new_bound, True
+
+
+@njit(cache=True)
+def _active_set_kkt(
+    u_ref: FloatArray,
+    H: FloatArray,
+    G: FloatArray,
+    h: FloatArray,
+    delta: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    mu: FloatArray,
+    bound_mu: FloatArray,
+) -> tuple[FloatArray, FloatArray, np.ndarray]:
+    """The optimality conditions of `safety_filter`'s QP with the rows (mu > 0) and bounds
+    (bound_mu != 0) of an active set met as equalities:
+
+        [H  -A^T] [u ]   [H u_ref]
+        [A   D  ] [mu] = [b      ],   D = diag(delta) of the rows (0 for bounds).
+
+    Returns K (n + a, n + a), the right side (n + a,) and the a active entries (k < p: row k;
+    p + j: joint j's bound, the lower one if bound_mu[j] > 0)."""
+    n = u_ref.shape[0]
+    p = G.shape[0]
+    rows = np.empty(p + n, dtype=np.int64)
     count = 0
     for k in range(p):
         if mu[k] > 0.0:
@@ -202,8 +293,6 @@ def _polish(
         if bound_mu[j] != 0.0:
             rows[count] = p + j
             count += 1
-    if count == 0:
-        return u, mu, bound_mu
     size = n + count
     K = np.zeros((size, size))
     rhs = np.zeros(size)
@@ -225,28 +314,61 @@ def _polish(
             K[n + c, j] = sign
             K[j, n + c] = -sign
             rhs[n + c] = sign * (lo[j] if sign > 0.0 else hi[j])
-    solution = np.linalg.solve(K, rhs)
-    if not np.all(np.isfinite(solution)):
-        return u, mu, bound_mu
-    polished = solution[:n].copy()
-    new_mu = np.zeros(p)
-    new_bound = np.zeros(n)
-    for c in range(count):
-        r = rows[c]
-        if solution[n + c] < 0.0:
-            return u, mu, bound_mu
-        if r < p:
-            new_mu[r] = solution[n + c]
-        else:
-            j = r - p
-            new_bound[j] = solution[n + c] if bound_mu[j] > 0.0 else -solution[n + c]
-    for k in range(p):
-        rate = 0.0
-        for i in range(n):
-            rate += G[k, i] * polished[i]
-        if rate + delta[k] * new_mu[k] < h[k] - tolerance:
-            return u, mu, bound_mu
-    for j in range(n):
-        if polished[j] < lo[j] - tolerance or polished[j] > hi[j] + tolerance:
-            return u, mu, bound_mu
-    return polished, new_mu, new_bound
+    return K, rhs, rows[:count]
+
+
+@njit(cache=True)
+def _solve_exactly(
+    u_ref: FloatArray,
+    H: FloatArray,
+    G: FloatArray,
+    h: FloatArray,
+    delta: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    tolerance: float,
+) -> tuple[bool, FloatArray, FloatArray, FloatArray]:
+    """`safety_filter`'s QP solved exactly by the dual active-set method
+    (`sidestep.control.dual_active_set`), each soft row's slack a variable of its own:
+    x = (u, s), Hessian blockdiag(H, diag(1 / delta)), constraints G_k u + s_k >= h_k, s_k >= 0 and
+    the bounds. Returns (solved, u (n,), the rows' multipliers (p,), the bounds' (n,), signed as
+    `safety_filter`'s); not solved only where the bounds are empty (lo_j > hi_j) or hard rows
+    contradict each other."""
+    n = u_ref.shape[0]
+    p = G.shape[0]
+    soft = np.flatnonzero(delta > 0.0)
+    dim = n + soft.shape[0]
+    J0 = np.zeros((dim, dim))  # P^-1 = J0 J0^T: (L^-T of H) beside diag(sqrt(delta))
+    J0[:n, :n] = np.linalg.inv(_cholesky(H)).T
+    x0 = np.zeros(dim)
+    x0[:n] = u_ref
+    bounded = np.flatnonzero(np.isfinite(lo))
+    capped = np.flatnonzero(np.isfinite(hi))
+    m = p + soft.shape[0] + bounded.shape[0] + capped.shape[0]
+    C = np.zeros((m, dim))
+    b = np.zeros(m)
+    C[:p, :n] = G
+    b[:p] = h
+    for c in range(soft.shape[0]):
+        J0[n + c, n + c] = np.sqrt(delta[soft[c]])
+        C[soft[c], n + c] = 1.0  # the row's slack
+        C[p + c, n + c] = 1.0  # s >= 0
+    row = p + soft.shape[0]
+    for j in bounded:
+        C[row, j] = 1.0
+        b[row] = lo[j]
+        row += 1
+    for j in capped:
+        C[row, j] = -1.0
+        b[row] = -hi[j]
+        row += 1
+    x, lam, status = dual_active_set(J0, x0, C, b, 4 * m + 10, tolerance)
+    bound_mu = np.zeros(n)
+    row = p + soft.shape[0]
+    for j in bounded:
+        bound_mu[j] += lam[row]
+        row += 1
+    for j in capped:
+        bound_mu[j] -= lam[row]
+        row += 1
+    return status == SOLVED, x[:n].copy(), lam[:p].copy(), bound_mu
