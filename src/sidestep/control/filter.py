@@ -22,8 +22,11 @@ one multiplier at a time exactly, mu_k <- max(0, mu_k + (h_k - G_k u - delta_k m
 (G_k H^-1 G_k^T + delta_k)). It converges to the QP's unique solution (the dual is concave and
 coordinate-wise exact); with a dozen variables and tens of rows a sweep costs a few hundred
 flops, and it needs no allocation per sweep. Where rows are nearly parallel it converges slowly,
-so its active set is then solved exactly (`_polish`). tests/test_filter.py checks it against an
-independent QP solver (daqp through qpsolvers, or SciPy's SLSQP).
+so its active set is then solved exactly (`_polish`); where that active set is not the
+optimum's (rows that cannot all be met, where the multipliers must grow to violation / delta),
+the QP is solved exactly by the dual active-set method (`sidestep.control.dual_active_set`).
+tests/test_filter.py checks it against independent QP solvers (daqp through qpsolvers, and
+SciPy's SLSQP).
 """
 
 from __future__ import annotations
