@@ -206,3 +206,20 @@ def test_turning_in_place_is_progress_not_a_stall() -> None:
     trajectory = plan(problem)
     assert trajectory.reached, trajectory.reason
     assert trajectory.steps > 200  # longer than the stall window: turning counted as progress
+
+
+def test_a_joint_the_task_nearly_locks_is_not_pushed_into_a_limit_cycle() -> None:
+    """Fresh seed 2's panda-cluttered-0003: joint 1 sits in its limit band where the position
+    task nearly locks it (its row of P almost 0). The push off the limit, damped at 0.05, drove
+    a self-motion of up to 10 times its speed whose direction turned with P: joints 2 and 3
+    alternated at their acceleration limits for 257 steps in a row. Damped at
+    `LIMIT_PUSH_DAMPING` the velocity does not reverse three times in a row anywhere."""
+    from pathlib import Path
+
+    from sidestep.planning.metrics import chatter_report
+    from sidestep.scenario import load_scenario
+
+    scenario = Path(__file__).parent / "data" / "panda-cluttered-seed2-0003.yaml"
+    trajectory = plan(load_scenario(scenario).problem)
+    chatter, _ = chatter_report(trajectory)
+    assert chatter < 3

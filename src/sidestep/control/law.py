@@ -88,9 +88,17 @@ STATIC_FLOOR = 0.1
 #: as P turned under it: 72 reversals of the joint velocity in a row (planar suite) and flung arms.
 RELATIVE_DAMPING = 0.05
 
-#: Damping of the null-space rows that keep joints off their limits (dimensionless: the rows are
-#: rows of the projector P, at most 1 long).
+#: Damping of the joint-limit damper rows in the safety filter (dimensionless: the rows are rows
+#: of the projector P, at most 1 long).
 LIMIT_DAMPING = 0.05
+
+#: Damping of the null-space push off a joint's limit, target P e_j / (P_jj + eps^2): it bounds
+#: the self-motion at target / (2 eps). A joint the task nearly locks (P_jj -> 0) is pushed, if
+#: at all, by the few joints that can still move it, in a direction that turns with P; at 0.05
+#: (10 times the push's speed) that drove period-2 limit cycles at the acceleration limits
+#: (257 reversals of the joint velocity in a row, fresh seed 2's panda-cluttered-0003;
+#: docs/method-notes.md, "The push off a joint limit").
+LIMIT_PUSH_DAMPING = 0.25
 
 #: The safety filter's rows are soft (`sidestep.control.filter`): a row's slack costs as if its
 #: inverse were damped by this fraction of the law's damping (of a^+, or of a limit row).
@@ -1097,7 +1105,7 @@ def _add_secondary(
         chain, q, P, params, scales
     )
     for k in range(limit_rows.shape[0]):
-        damping = LIMIT_DAMPING * LIMIT_DAMPING * scales[limited[k]] ** 2
+        damping = LIMIT_PUSH_DAMPING * LIMIT_PUSH_DAMPING * scales[limited[k]] ** 2
         coefficient = limit_targets[k] / (_dot(limit_rows[k], limit_rows[k]) + damping)
         _add_scaled(qd, coefficient, limit_rows[k])
     return limited, limit_gradients, limit_floors
