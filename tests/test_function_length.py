@@ -18,16 +18,12 @@ MAX_LINES = 80
 
 REASON = re.compile(r"#\s*long:\s*\S")
 
-#: Long functions in the modules issue 16's kernel part splits (the velocity law, the compiled
-#: loop, the safety filter, the methods and the global planner): known exceptions until then.
+#: Long functions in the modules issue 16's kernel part splits (the safety filter): known
+#: exceptions until then.
 #: Remove an entry when its function is split (the second test fails on a stale entry).
 KNOWN: dict[str, str] = {
     "control/filter.py:safety_filter": "issue 16, kernel part",
     "control/filter.py:_polish": "issue 16, kernel part",
-    "control/methods.py:Controller.evaluate": "issue 16, kernel part",
-    "planning/loop.py:run_steps": "issue 16, kernel part",
-    "planning/global_kernels.py:search_layers": "issue 16, kernel part",
-    "planning/global_plan.py:_trajectory": "issue 16, kernel part",
 }
 
 

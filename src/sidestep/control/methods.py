@@ -615,6 +615,45 @@ class Controller:
         (and ``period`` > 0), each joint's next velocity stays within limit * period of it, from
         rest at the first call (`reset` forgets both).
         """
+        q, xd_ee, arrays, point = self._checked(q, xd_ee, spheres, waypoint)
+        bias = self._bias(q, posture, posture_gain)
+        s = spheres.centers.shape[0]
+        arrays, owner = self._with_proxies(q, arrays, shapes, clouds)
+        out = joint_velocity_from_tuples(
+            self._arrays_tuple,
+            q,
+            xd_ee,
+            arrays,
+            self._law_tuple,
+            self._law_state,
+            bias,
+            point,
+        )
+        qd, clearance, closest, total_priority, n_active, tip_in_zone, scale, joint, kind = out
+        if owner is not None:
+            owner_of_proxies(closest, s, owner)
+        return VelocityCommand(
+            qd,
+            clearance,
+            closest,
+            total_priority,
+            n_active,
+            tip_in_zone,
+            scale,
+            joint,
+            LIMIT_KINDS[kind],
+        )
+
+    def _checked(
+        self,
+        q: FloatArray,
+        xd_ee: FloatArray,
+        spheres: SphereArrays,
+        waypoint: FloatArray | None,
+    ) -> tuple[FloatArray, FloatArray, tuple[FloatArray, ...], FloatArray]:
+        """`evaluate`'s q, tip velocity and spheres as contiguous float arrays, and the waypoint
+        as the kernel takes it (`_waypoint`); `ValueError` for a wrong shape,
+        `ControllerInputError` for a number that is not finite or zones out of order."""
         q = np.ascontiguousarray(q, dtype=float)
         xd_ee = np.ascontiguousarray(xd_ee, dtype=float)
         n, m = self.chain.n_joints, self.chain.task_dim
@@ -638,57 +677,53 @@ class Controller:
         if code:
             item = "sphere" if code in SPHERE_PROBLEMS else "element"
             raise ControllerInputError(f"{PROBLEMS[code]} ({item} {where})")
+        return q, xd_ee, arrays, point
+
+    def _bias(self, q: FloatArray, posture: FloatArray | None, gain: float) -> FloatArray:
+        """The kernel's secondary velocity, shape (n,): the pull toward ``posture``
+        (`_posture_bias`; none for None) plus the self-collision pairs' escape velocity at q
+        (`sidestep.control.self_avoidance`)."""
         bias = self._no_bias
         if posture is not None:
-            bias = self._posture_bias(q, posture, posture_gain)
+            bias = self._posture_bias(q, posture, gain)
         if self._self_fields is not None and len(self._self_fields[0]):
             bias = bias.copy()
             self_avoidance(self._arrays, q, self._self_fields, self._law.escape_speed, bias)
+        return bias
+
+    def _with_proxies(
+        self,
+        q: FloatArray,
+        arrays: tuple[FloatArray, ...],
+        shapes: ShapeArrays | None,
+        clouds: CloudArrays | PointCloud | Sequence[PointCloud] | None,
+    ) -> tuple[tuple[FloatArray, ...], IntArray | None]:
+        """The five sphere arrays with the proxies of ``shapes`` and ``clouds`` near the arm at q
+        appended (`sidestep.geometry.proxies.with_proxies`), and each proxy's obstacle (None,
+        and ``arrays`` as they are, without shapes and clouds); `ControllerInputError` for a
+        shape or cloud number that is not finite."""
         n_shapes = 0 if shapes is None else len(shapes.kinds)
         if shapes is not None and n_shapes and not all(np.all(np.isfinite(a)) for a in shapes):
             raise ControllerInputError("shapes: every number must be finite")
         cloud_now = self._clouds(clouds)
         n_clouds = 0 if cloud_now is None else len(cloud_now.safety_margins)
-        if n_shapes or n_clouds:
-            horizon = self._law.lookahead + self._law.period
-            if self._cloud_hints.shape[1] != n_clouds:
-                self._cloud_hints = np.full(
-                    (len(self.chain.collision.radii) + 1, n_clouds), -1, dtype=np.int64
-                )
-            augmented, owner = with_proxies(
-                self._arrays,
-                q,
-                SphereArrays(*arrays),
-                shapes,
-                horizon,
-                cloud_now,
-                self._cloud_hints,
+        if not (n_shapes or n_clouds):
+            return arrays, None
+        horizon = self._law.lookahead + self._law.period
+        if self._cloud_hints.shape[1] != n_clouds:
+            self._cloud_hints = np.full(
+                (len(self.chain.collision.radii) + 1, n_clouds), -1, dtype=np.int64
             )
-            arrays = tuple(augmented)
-        out = joint_velocity_from_tuples(
-            self._arrays_tuple,
+        augmented, owner = with_proxies(
+            self._arrays,
             q,
-            xd_ee,
-            arrays,
-            self._law_tuple,
-            self._law_state,
-            bias,
-            point,
+            SphereArrays(*arrays),
+            shapes,
+            horizon,
+            cloud_now,
+            self._cloud_hints,
         )
-        qd, clearance, closest, total_priority, n_active, tip_in_zone, scale, joint, kind = out
-        if n_shapes or n_clouds:
-            owner_of_proxies(closest, s, owner)
-        return VelocityCommand(
-            qd,
-            clearance,
-            closest,
-            total_priority,
-            n_active,
-            tip_in_zone,
-            scale,
-            joint,
-            LIMIT_KINDS[kind],
-        )
+        return tuple(augmented), owner
 
     @staticmethod
     def _clouds(

@@ -14,6 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from sidestep.geometry.distance import segment_distance
 from sidestep.geometry.obstacles import MotionArrays, spheres_at
@@ -63,6 +64,21 @@ class LayerSearch(NamedTuple):
     tried: int
     solved: int
     clear: int
+
+
+class LayerInputs(NamedTuple):
+    """`search_layers`' arguments that every layer reads (as it takes them)."""
+
+    motion_fields: tuple[FloatArray, FloatArray, IntArray]
+    radii: FloatArray
+    targets: FloatArray
+    rotations: FloatArray
+    times: FloatArray
+    joint_box: tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+    metric: tuple[FloatArray, FloatArray]
+    accel: tuple[FloatArray, FloatArray, bool]
+    draws: tuple[FloatArray, FloatArray]
+    numbers: tuple[int, float, float, float, float, float, float, float, float, float]
 
 
 @njit(cache=True)
@@ -344,6 +360,214 @@ def _keep_spread(
 
 
 @njit(cache=True)
+def _seed(
+    chain: ChainArrays,
+    c: int,
+    previous: tuple[FloatArray, FloatArray],
+    draws: tuple[FloatArray, FloatArray],
+    box: tuple[FloatArray, FloatArray],
+    spheres: tuple[FloatArray, FloatArray],
+    moves: tuple[FloatArray, FloatArray, float, bool],
+    samples: int,
+    seed: FloatArray,
+    before: FloatArray,
+) -> bool:
+    """Write candidate c's inverse-kinematics start into ``seed`` (shape (n,)); True where it
+    starts from the layer before, False for a random start.
+
+    Of the layer before's samples (``previous``: their postures and the motions that reached
+    them, each (k, n)), taken in turn: first each sample itself, then each moved ``spread``
+    away from its closest sphere (`push_away`), then the samples moved by random offsets
+    (``draws[0]`` row c, standard normal, scaled by ``spread``); from candidate 2 K on, a
+    random configuration in the sampling ``box`` (lower, upper; ``draws[1]`` row c - 2 K,
+    uniform in [0, 1)). With acceleration limits (``moves``: the joint scales, the nudge (half
+    the acceleration room, at most ``spread``), ``spread`` and whether samples carry motions),
+    each sample first moves on by its own motion (constant velocity) and the push and random
+    offsets are cut to the nudge. ``spheres``: their centres at the layer's time and radii;
+    ``before``: room for one posture.
+    """
+    postures, motions = previous
+    scales, nudge, spread, extrapolate = moves
+    if c >= 2 * samples:
+        low, high = box
+        seed[:] = low + draws[1][c - 2 * samples] * (high - low)
+        return False
+    count = postures.shape[0]
+    seed[:] = postures[c % count]
+    if extrapolate:
+        seed += motions[c % count]
+    if count <= c < 2 * count:
+        before[:] = seed
+        push_away(chain, seed, spheres[0], spheres[1], scales, spread)
+        if extrapolate:
+            seed[:] = before + np.minimum(np.maximum(seed - before, -nudge), nudge)
+    elif c >= 2 * count:
+        if extrapolate:
+            seed += draws[0][c] * nudge
+        else:
+            seed += spread * draws[0][c] * scales
+    return True
+
+
+@njit(cache=True)
+def _link(
+    chain: ChainArrays,
+    levers: tuple[FloatArray, float],
+    motions: MotionArrays,
+    spheres: tuple[FloatArray, FloatArray],
+    previous: tuple[FloatArray, FloatArray, FloatArray],
+    candidates: FloatArray,
+    on_path: NDArray[np.bool_],
+    times: tuple[float, float],
+    metric: tuple[FloatArray, FloatArray],
+    accel: tuple[FloatArray, bool],
+    costs: tuple[float, float],
+) -> tuple[FloatArray, IntArray, int]:
+    """Each solved candidate (rows of ``candidates`` where ``on_path``) clear of every sphere
+    (``spheres``: their centres at the layer's time and radii) linked to the cheapest sample of
+    the layer before it can be reached from (`_cheapest_parent`; ``previous``: their postures,
+    costs and motions): its cost (that chain's, plus ``penalty`` times (1 - clearance /
+    ``band``)^2 where the clearance is below ``band``; ``costs`` = (band, penalty)), its parent
+    (-1 and inf cost where it has none) and how many were clear. ``accel``: the acceleration
+    room and whether it is checked at this layer (where samples carry motions: from layer 1 on
+    if the start is tied to a motion before it, from layer 2 on otherwise)."""
+    postures, previous_cost, previous_motion = previous
+    scales, max_step = metric
+    band, penalty = costs
+    tried = candidates.shape[0]
+    reached = np.full(tried, np.inf)
+    parents = np.full(tried, -1, dtype=np.int64)
+    clear = 0
+    for c in range(tried):
+        if not on_path[c]:
+            continue
+        clearance = min_clearance(chain, candidates[c], spheres[0], spheres[1])
+        if clearance <= 0:
+            continue
+        clear += 1
+        a, through = _cheapest_parent(
+            chain,
+            levers,
+            motions,
+            spheres[1],
+            postures,
+            previous_cost,
+            candidates[c],
+            times,
+            scales,
+            max_step,
+            (accel[0], previous_motion, accel[1]),
+        )
+        if a >= 0:
+            shortfall = max(0.0, 1.0 - clearance / band) if band > 0 else 0.0
+            reached[c] = through + penalty * shortfall * shortfall
+            parents[c] = a
+    return reached, parents, clear
+
+
+@njit(cache=True)
+def _layer(
+    chain: ChainArrays,
+    levers: tuple[FloatArray, float],
+    k: int,
+    inputs: LayerInputs,
+    found: tuple[FloatArray, IntArray, IntArray, FloatArray, FloatArray],
+    work: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+) -> tuple[int, int, int]:
+    """Layer k of `search_layers` (``found``: its result's arrays so far, ``work``: room for
+    the spheres' centres and velocities, the candidates and one posture): 2 K + r candidates
+    seeded (`_seed`), solved (`solve_tip_pose`; candidate c aims at target c mod T), linked
+    (`_link`) and kept (`_keep_spread`); returns `FOUND` (the layer stored) or why it has no
+    sample, and how many candidates were solved and clear."""
+    radii, targets, rotations, times, joint_box, metric, accel, draws, numbers = inputs[1:]
+    q, counts, parent, motion, cost = found
+    centers, velocities, candidates, before = work
+    motions = MotionArrays(*inputs.motion_fields)
+    samples, tolerance, angular_tolerance, damping, largest, length = numbers[:6]
+    spread, separation, band, penalty = numbers[6:]
+    scales = metric[0]
+    room, _, tied = accel
+    extrapolate = bool(np.any(np.isfinite(room)))
+    moves = (scales, np.minimum(spread * scales, 0.5 * room), spread, extrapolate)
+    spheres_at(motions.times, motions.points, motions.first, times[k], centers, velocities)
+    count = counts[k - 1]
+    previous = q[k - 1, :count]
+    tried = candidates.shape[0]
+    on_path = np.zeros(tried, dtype=np.bool_)
+    for c in range(tried):
+        seed = candidates[c]
+        near = _seed(
+            chain,
+            c,
+            (previous, motion[k - 1, :count]),
+            (draws[0][k], draws[1][k]),
+            (joint_box[2], joint_box[3]),
+            (centers, radii),
+            moves,
+            samples,
+            seed,
+            before,
+        )
+        on_path[c] = solve_tip_pose(
+            chain,
+            targets[k, c % targets.shape[1]],
+            rotations[k],
+            seed,
+            scales,
+            (joint_box[0], joint_box[1]),
+            (tolerance, angular_tolerance),
+            (damping, largest, length),
+            NEAR_ITERATIONS if near else RANDOM_ITERATIONS,
+        )
+    reached, parents, clear = _link(
+        chain,
+        levers,
+        motions,
+        (centers, radii),
+        (previous, cost[k - 1, :count], motion[k - 1, :count]),
+        candidates,
+        on_path,
+        (times[k - 1], times[k]),
+        metric,
+        (room, extrapolate and (k > 1 or tied)),
+        (band, penalty),
+    )
+    solved = int(on_path.sum())
+    kept = _keep_spread(candidates, reached, scales, samples, separation)
+    if kept.shape[0] == 0:
+        failure = NO_CONNECTION
+        if clear == 0:
+            failure = NO_SOLUTION if solved == 0 else NO_CLEAR_SAMPLE
+        return failure, solved, clear
+    for i in range(kept.shape[0]):
+        q[k, i] = candidates[kept[i]]
+        parent[k, i] = parents[kept[i]]
+        motion[k, i] = q[k, i] - previous[parents[kept[i]]]
+        cost[k, i] = reached[kept[i]]
+    counts[k] = kept.shape[0]
+    return FOUND, solved, clear
+
+
+@njit(cache=True)
+def _first_layer(
+    q0: FloatArray, accel: tuple[FloatArray, FloatArray, bool], layers: int, samples: int
+) -> tuple[FloatArray, IntArray, IntArray, FloatArray, FloatArray]:
+    """`LayerSearch`'s arrays for ``layers`` layers of ``samples`` samples, layer 0 q0 alone
+    (at cost 0, with the motion before it where ``accel`` ties the first motion to it)."""
+    n = q0.shape[0]
+    q = np.zeros((layers, samples, n))
+    counts = np.zeros(layers, dtype=np.int64)
+    parent = np.full((layers, samples), -1, dtype=np.int64)
+    motion = np.zeros((layers, samples, n))
+    cost = np.full((layers, samples), np.inf)
+    q[0, 0] = q0
+    if accel[2]:
+        motion[0, 0] = accel[1]
+    counts[0], cost[0, 0] = 1, 0.0
+    return q, counts, parent, motion, cost
+
+
+@njit(cache=True)
 def search_layers(
     chain_fields: tuple,  # type: ignore[type-arg]
     levers: tuple[FloatArray, float],
@@ -361,27 +585,21 @@ def search_layers(
 ) -> LayerSearch:
     """Sample every path point's configurations, link consecutive layers, keep the cheapest chains.
 
-    Layer 0 is q0 alone. At layer k, 2 K inverse-kinematics solves (`solve_tip_pose`) start
-    from the samples of layer k - 1, taken in turn: first each sample itself, then each moved
-    ``spread`` away from its closest sphere (`push_away`), then the samples moved by random
-    offsets (``draws[0]``, scaled by ``spread``); random configurations in the sampling box seed
-    the rest (``draws[1]``). A solution counts if the tip is on the point, the joints within
-    their limits and every capsule clear of every sphere at the layer's time. Each is linked to
-    the cheapest sample of layer k - 1 that it can be reached from (`_cheapest_parent`); the
-    layer keeps ``samples`` of them, the cheapest half and then the farthest apart
-    (`_keep_spread`). The cost of a
-    chain is the sum of its motions' squared metric lengths plus, at every sample, ``penalty``
-    times (1 - clearance / band)^2 where the clearance is below ``band``.
+    Layer 0 is q0 alone. At layer k (`_layer`), 2 K + r inverse-kinematics solves
+    (`solve_tip_pose`) start from the samples of layer k - 1 and from random configurations
+    (`_seed`). A solution counts if the tip is on the point, the joints within their limits and
+    every capsule clear of every sphere at the layer's time. Each is linked to the cheapest
+    sample of layer k - 1 that it can be reached from (`_link`); the layer keeps ``samples`` of
+    them, the cheapest half and then the farthest apart (`_keep_spread`). The cost of a chain
+    is the sum of its motions' squared metric lengths plus a penalty where a sample's clearance
+    is below a band.
 
     With acceleration limits (``accel``'s room finite at some joint), a sample carries the
-    motion that reached it, and the search keeps them: each seed from a sample of layer k - 1
-    is that sample moved on by its own motion (constant velocity), the pushes and random offsets
-    are cut to half the room, and a sample is linked only where its motion differs from its
-    predecessor's by at most the room (`_within_accel`; from layer 1 on if the start is tied to
-    a motion before it, from layer 2 on otherwise). Each sample keeps one predecessor, so the
-    chain found keeps the limits but is the cheapest only among the chains the samples' own
-    predecessors allow (a greedy dynamic programme: the exact one would need a state per pair of
-    samples, K^2 per layer and K^3 links).
+    motion that reached it, seeds move on by it, and a sample is linked only where its motion
+    differs from its predecessor's by at most the room (`_within_accel`). Each sample keeps one
+    predecessor, so the chain found keeps the limits but is the cheapest only among the chains
+    the samples' own predecessors allow (a greedy dynamic programme: the exact one would need a
+    state per pair of samples, K^2 per layer and K^3 links).
 
     Args:
         chain_fields: `ChainArrays` (a position or a full-pose task), as a plain tuple.
@@ -406,112 +624,19 @@ def search_layers(
             largest error and orientation length (`solve_tip_pose`), spread (metric length of
             the offsets), separation, clearance band, penalty; see `_keep_spread`.
     """
-    chain = ChainArrays(*chain_fields)
-    motions = MotionArrays(*motion_fields)
-    lower, upper, box_low, box_high = joint_box
-    offsets, seeds = draws
-    samples, tolerance, angular_tolerance, damping, largest, length = numbers[:6]
-    spread, separation, band, penalty = numbers[6:]
-    tolerances = (tolerance, angular_tolerance)
-    ik_steps = (damping, largest, length)
-    scales, max_step = metric
-    room, start_motion, tied = accel
-    extrapolate = bool(np.any(np.isfinite(room)))
-    nudge = np.minimum(spread * scales, 0.5 * room)
-    layers, n = targets.shape[0], q0.shape[0]
-    q = np.zeros((layers, samples, n))
-    motion = np.zeros((layers, samples, n))
-    counts = np.zeros(layers, dtype=np.int64)
-    parent = np.full((layers, samples), -1, dtype=np.int64)
-    cost = np.full((layers, samples), np.inf)
+    layers, samples, n = targets.shape[0], numbers[0], q0.shape[0]
+    found = _first_layer(q0, accel, layers, samples)
+    q, counts, parent, motion, cost = found
+    tried = 2 * samples + draws[1].shape[1]
     s = radii.shape[0]
-    centers = np.empty((s, 3))
-    velocities = np.empty((s, 3))
-    q[0, 0] = q0
-    if tied:
-        motion[0, 0] = start_motion
-    counts[0], cost[0, 0] = 1, 0.0
-    randoms = seeds.shape[1]
-    tried = 2 * samples + randoms
-    candidates = np.empty((tried, n))
-    before = np.empty(n)
+    work = (np.empty((s, 3)), np.empty((s, 3)), np.empty((tried, n)), np.empty(n))
+    inputs = LayerInputs(
+        motion_fields, radii, targets, rotations, times, joint_box, metric, accel, draws, numbers
+    )
+    chain = ChainArrays(*chain_fields)
     solved = clear = 0
     for k in range(1, layers):
-        spheres_at(motions.times, motions.points, motions.first, times[k], centers, velocities)
-        count = counts[k - 1]
-        previous = q[k - 1, :count]
-        found = np.zeros(tried, dtype=np.bool_)
-        for c in range(tried):
-            seed = candidates[c]
-            if c < 2 * samples:
-                seed[:] = previous[c % count]
-                if extrapolate:
-                    seed += motion[k - 1, c % count]
-                if count <= c < 2 * count:
-                    before[:] = seed
-                    push_away(chain, seed, centers, radii, scales, spread)
-                    if extrapolate:
-                        seed[:] = before + np.minimum(np.maximum(seed - before, -nudge), nudge)
-                elif c >= 2 * count:
-                    if extrapolate:
-                        seed += offsets[k, c] * nudge
-                    else:
-                        seed += spread * offsets[k, c] * scales
-                near = True
-            else:
-                seed[:] = box_low + seeds[k, c - 2 * samples] * (box_high - box_low)
-                near = False
-            found[c] = solve_tip_pose(
-                chain,
-                targets[k, c % targets.shape[1]],
-                rotations[k],
-                seed,
-                scales,
-                (lower, upper),
-                tolerances,
-                ik_steps,
-                NEAR_ITERATIONS if near else RANDOM_ITERATIONS,
-            )
-        solved = int(found.sum())
-        reached = np.full(tried, np.inf)
-        parents = np.full(tried, -1, dtype=np.int64)
-        clearances = np.full(tried, np.inf)
-        checked = extrapolate and (k > 1 or tied)
-        clear = 0
-        for c in range(tried):
-            if not found[c]:
-                continue
-            clearances[c] = min_clearance(chain, candidates[c], centers, radii)
-            if clearances[c] <= 0:
-                continue
-            clear += 1
-            a, through = _cheapest_parent(
-                chain,
-                levers,
-                motions,
-                radii,
-                previous,
-                cost[k - 1, :count],
-                candidates[c],
-                (times[k - 1], times[k]),
-                scales,
-                max_step,
-                (room, motion[k - 1, :count], checked),
-            )
-            if a >= 0:
-                shortfall = max(0.0, 1.0 - clearances[c] / band) if band > 0 else 0.0
-                reached[c] = through + penalty * shortfall * shortfall
-                parents[c] = a
-        kept = _keep_spread(candidates[:tried], reached, scales, samples, separation)
-        if kept.shape[0] == 0:
-            failure = NO_CONNECTION
-            if clear == 0:
-                failure = NO_SOLUTION if solved == 0 else NO_CLEAR_SAMPLE
+        failure, solved, clear = _layer(chain, levers, k, inputs, found, work)
+        if failure != FOUND:
             return LayerSearch(q, counts, parent, motion, cost, k, failure, tried, solved, clear)
-        for i in range(kept.shape[0]):
-            q[k, i] = candidates[kept[i]]
-            parent[k, i] = parents[kept[i]]
-            motion[k, i] = q[k, i] - previous[parents[kept[i]]]
-            cost[k, i] = reached[kept[i]]
-        counts[k] = kept.shape[0]
     return LayerSearch(q, counts, parent, motion, cost, layers, FOUND, tried, solved, clear)

@@ -425,58 +425,22 @@ def _trajectory(
     """The timed chain as a `Trajectory` (``plan``: what the search found and its rows): row i
     at the nominal time of row i (``schedule``: the path points' times and the waypoints they
     pursue), its velocity the motion to row i + 1 over dt, the clearances and active pairs from
-    sidestep's own diagnostics; ``limit_scale`` the share of a nominal step the row advances
-    along the chain, ``limit_kind`` "acceleration" where it is below 1."""
-    found, timed = plan
-    chain, path, obstacles = problem.chain, problem.path, problem.obstacles
+    sidestep's own diagnostics (`_rows`); ``limit_scale`` the share of a nominal step the row
+    advances along the chain, ``limit_kind`` "acceleration" where it is below 1."""
+    timed = plan[1]
+    path = problem.path
     q = timed.q
-    rows, n = q.shape
-    dt = path.dt
+    rows = q.shape[0]
     times, pursued = schedule
-    t = times[0] + np.arange(rows, dtype=float) * dt
+    t = times[0] + np.arange(rows, dtype=float) * path.dt
     qd = np.zeros_like(q)
-    qd[:-1] = np.diff(q, axis=0) / dt
-    tip = np.empty((rows, len(chain.position_rows)))
-    rotation = np.empty((rows, 3, 3))
-    link_clearance = np.empty((rows, n))
-    closest = np.empty((rows, n), dtype=np.int64)
-    active = np.empty(rows, dtype=np.int64)
-    for k in range(rows):
-        rotations, origins, _ = joint_poses(chain.arrays(), q[k])
-        tip[k], rotation[k] = origins[-1, chain.position_rows], rotations[-1]
-        command = diagnostics.command(qd[k], q[k], obstacles.at(float(t[k])))
-        link_clearance[k], closest[k], active[k] = (
-            command.link_clearance,
-            command.closest_sphere,
-            command.n_active,
-        )
+    qd[:-1] = np.diff(q, axis=0) / path.dt
+    tip, rotation, link_clearance, closest, active = _rows(problem, diagnostics, t, q, qd)
     waypoint_points = np.searchsorted(pursued, np.arange(1, path.n_waypoints + 1), "right") - 1
     scale = np.ones(rows)
     scale[:-1] = np.minimum(1.0, np.diff(timed.progress))
     slowed = scale < 1.0
-    samples = problem.params.global_samples
-    status: Status = "no_plan"
-    if timed.why == STEP_LIMIT or (found.failure == FOUND and found.depth < len(pursued)):
-        status, reason = "step_limit", f"step limit of {problem.max_steps} reached"
-    elif found.failure == FOUND and timed.complete:
-        status, reason = "reached", f"reached all waypoints ({path.n_waypoints})"
-        reason += f" (global plan, {samples} samples per layer"
-        reason += f", slowed on {int(slowed.sum())} steps)" if slowed.any() else ")"
-    elif found.failure == FOUND:
-        reason = f"a chain was found ({samples} samples per layer), but {timed.why}"
-    else:
-        reason = (
-            f"no chain at this resolution ({samples} samples per layer): path point "
-            f"{found.depth} of {len(pursued) - 1} (t = {times[found.depth]:.6g} s) has "
-            f"{_WHY[found.failure]} (of {found.tried} candidates: {found.solved} on the path "
-            f"within the limits, {found.clear} clear)"
-        )
-        if blocked is not None:
-            point, body, sphere = blocked
-            reason = (
-                f"{PROVABLY_INFEASIBLE}: at path point {point} (t = {times[point]:.6g} s) capsule "
-                f"{body} of the last link meets sphere {sphere} whatever the posture; {reason}"
-            )
+    status, reason = _outcome(problem, plan, schedule, int(slowed.sum()), blocked)
     return Trajectory(
         method=method,
         status=status,
@@ -498,6 +462,68 @@ def _trajectory(
         limit_kind=tuple("acceleration" if flag else "" for flag in slowed),
         wall_time_s=time.perf_counter() - started,
     )
+
+
+def _rows(
+    problem: Problem, diagnostics: Diagnostics, t: FloatArray, q: FloatArray, qd: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, IntArray, IntArray]:
+    """At every row (``t`` shape (N,), ``q`` and ``qd`` shape (N, n)): the tip's position
+    (N, m_p) and orientation (N, 3, 3), and sidestep's own diagnostics there (`Diagnostics`):
+    per link the clearance and the closest obstacle (each (N, n)), and the pairs in a zone
+    (N,)."""
+    chain, obstacles = problem.chain, problem.obstacles
+    rows, n = q.shape
+    tip = np.empty((rows, len(chain.position_rows)))
+    rotation = np.empty((rows, 3, 3))
+    link_clearance = np.empty((rows, n))
+    closest = np.empty((rows, n), dtype=np.int64)
+    active = np.empty(rows, dtype=np.int64)
+    for k in range(rows):
+        rotations, origins, _ = joint_poses(chain.arrays(), q[k])
+        tip[k], rotation[k] = origins[-1, chain.position_rows], rotations[-1]
+        command = diagnostics.command(qd[k], q[k], obstacles.at(float(t[k])))
+        link_clearance[k], closest[k], active[k] = (
+            command.link_clearance,
+            command.closest_sphere,
+            command.n_active,
+        )
+    return tip, rotation, link_clearance, closest, active
+
+
+def _outcome(
+    problem: Problem,
+    plan: tuple[LayerSearch, TimedRows],
+    schedule: tuple[FloatArray, IntArray],
+    slowed: int,
+    blocked: tuple[int, int, int] | None,
+) -> tuple[Status, str]:
+    """How the global plan ended, and why in words (`_trajectory`'s arguments; ``slowed``: the
+    rows slowed for the acceleration limits)."""
+    found, timed = plan
+    times, pursued = schedule
+    samples = problem.params.global_samples
+    if timed.why == STEP_LIMIT or (found.failure == FOUND and found.depth < len(pursued)):
+        return "step_limit", f"step limit of {problem.max_steps} reached"
+    if found.failure == FOUND and timed.complete:
+        reason = f"reached all waypoints ({problem.path.n_waypoints})"
+        reason += f" (global plan, {samples} samples per layer"
+        reason += f", slowed on {slowed} steps)" if slowed else ")"
+        return "reached", reason
+    if found.failure == FOUND:
+        return "no_plan", f"a chain was found ({samples} samples per layer), but {timed.why}"
+    reason = (
+        f"no chain at this resolution ({samples} samples per layer): path point "
+        f"{found.depth} of {len(pursued) - 1} (t = {times[found.depth]:.6g} s) has "
+        f"{_WHY[found.failure]} (of {found.tried} candidates: {found.solved} on the path "
+        f"within the limits, {found.clear} clear)"
+    )
+    if blocked is not None:
+        point, body, sphere = blocked
+        reason = (
+            f"{PROVABLY_INFEASIBLE}: at path point {point} (t = {times[point]:.6g} s) capsule "
+            f"{body} of the last link meets sphere {sphere} whatever the posture; {reason}"
+        )
+    return "no_plan", reason
 
 
 def _hardest_joint(problem: Problem, q: FloatArray) -> IntArray:

@@ -300,6 +300,100 @@ def _record(
     records.limit_kind[row] = out[8]
 
 
+class Scene(NamedTuple):
+    """The obstacles as `run_steps` moves them, and the rows the law reads: the spheres first,
+    then the slots of the shapes' and clouds' proxies (`sidestep.geometry.proxies`; none
+    without shapes and clouds). Built once per call (`_scene`), before the step loop."""
+
+    motions: MotionArrays  #: the spheres' motions
+    radii: FloatArray  #: the spheres' radii, shape (s,)
+    safety_radii: FloatArray  #: the spheres' d_m, shape (s,)
+    motion_ends: FloatArray  #: when each sphere's motion ends, shape (s,)
+    #: the law's rows: centres and velocities (each (s + P, 3)), safety and full-priority radii
+    slots: tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+    slot_radii: FloatArray  #: the law's rows' radii (0 for a proxy), shape (s + P,)
+    owner: IntArray  #: each proxy's shape (the clouds after the shapes), shape (P,)
+    shape_motions: MotionArrays  #: the boxes' and planes' motions
+    #: the shapes at time t: kinds, centres, velocities, rotations, half extents, margins
+    shapes_now: tuple[
+        IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray
+    ]
+    shape_ends: FloatArray  #: when each shape's motion ends, shape (S,)
+    cloud_motions: tuple[MotionArrays, FloatArray]  #: the clouds' motions and first points
+    clouds_now: CloudFields  #: the clouds at time t
+    cloud_ends: FloatArray  #: when each cloud's motion ends, shape (C,)
+    hints: IntArray  #: each capsule's (and the tip's) last nearest cloud points, (k + 1, C)
+    horizon: float  #: how far ahead the law looks, s (its look-ahead plus one period)
+    has_proxies: bool  #: there are shapes or clouds
+
+
+@njit(cache=True)
+def _scene(
+    chain: ChainArrays,
+    law: LawParams,
+    motion_fields: tuple[FloatArray, FloatArray, IntArray],
+    zones: tuple[FloatArray, FloatArray, FloatArray],
+    motion_ends: FloatArray,
+    shapes: tuple,  # type: ignore[type-arg]
+) -> Scene:
+    """The `Scene` of `run_steps`'s obstacle arguments.
+
+    Args:
+        chain: the chain's arrays; law: the method's parameters (its horizon).
+        motion_fields: the spheres' `MotionArrays`.
+        zones: the spheres' radii, safety radii and full-priority radii.
+        motion_ends: when each sphere's motion ends (`Obstacles.motion_ends`).
+        shapes: the boxes and planes: their `MotionArrays` fields, their kinds, rotations and
+            half extents, safety and full-priority margins (`sidestep.geometry.shapes`) and when
+            each one's motion ends; then the point clouds: their `MotionArrays` fields, each
+            motion's first point (C, 3), their `sidestep.geometry.cloud.CloudGrid` fields,
+            safety and full-priority margins and when each one's motion ends (then the
+            self-collision pairs, not read here).
+    """
+    radii, safety_radii, full_priority_radii = zones
+    shape_motion_fields, kinds, rotations, halves, margins, full_margins, shape_ends, cloud = (
+        shapes[:8]
+    )
+    cloud_motion_fields, references, grid, cloud_margins, cloud_full, cloud_ends = cloud
+    s = radii.shape[0]
+    n_shapes = kinds.shape[0]
+    n_clouds = cloud_margins.shape[0]
+    n_bodies = chain.body_links.shape[0]
+    total = s + proxy_count(n_bodies, n_shapes + n_clouds)
+    slot_radii = np.zeros(total)
+    safety = np.empty(total)
+    full = np.empty(total)
+    slot_radii[:s] = radii
+    safety[:s] = safety_radii
+    full[:s] = full_priority_radii
+    return Scene(
+        MotionArrays(*motion_fields),
+        radii,
+        safety_radii,
+        motion_ends,
+        (np.empty((total, 3)), np.empty((total, 3)), safety, full),
+        slot_radii,
+        np.empty(total - s, dtype=np.int64),
+        MotionArrays(*shape_motion_fields),
+        (
+            kinds,
+            np.empty((n_shapes, 3)),
+            np.empty((n_shapes, 3)),
+            rotations,
+            halves,
+            margins,
+            full_margins,
+        ),
+        shape_ends,
+        (MotionArrays(*cloud_motion_fields), references),
+        (grid, np.zeros((n_clouds, 3)), np.zeros((n_clouds, 3)), cloud_margins, cloud_full),
+        cloud_ends,
+        np.full((n_bodies + 1, n_clouds), -1, dtype=np.int64),
+        law.lookahead + law.period,
+        n_shapes + n_clouds > 0,
+    )
+
+
 @njit(cache=True)
 def _tip(chain: ChainArrays, q: FloatArray, m_p: int) -> tuple[FloatArray, FloatArray]:
     """The tip's task position, shape (m_p,) (the task's first ``m_p`` rows, its position rows),
@@ -313,59 +407,144 @@ def _tip(chain: ChainArrays, q: FloatArray, m_p: int) -> tuple[FloatArray, Float
 
 
 @njit(cache=True)
-def _shape_proxies(
+def _command(
     chain: ChainArrays,
+    path: tuple[FloatArray, FloatArray, float, float, float, float, FloatArray, float, float],
     q: FloatArray,
-    t: float,
-    motions: MotionArrays,
-    shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
-    cloud_motions: tuple[MotionArrays, FloatArray],
-    clouds: CloudFields,
-    horizon: float,
-    first: int,
-    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
-    owner: IntArray,
-    hints: IntArray,
+    target: int,
+    hold: bool,
+    waypoint: FloatArray,
+) -> tuple[FloatArray, FloatArray, int, bool, int, FloatArray]:
+    """The tip at q and its command along the path (METHOD.md section 6): the waypoint pursued
+    moves on where the tip has reached ``target`` (`next_pose_target`), and the command aims at
+    it (`path_command`), or is zero once all are reached or while ``hold``.
+
+    Args:
+        path: the path's points (k + 1, m_p), the length beyond each (`TipPath.rest`), step,
+            speed, dt and tolerance, then its orientations as unit quaternions
+            (`TipPath.quaternions`: (k + 1, 4) for a full pose, (0, 4) for a position path),
+            angular speed and angular tolerance.
+        target: the waypoint pursued before this step (its index, beyond the last once all are
+            reached).
+        waypoint: the kernel's waypoint, shape (3,): written (NaN where the command is zero).
+
+    Returns:
+        The tip's position (m_p,) and orientation (3, 3), the waypoint pursued, whether all are
+        reached, the waypoint aimed at (the last once all are) and the command, shape (m,).
+    """
+    points, _, step_length, speed, dt, tolerance, quaternions, angular_speed, turn = path
+    m_p = points.shape[1]  # the task's position rows (all m but for a full pose)
+    n_waypoints = points.shape[0] - 1
+    tip, rotation = _tip(chain, q, m_p)
+    target = next_pose_target(points, quaternions, (tolerance, turn), tip, rotation, target)
+    done = target > n_waypoints
+    aim = min(target, n_waypoints)
+    if done or hold:
+        xd = np.zeros(chain.task_rows.shape[0])
+        waypoint[:] = np.nan
+    else:
+        motion = (step_length, speed, angular_speed, dt)
+        xd = path_command(points, quaternions, motion, tip, rotation, aim)
+        for r in range(m_p):
+            waypoint[chain.task_rows[r]] = points[aim, r]
+    return tip, rotation, target, done, aim, xd
+
+
+@njit(cache=True)
+def _remaining(
+    path: tuple[FloatArray, FloatArray, float, float, float, float, FloatArray, float, float],
+    tip: FloatArray,
+    rotation: FloatArray,
+    aim: int,
+) -> float:
+    """How far the tip still has to go along ``path`` (`_command`'s) from waypoint ``aim`` on
+    (`pose_remaining`)."""
+    points, rest, _, speed, _, _, quaternions, angular_speed, _ = path
+    return pose_remaining(points, rest, quaternions, (speed, angular_speed), tip, rotation, aim)
+
+
+@njit(cache=True)
+def _shape_proxies(
+    chain: ChainArrays, scene: Scene, q: FloatArray, t: float
 ) -> tuple[FloatArray, FloatArray, int, float]:
-    """The shapes and clouds moved to time t (into ``shapes``' centres and velocities, each
-    (S, 3), and ``clouds``' offsets and velocities, each (C, 3)) and their proxies near the arm
-    at q written from row ``first`` of ``out`` (`sidestep.geometry.proxies.fill_proxies`, then
-    `fill_cloud_proxies`); returns the capsules' world segments at q, how many proxies were
-    written and a lower bound of the capsules' clearance to the clouds (inf without clouds).
-    ``cloud_motions``: the clouds' motions and each one's first point; ``hints``: the capsules'
-    last nearest points (`fill_cloud_proxies`), updated."""
-    centers, velocities = shapes[1], shapes[2]
-    spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
-    rotations_q, origins, _ = joint_poses(chain, q)
-    starts, ends = body_segments(chain, rotations_q, origins)
+    """The shapes and clouds moved to time t (into ``scene.shapes_now`` and
+    ``scene.clouds_now``) and their proxies near the arm at q written after the spheres' rows
+    of ``scene.slots`` (`sidestep.geometry.proxies.fill_proxies`, then `fill_cloud_proxies`);
+    returns the capsules' world segments at q, how many proxies were written and a lower bound
+    of the capsules' clearance to the clouds (inf without clouds). The capsules' last nearest
+    cloud points (``scene.hints``) are updated."""
+    motions, shapes, clouds = scene.shape_motions, scene.shapes_now, scene.clouds_now
+    spheres_at(motions.times, motions.points, motions.first, t, shapes[1], shapes[2])
+    rotations, origins, _ = joint_poses(chain, q)
+    starts, ends = body_segments(chain, rotations, origins)
     if clouds[3].shape[0] > 0:
-        clouds_at(cloud_motions[0], cloud_motions[1], t, clouds[1], clouds[2])
+        clouds_at(scene.cloud_motions[0], scene.cloud_motions[1], t, clouds[1], clouds[2])
     count, floor = fill_all_proxies(
-        starts, ends, chain, origins[q.shape[0]], shapes, clouds, horizon, first, out, owner, hints
+        starts,
+        ends,
+        chain,
+        origins[q.shape[0]],
+        shapes,
+        clouds,
+        scene.horizon,
+        scene.radii.shape[0],
+        scene.slots,
+        scene.owner,
+        scene.hints,
     )
     return starts, ends, count, floor
 
 
 @njit(cache=True)
-def _law_with_proxies(
-    chain: ChainArrays,
-    q: FloatArray,
-    xd: FloatArray,
-    slots: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
-    radii: FloatArray,
-    rows: int,
-    law: LawParams,
-    law_state: FloatArray,
-    bias: FloatArray,
-    waypoint: FloatArray,
-) -> tuple:  # type: ignore[type-arg]
-    """`joint_velocity` over the first ``rows`` rows of the spheres and proxies (``slots``:
-    centres, velocities, safety and full-priority radii; ``radii``)."""
-    centers, velocities, safety, full = slots
-    spheres = SphereArrays(
-        centers[:rows], velocities[:rows], radii[:rows], safety[:rows], full[:rows]
+def _obstacles_at(
+    chain: ChainArrays, scene: Scene, q: FloatArray, t: float, moving: bool
+) -> tuple[bool, int, float]:
+    """Every obstacle moved to time t, and the proxies of the shapes and clouds near the arm at
+    q written (`_shape_proxies`).
+
+    Returns:
+        Whether an obstacle that matters is still moving (`moving_sphere_near`,
+        `moving_cloud_near`, `moving_shape_near`; not looked at when ``moving`` is given True),
+        how many proxies were written and the clouds' clearance floor (inf without clouds).
+    """
+    motions, (centers, velocities, _, _) = scene.motions, scene.slots
+    spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
+    s = scene.radii.shape[0]
+    moving = moving or moving_sphere_near(
+        chain, q, centers[:s], scene.safety_radii, scene.motion_ends, t
     )
-    return joint_velocity(chain, q, xd, spheres, law, law_state, bias, waypoint)
+    if not scene.has_proxies:
+        return moving, 0, np.inf
+    starts, ends, live, cloud_floor = _shape_proxies(chain, scene, q, t)
+    moving = moving or moving_cloud_near(
+        starts, ends, chain.body_radii, scene.clouds_now, scene.cloud_ends, t
+    )
+    kinds, shape_centers, _, rotations, halves, margins, _ = scene.shapes_now
+    moving = moving or moving_shape_near(
+        starts,
+        ends,
+        chain.body_radii,
+        kinds,
+        shape_centers,
+        rotations,
+        halves,
+        margins,
+        scene.shape_ends,
+        t,
+    )
+    return moving, live, cloud_floor
+
+
+@njit(cache=True)
+def _law_spheres(scene: Scene, live: int) -> SphereArrays:
+    """The obstacles the law reads: the spheres and the ``live`` proxies written after them (as
+    `_obstacles_at` left ``scene``); their rows past the spheres' are the proxies' (the law's
+    closest obstacles turned into the obstacles' indices by `owner_of_proxies`)."""
+    rows = scene.radii.shape[0] + live
+    centers, velocities, safety, full = scene.slots
+    return SphereArrays(
+        centers[:rows], velocities[:rows], scene.slot_radii[:rows], safety[:rows], full[:rows]
+    )
 
 
 @njit(cache=True)
@@ -387,27 +566,122 @@ def _self_bias(
 
 
 @njit(cache=True)
-def _first_hit(
+def _first_contact(
     chain: ChainArrays,
     levers: tuple[FloatArray, float],
+    scene: Scene,
     self_fields: SelfFields,
     q: FloatArray,
     q_next: FloatArray,
     t: float,
     dt: float,
+    clearance: float,
     self_clearance: float,
-    t_hit: float,
-    q_hit: FloatArray,
 ) -> tuple[float, FloatArray]:
-    """The obstacles' first contact on the step (``t_hit``, ``q_hit``; NaN if none) or the
-    self-collision's (`sweep_self`), whichever comes first."""
+    """The first contact on the step from q at t to ``q_next`` at t + dt: the obstacles'
+    (`sweep_obstacles`, from their least ``clearance`` at q) or the self-collision's
+    (`sweep_self`, from ``self_clearance``), whichever comes first; its time and joint positions
+    (NaN and ``q_next`` if none)."""
+    offsets, reach = levers
+    if scene.slot_radii.shape[0] == 0 and self_fields[0].shape[0] == 0:
+        return np.nan, q_next
+    _, t_hit, q_hit = sweep_obstacles(
+        chain,
+        offsets,
+        reach,
+        scene.motions,
+        scene.radii,
+        scene.shape_motions,
+        (scene.shapes_now[0], scene.shapes_now[3], scene.shapes_now[4]),
+        (scene.cloud_motions[0], scene.cloud_motions[1], scene.clouds_now[0]),
+        q,
+        q_next,
+        t,
+        t + dt,
+        clearance,
+    )
     if self_fields[0].shape[0] == 0:
         return t_hit, q_hit
-    offsets, reach = levers
     _, f, q_self = sweep_self(chain, offsets, reach, self_fields, q, q_next, self_clearance)
     if not np.isnan(f) and (np.isnan(t_hit) or t + f * dt < t_hit):
         return t + f * dt, q_self
     return t_hit, q_hit
+
+
+# joint_velocity is called here, not in a function of its own: numba optimises each compiled
+# function together with all it calls, so every wrapper round the law costs its compile again
+@njit(cache=True)
+def _step(
+    chain: ChainArrays,
+    law: LawParams,
+    path: tuple[FloatArray, FloatArray, float, float, float, float, FloatArray, float, float],
+    obstacles: Scene,
+    levers: tuple[FloatArray, float],
+    limits: tuple[int, int],
+    self_fields: SelfFields,
+    q: FloatArray,
+    law_state: FloatArray,
+    state: IntArray,
+    fstate: FloatArray,
+    records: Records,
+    bias: FloatArray,
+    hold: bool,
+    waypoint: FloatArray,
+) -> int:
+    """Step ``state[STEP]`` of `run_steps` (its arguments, ``waypoint`` the kernel's, written by
+    `_command`): its row recorded at ``state[ROWS]`` (and where the step meets an obstacle, the
+    state there with the law's result at no tip command, after it), the waypoint pursued kept
+    in ``state[TARGET]``; returns how it ended, `RUNNING` with q advanced to the next step."""
+    step, dt, s = state[STEP], path[4], obstacles.radii.shape[0]
+    t = step * dt
+    tip, rotation, target, done, aim, xd = _command(chain, path, q, state[TARGET], hold, waypoint)
+    state[TARGET] = target
+    # a recovery's self-motion (``hold``) makes no progress by design: not a stall either
+    moving, live, cloud_floor = _obstacles_at(chain, obstacles, q, t, hold)
+    step_bias, self_clearance = _self_bias(chain, q, self_fields, law, bias)
+    spheres = _law_spheres(obstacles, live)
+    out = joint_velocity(chain, q, xd, spheres, law, law_state, step_bias, waypoint)
+    owner_of_proxies(out[2], s, obstacles.owner)
+    _record(records, state[ROWS], t, q, tip, rotation, out, aim)
+    state[ROWS] += 1
+    remaining = 0.0 if done else _remaining(path, tip, rotation, aim)
+    clearance = min(out[1].min(), self_clearance)
+    max_steps, stall_steps = limits
+    progress = 0.25 * path[2]  # the least progress that counts, a quarter step
+    status = step_outcome(
+        out[0],
+        clearance,
+        done,
+        remaining,
+        moving,
+        step,
+        stall_steps,
+        progress,
+        max_steps,
+        state,
+        fstate,
+    )
+    if status != RUNNING:
+        return status
+    q_next = q + out[0] * dt
+    if not np.all(np.isfinite(q_next)):
+        return OVERFLOW
+    floor = min(out[1].min(), cloud_floor)
+    t_hit, q_hit = _first_contact(
+        chain, levers, obstacles, self_fields, q, q_next, t, dt, floor, self_clearance
+    )
+    if np.isnan(t_hit):
+        q[:] = q_next
+        return RUNNING
+    tip, rotation = _tip(chain, q_hit, tip.shape[0])
+    live = _obstacles_at(chain, obstacles, q_hit, t_hit, hold)[1]
+    xd[:] = 0.0
+    spheres = _law_spheres(obstacles, live)
+    out = joint_velocity(chain, q_hit, xd, spheres, law, law_state, step_bias, waypoint)
+    owner_of_proxies(out[2], s, obstacles.owner)
+    _record(records, state[ROWS], t_hit, q_hit, tip, rotation, out, aim)
+    state[ROWS] += 1
+    return COLLISION_BETWEEN
 
 
 @njit(cache=True)
@@ -432,27 +706,23 @@ def run_steps(
 ) -> None:
     """Plan from step ``state[STEP]`` up to (not including) step ``stop``, or until the plan ends.
 
-    The named tuples come as plain tuples of their fields (numba's dispatch types those fast).
+    A step (`_step`; METHOD.md section 6, paper Remark 1): the tip's command along the path
+    (`_command`), the obstacles at the step's time (`_obstacles_at`), the law
+    (`joint_velocity`, with the self-collision pairs' escape in its bias, `_self_bias`), the
+    row recorded, how the step ends (`step_outcome`), then q integrated and the step swept for
+    a contact (`_first_contact`). The named tuples come as plain tuples of their
+    fields (numba's dispatch types those fast).
 
     Args:
         chain_fields: `ChainArrays` of a position task (its m rows) or of the full pose
             (`sidestep.robots.chain.POSE_ROWS`).
         law_fields: the method's `LawParams`.
-        path: the path's points (k + 1, m_p), the length beyond each (`TipPath.rest`), step,
-            speed, dt and tolerance, then its orientations as unit quaternions
-            (`TipPath.quaternions`: (k + 1, 4) for a full pose, (0, 4) for a position path),
-            angular speed and angular tolerance.
-        motion_fields: the spheres' `MotionArrays`.
-        zones: the spheres' radii, safety radii and full-priority radii.
-        motion_ends: when each sphere's motion ends (`Obstacles.motion_ends`).
+        path: the path (`TipPath`), as `_command` takes it.
+        motion_fields, zones, motion_ends, shapes: the spheres, shapes, clouds and
+            self-collision pairs (``shapes[8]``, `sidestep.geometry.self_pairs.SelfFields`), as
+            `_scene` takes them.
         levers: the chain's fixed offsets and reach (`sidestep.planning.sweep.displacement_bound`).
         limits: max_steps and stall_steps.
-        shapes: the boxes and planes: their `MotionArrays` fields, their kinds, rotations and
-            half extents, safety and full-priority margins (`sidestep.geometry.shapes`) and when
-            each one's motion ends; then the point clouds: their `MotionArrays` fields, each
-            motion's first point (C, 3), their `sidestep.geometry.cloud.CloudGrid` fields,
-            safety and full-priority margins and when each one's motion ends. Fed to the law as
-            proxies (`sidestep.geometry.proxies`), none without shapes and clouds.
         q: joint positions at step ``state[STEP]``; advanced in place.
         law_state: the kernel's state (`joint_velocity`); updated in place.
         state, fstate: the loop state (`STEP`, `BEST_REMAINING`); updated in place, with
@@ -466,211 +736,29 @@ def run_steps(
     """
     chain = ChainArrays(*chain_fields)
     law = LawParams(*law_fields)
-    motions = MotionArrays(*motion_fields)
     records = Records(*record_fields)
-    points, rest, step_length, speed, dt, tolerance, quaternions, angular_speed, turn = path
-    motion = (step_length, speed, angular_speed, dt)
-    tolerances = (tolerance, turn)  # the angular tolerance, rad
-    radii, safety_radii, full_priority_radii = zones
-    offsets, reach = levers
-    max_steps, stall_steps = limits
-    shape_motion_fields, kinds, rotations, halves, margins, full_margins, shape_ends, cloud = (
-        shapes[:8]
-    )
-    self_fields = shapes[8]
-    n_self = self_fields[0].shape[0]
-    shape_motions = MotionArrays(*shape_motion_fields)
-    geometry = (kinds, rotations, halves)
-    cloud_motion_fields, references, grid, cloud_margins, cloud_full, cloud_ends = cloud
-    cloud_motions = (MotionArrays(*cloud_motion_fields), references)
-    s = radii.shape[0]
-    n_shapes = kinds.shape[0]
-    n_clouds = cloud_margins.shape[0]
-    has_proxies = n_shapes + n_clouds > 0
-    m = chain.task_rows.shape[0]
-    m_p = points.shape[1]  # the task's position rows (all m but for a full pose)
-    n_waypoints = points.shape[0] - 1
-    min_progress = 0.25 * step_length
-    # the spheres, then the shapes' proxy slots (`sidestep.geometry.proxies`; none without shapes)
-    total = s + proxy_count(chain.body_links.shape[0], n_shapes + n_clouds)
-    centers = np.empty((total, 3))
-    velocities = np.empty((total, 3))
-    all_radii = np.zeros(total)
-    all_safety = np.empty(total)
-    all_full = np.empty(total)
-    all_radii[:s] = radii
-    all_safety[:s] = safety_radii
-    all_full[:s] = full_priority_radii
-    slots = (centers, velocities, all_safety, all_full)
-    owner = np.empty(total - s, dtype=np.int64)
-    shape_centers = np.empty((n_shapes, 3))
-    shape_velocities = np.empty((n_shapes, 3))
-    at_t = (kinds, shape_centers, shape_velocities, rotations, halves, margins, full_margins)
-    clouds_now = (
-        grid,
-        np.zeros((n_clouds, 3)),
-        np.zeros((n_clouds, 3)),
-        cloud_margins,
-        cloud_full,
-    )
-    sweep_clouds = (cloud_motions[0], references, grid)
-    hints = np.full((chain.body_links.shape[0] + 1, n_clouds), -1, dtype=np.int64)
-    horizon = law.lookahead + law.period
+    obstacles = _scene(chain, law, motion_fields, zones, motion_ends, shapes)
     waypoint = np.zeros(3)
-    target = state[TARGET]
-    row = state[ROWS]
     status = RUNNING
-    step = state[STEP]
-    while step < stop:
-        t = step * dt
-        tip, rotation = _tip(chain, q, m_p)
-        target = next_pose_target(points, quaternions, tolerances, tip, rotation, target)
-        done = target > n_waypoints
-        aim = min(target, n_waypoints)
-        if done or hold:
-            xd = np.zeros(m)
-            waypoint[:] = np.nan
-        else:
-            xd = path_command(points, quaternions, motion, tip, rotation, aim)
-            for r in range(m_p):
-                waypoint[chain.task_rows[r]] = points[aim, r]
-        spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
-        # a recovery's self-motion (``hold``) makes no progress by design: not a stall either
-        obstacle_moving = hold or moving_sphere_near(
-            chain, q, centers[:s], safety_radii, motion_ends, t
-        )
-        cloud_floor = np.inf
-        if has_proxies:
-            starts, ends, live, cloud_floor = _shape_proxies(
-                chain,
-                q,
-                t,
-                shape_motions,
-                at_t,
-                cloud_motions,
-                clouds_now,
-                horizon,
-                s,
-                slots,
-                owner,
-                hints,
-            )
-            obstacle_moving = obstacle_moving or moving_cloud_near(
-                starts, ends, chain.body_radii, clouds_now, cloud_ends, t
-            )
-            obstacle_moving = obstacle_moving or moving_shape_near(
-                starts,
-                ends,
-                chain.body_radii,
-                kinds,
-                shape_centers,
-                rotations,
-                halves,
-                margins,
-                shape_ends,
-                t,
-            )
-        step_bias, self_clearance = _self_bias(chain, q, self_fields, law, bias)
-        if has_proxies:
-            out = _law_with_proxies(
-                chain, q, xd, slots, all_radii, s + live, law, law_state, step_bias, waypoint
-            )
-            owner_of_proxies(out[2], s, owner)
-        else:
-            spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
-            out = joint_velocity(chain, q, xd, spheres, law, law_state, step_bias, waypoint)
-        qd = out[0]
-        clearance = out[1].min() if total > 0 else np.inf
-        clearance = min(clearance, self_clearance)
-        _record(records, row, t, q, tip, rotation, out, aim)
-        row += 1
-        remaining = 0.0
-        if not done:
-            remaining = pose_remaining(
-                points, rest, quaternions, (speed, angular_speed), tip, rotation, aim
-            )
-        status = step_outcome(
-            qd,
-            clearance,
-            done,
-            remaining,
-            obstacle_moving,
-            step,
-            stall_steps,
-            min_progress,
-            max_steps,
+    while state[STEP] < stop:
+        status = _step(
+            chain,
+            law,
+            path,
+            obstacles,
+            levers,
+            limits,
+            shapes[8],
+            q,
+            law_state,
             state,
             fstate,
+            records,
+            bias,
+            hold,
+            waypoint,
         )
         if status != RUNNING:
             break
-        q_next = q + qd * dt
-        if not np.all(np.isfinite(q_next)):
-            status = OVERFLOW
-            break
-        if total > 0 or n_self > 0:
-            obstacle_clearance = min(out[1].min(), cloud_floor)
-            _, t_hit, q_hit = sweep_obstacles(
-                chain,
-                offsets,
-                reach,
-                motions,
-                radii,
-                shape_motions,
-                geometry,
-                sweep_clouds,
-                q,
-                q_next,
-                t,
-                t + dt,
-                obstacle_clearance,
-            )
-            t_hit, q_hit = _first_hit(
-                chain, levers, self_fields, q, q_next, t, dt, self_clearance, t_hit, q_hit
-            )
-            if not np.isnan(t_hit):  # record where, within the step, the arm meets the obstacle
-                tip_hit, rotation_hit = _tip(chain, q_hit, m_p)
-                spheres_at(motions.times, motions.points, motions.first, t_hit, centers, velocities)
-                if has_proxies:
-                    live = _shape_proxies(
-                        chain,
-                        q_hit,
-                        t_hit,
-                        shape_motions,
-                        at_t,
-                        cloud_motions,
-                        clouds_now,
-                        horizon,
-                        s,
-                        slots,
-                        owner,
-                        hints,
-                    )[2]
-                    out = _law_with_proxies(
-                        chain,
-                        q_hit,
-                        np.zeros(m),
-                        slots,
-                        all_radii,
-                        s + live,
-                        law,
-                        law_state,
-                        step_bias,
-                        waypoint,
-                    )
-                    owner_of_proxies(out[2], s, owner)
-                else:
-                    spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
-                    out = joint_velocity(
-                        chain, q_hit, np.zeros(m), spheres, law, law_state, step_bias, waypoint
-                    )
-                _record(records, row, t_hit, q_hit, tip_hit, rotation_hit, out, aim)
-                row += 1
-                status = COLLISION_BETWEEN
-                break
-        q[:] = q_next
-        step += 1
-    state[STEP] = step
-    state[TARGET] = target
-    state[ROWS] = row
+        state[STEP] += 1
     state[STATUS] = status
