@@ -17,16 +17,16 @@ import numpy as np
 from numba import njit
 
 from sidestep.export.result import PlannedPath
-from sidestep.geometry.cloud import GridFields
-from sidestep.geometry.obstacles import MotionArrays, spheres_at
+from sidestep.geometry.obstacles import spheres_at
 from sidestep.planning.sweep import (
+    SweptObstacles,
     cloud_clearance,
     levers,
     obstacle_clearance,
-    sweep_clouds,
     sweep_obstacles,
+    swept_obstacles,
 )
-from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
+from sidestep.robots.chain import ChainArrays, FloatArray
 
 
 @dataclass(frozen=True)
@@ -61,16 +61,11 @@ def recheck(path: PlannedPath, t: FloatArray, q: FloatArray) -> Recheck:
     if not len(path.obstacles):
         return Recheck(None, None, np.inf)
     offsets, reach = levers(path.chain)
-    shapes = path.obstacles.shape_geometry()
     hit, t_hit, q_hit, least = _first_contact(
         path.chain.arrays(),
         offsets,
         reach,
-        path.obstacles.motion_arrays(),
-        path.obstacles.at(0.0).radii,
-        path.obstacles.shape_motion_arrays(),
-        (shapes.kinds, shapes.rotations, shapes.half_extents),
-        sweep_clouds(path.obstacles),
+        swept_obstacles(path.obstacles),
         np.ascontiguousarray(t, dtype=np.float64),
         np.ascontiguousarray(q, dtype=np.float64),
     )
@@ -84,19 +79,14 @@ def _first_contact(
     chain: ChainArrays,
     offsets: FloatArray,
     reach: float,
-    motions: MotionArrays,
-    radii: FloatArray,
-    shape_motions: MotionArrays,
-    geometry: tuple[IntArray, FloatArray, FloatArray],
-    clouds: tuple[MotionArrays, FloatArray, GridFields],
+    obstacles: SweptObstacles,
     t: FloatArray,
     q: FloatArray,
 ) -> tuple[int, float, FloatArray, float]:
-    """`recheck` over arrays (the shapes' motions and ``geometry``, their kinds, rotations and
-    half extents, and the clouds' motions, first points and grids, as `sweep_obstacles` takes
-    them): the index of the sample the first contact follows (-1 if none), its time and joint
-    positions, and the least clearance over the samples checked (each cloud's exact through its
-    grid)."""
+    """`recheck` over arrays (``obstacles`` as `sweep_obstacles` takes them): the index of the
+    sample the first contact follows (-1 if none), its time and joint positions, and the least
+    clearance over the samples checked (each cloud's exact through its grid)."""
+    motions, radii, shape_motions, geometry, clouds = obstacles
     centers = np.empty((radii.shape[0], 3))
     velocities = np.empty((radii.shape[0], 3))
     shape_centers = np.empty((geometry[0].shape[0], 3))
@@ -138,11 +128,7 @@ def _first_contact(
                 chain,
                 offsets,
                 reach,
-                motions,
-                radii,
-                shape_motions,
-                geometry,
-                clouds,
+                obstacles,
                 q[k],
                 q[k + 1],
                 t[k],

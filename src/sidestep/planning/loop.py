@@ -32,7 +32,7 @@ from sidestep.geometry.self_pairs import SelfFields
 from sidestep.geometry.shape_distance import segment_shape
 from sidestep.planning.path import next_pose_target, path_command, pose_remaining
 from sidestep.planning.self_sweep import sweep_self
-from sidestep.planning.sweep import sweep_obstacles
+from sidestep.planning.sweep import SweptObstacles, sweep_obstacles
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import body_segments, joint_poses
 
@@ -314,7 +314,8 @@ class Scene(NamedTuple):
     slot_radii: FloatArray  #: the law's rows' radii (0 for a proxy), shape (s + P,)
     owner: IntArray  #: each proxy's shape (the clouds after the shapes), shape (P,)
     shape_motions: MotionArrays  #: the boxes' and planes' motions
-    #: the shapes at time t: kinds, centres, velocities, rotations, half extents, margins
+    #: the shapes at time t: kinds, centres, velocities, rotations, half extents, safety and
+    #: full-priority margins
     shapes_now: tuple[
         IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray
     ]
@@ -325,6 +326,7 @@ class Scene(NamedTuple):
     hints: IntArray  #: each capsule's (and the tip's) last nearest cloud points, (k + 1, C)
     horizon: float  #: how far ahead the law looks, s (its look-ahead plus one period)
     has_proxies: bool  #: there are shapes or clouds
+    swept: SweptObstacles  #: the obstacles as `sweep_obstacles` takes them
 
 
 @njit(cache=True)
@@ -355,6 +357,9 @@ def _scene(
         shapes[:8]
     )
     cloud_motion_fields, references, grid, cloud_margins, cloud_full, cloud_ends = cloud
+    motions = MotionArrays(*motion_fields)
+    shape_motions = MotionArrays(*shape_motion_fields)
+    cloud_motions = MotionArrays(*cloud_motion_fields)
     s = radii.shape[0]
     n_shapes = kinds.shape[0]
     n_clouds = cloud_margins.shape[0]
@@ -367,14 +372,14 @@ def _scene(
     safety[:s] = safety_radii
     full[:s] = full_priority_radii
     return Scene(
-        MotionArrays(*motion_fields),
+        motions,
         radii,
         safety_radii,
         motion_ends,
         (np.empty((total, 3)), np.empty((total, 3)), safety, full),
         slot_radii,
         np.empty(total - s, dtype=np.int64),
-        MotionArrays(*shape_motion_fields),
+        shape_motions,
         (
             kinds,
             np.empty((n_shapes, 3)),
@@ -385,12 +390,19 @@ def _scene(
             full_margins,
         ),
         shape_ends,
-        (MotionArrays(*cloud_motion_fields), references),
+        (cloud_motions, references),
         (grid, np.zeros((n_clouds, 3)), np.zeros((n_clouds, 3)), cloud_margins, cloud_full),
         cloud_ends,
         np.full((n_bodies + 1, n_clouds), -1, dtype=np.int64),
         law.lookahead + law.period,
         n_shapes + n_clouds > 0,
+        (
+            motions,
+            radii,
+            shape_motions,
+            (kinds, rotations, halves),
+            (cloud_motions, references, grid),
+        ),
     )
 
 
@@ -406,7 +418,7 @@ def _tip(chain: ChainArrays, q: FloatArray, m_p: int) -> tuple[FloatArray, Float
     return tip, rotations[n].copy()
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _command(
     chain: ChainArrays,
     path: tuple[FloatArray, FloatArray, float, float, float, float, FloatArray, float, float],
@@ -450,7 +462,7 @@ def _command(
     return tip, rotation, target, done, aim, xd
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _remaining(
     path: tuple[FloatArray, FloatArray, float, float, float, float, FloatArray, float, float],
     tip: FloatArray,
@@ -463,23 +475,29 @@ def _remaining(
     return pose_remaining(points, rest, quaternions, (speed, angular_speed), tip, rotation, aim)
 
 
-@njit(cache=True)
-def _shape_proxies(
-    chain: ChainArrays, scene: Scene, q: FloatArray, t: float
-) -> tuple[FloatArray, FloatArray, int, float]:
+@njit(cache=True, inline="always")
+def _proxies_at(
+    chain: ChainArrays, scene: Scene, q: FloatArray, t: float, moving: bool
+) -> tuple[bool, int, float]:
     """The shapes and clouds moved to time t (into ``scene.shapes_now`` and
     ``scene.clouds_now``) and their proxies near the arm at q written after the spheres' rows
-    of ``scene.slots`` (`sidestep.geometry.proxies.fill_proxies`, then `fill_cloud_proxies`);
-    returns the capsules' world segments at q, how many proxies were written and a lower bound
-    of the capsules' clearance to the clouds (inf without clouds). The capsules' last nearest
-    cloud points (``scene.hints``) are updated."""
+    of ``scene.slots`` (`sidestep.geometry.proxies.fill_proxies`, then `fill_cloud_proxies`;
+    the capsules' last nearest cloud points, ``scene.hints``, updated).
+
+    Returns:
+        Whether an obstacle that matters is still moving (``moving``: a sphere is, or a
+        recovery holds the tip; else `moving_cloud_near`, `moving_shape_near`), how many
+        proxies were written and a lower bound of the capsules' clearance to the clouds (inf
+        without clouds).
+    """
     motions, shapes, clouds = scene.shape_motions, scene.shapes_now, scene.clouds_now
-    spheres_at(motions.times, motions.points, motions.first, t, shapes[1], shapes[2])
-    rotations, origins, _ = joint_poses(chain, q)
-    starts, ends = body_segments(chain, rotations, origins)
+    kinds, centers, velocities, rotations, halves, margins, _ = shapes
+    spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
+    poses, origins, _ = joint_poses(chain, q)
+    starts, ends = body_segments(chain, poses, origins)
     if clouds[3].shape[0] > 0:
         clouds_at(scene.cloud_motions[0], scene.cloud_motions[1], t, clouds[1], clouds[2])
-    count, floor = fill_all_proxies(
+    live, floor = fill_all_proxies(
         starts,
         ends,
         chain,
@@ -492,59 +510,23 @@ def _shape_proxies(
         scene.owner,
         scene.hints,
     )
-    return starts, ends, count, floor
-
-
-@njit(cache=True)
-def _obstacles_at(
-    chain: ChainArrays, scene: Scene, q: FloatArray, t: float, moving: bool
-) -> tuple[bool, int, float]:
-    """Every obstacle moved to time t, and the proxies of the shapes and clouds near the arm at
-    q written (`_shape_proxies`).
-
-    Returns:
-        Whether an obstacle that matters is still moving (`moving_sphere_near`,
-        `moving_cloud_near`, `moving_shape_near`; not looked at when ``moving`` is given True),
-        how many proxies were written and the clouds' clearance floor (inf without clouds).
-    """
-    motions, (centers, velocities, _, _) = scene.motions, scene.slots
-    spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
-    s = scene.radii.shape[0]
-    moving = moving or moving_sphere_near(
-        chain, q, centers[:s], scene.safety_radii, scene.motion_ends, t
-    )
-    if not scene.has_proxies:
-        return moving, 0, np.inf
-    starts, ends, live, cloud_floor = _shape_proxies(chain, scene, q, t)
-    moving = moving or moving_cloud_near(
-        starts, ends, chain.body_radii, scene.clouds_now, scene.cloud_ends, t
-    )
-    kinds, shape_centers, _, rotations, halves, margins, _ = scene.shapes_now
+    radii = chain.body_radii
+    moving = moving or moving_cloud_near(starts, ends, radii, clouds, scene.cloud_ends, t)
     moving = moving or moving_shape_near(
-        starts,
-        ends,
-        chain.body_radii,
-        kinds,
-        shape_centers,
-        rotations,
-        halves,
-        margins,
-        scene.shape_ends,
-        t,
+        starts, ends, radii, kinds, centers, rotations, halves, margins, scene.shape_ends, t
     )
-    return moving, live, cloud_floor
+    return moving, live, floor
 
 
-@njit(cache=True)
-def _law_spheres(scene: Scene, live: int) -> SphereArrays:
-    """The obstacles the law reads: the spheres and the ``live`` proxies written after them (as
-    `_obstacles_at` left ``scene``); their rows past the spheres' are the proxies' (the law's
-    closest obstacles turned into the obstacles' indices by `owner_of_proxies`)."""
-    rows = scene.radii.shape[0] + live
-    centers, velocities, safety, full = scene.slots
-    return SphereArrays(
-        centers[:rows], velocities[:rows], scene.slot_radii[:rows], safety[:rows], full[:rows]
-    )
+@njit(cache=True, inline="always")
+def _law_spheres(
+    slots: tuple[FloatArray, FloatArray, FloatArray, FloatArray], radii: FloatArray, rows: int
+) -> SphereArrays:
+    """The obstacles the law reads: the first ``rows`` rows of `Scene`'s ``slots`` and
+    ``slot_radii``, the spheres' and then the proxies' written after them (`_proxies_at`; the
+    law's closest obstacles are turned into the obstacles' indices by `owner_of_proxies`)."""
+    centers, velocities, safety, full = slots
+    return SphereArrays(centers[:rows], velocities[:rows], radii[:rows], safety[:rows], full[:rows])
 
 
 @njit(cache=True)
@@ -565,90 +547,25 @@ def _self_bias(
     return out, least
 
 
-@njit(cache=True)
-def _first_contact(
-    chain: ChainArrays,
-    levers: tuple[FloatArray, float],
-    scene: Scene,
-    self_fields: SelfFields,
-    q: FloatArray,
-    q_next: FloatArray,
-    t: float,
-    dt: float,
-    clearance: float,
+@njit(cache=True, inline="always")
+def _outcome(
+    out: tuple[FloatArray, FloatArray, IntArray, float, int, bool, float, int, int],
     self_clearance: float,
-) -> tuple[float, FloatArray]:
-    """The first contact on the step from q at t to ``q_next`` at t + dt: the obstacles'
-    (`sweep_obstacles`, from their least ``clearance`` at q) or the self-collision's
-    (`sweep_self`, from ``self_clearance``), whichever comes first; its time and joint positions
-    (NaN and ``q_next`` if none)."""
-    offsets, reach = levers
-    if scene.slot_radii.shape[0] == 0 and self_fields[0].shape[0] == 0:
-        return np.nan, q_next
-    _, t_hit, q_hit = sweep_obstacles(
-        chain,
-        offsets,
-        reach,
-        scene.motions,
-        scene.radii,
-        scene.shape_motions,
-        (scene.shapes_now[0], scene.shapes_now[3], scene.shapes_now[4]),
-        (scene.cloud_motions[0], scene.cloud_motions[1], scene.clouds_now[0]),
-        q,
-        q_next,
-        t,
-        t + dt,
-        clearance,
-    )
-    if self_fields[0].shape[0] == 0:
-        return t_hit, q_hit
-    _, f, q_self = sweep_self(chain, offsets, reach, self_fields, q, q_next, self_clearance)
-    if not np.isnan(f) and (np.isnan(t_hit) or t + f * dt < t_hit):
-        return t + f * dt, q_self
-    return t_hit, q_hit
-
-
-# joint_velocity is called here, not in a function of its own: numba optimises each compiled
-# function together with all it calls, so every wrapper round the law costs its compile again
-@njit(cache=True)
-def _step(
-    chain: ChainArrays,
-    law: LawParams,
-    path: tuple[FloatArray, FloatArray, float, float, float, float, FloatArray, float, float],
-    obstacles: Scene,
-    levers: tuple[FloatArray, float],
+    done: bool,
+    remaining: float,
+    moving: bool,
+    step: int,
     limits: tuple[int, int],
-    self_fields: SelfFields,
-    q: FloatArray,
-    law_state: FloatArray,
+    progress: float,
     state: IntArray,
     fstate: FloatArray,
-    records: Records,
-    bias: FloatArray,
-    hold: bool,
-    waypoint: FloatArray,
 ) -> int:
-    """Step ``state[STEP]`` of `run_steps` (its arguments, ``waypoint`` the kernel's, written by
-    `_command`): its row recorded at ``state[ROWS]`` (and where the step meets an obstacle, the
-    state there with the law's result at no tip command, after it), the waypoint pursued kept
-    in ``state[TARGET]``; returns how it ended, `RUNNING` with q advanced to the next step."""
-    step, dt, s = state[STEP], path[4], obstacles.radii.shape[0]
-    t = step * dt
-    tip, rotation, target, done, aim, xd = _command(chain, path, q, state[TARGET], hold, waypoint)
-    state[TARGET] = target
-    # a recovery's self-motion (``hold``) makes no progress by design: not a stall either
-    moving, live, cloud_floor = _obstacles_at(chain, obstacles, q, t, hold)
-    step_bias, self_clearance = _self_bias(chain, q, self_fields, law, bias)
-    spheres = _law_spheres(obstacles, live)
-    out = joint_velocity(chain, q, xd, spheres, law, law_state, step_bias, waypoint)
-    owner_of_proxies(out[2], s, obstacles.owner)
-    _record(records, state[ROWS], t, q, tip, rotation, out, aim)
-    state[ROWS] += 1
-    remaining = 0.0 if done else _remaining(path, tip, rotation, aim)
+    """`step_outcome` of a step whose law gave ``out`` (`joint_velocity`'s), the arm's least
+    clearance that of its links or of its self-collision pairs (``self_clearance``);
+    ``limits``: max_steps and stall_steps; ``progress``: the least that counts as progress."""
     clearance = min(out[1].min(), self_clearance)
     max_steps, stall_steps = limits
-    progress = 0.25 * path[2]  # the least progress that counts, a quarter step
-    status = step_outcome(
+    return step_outcome(
         out[0],
         clearance,
         done,
@@ -661,27 +578,118 @@ def _step(
         state,
         fstate,
     )
-    if status != RUNNING:
-        return status
-    q_next = q + out[0] * dt
-    if not np.all(np.isfinite(q_next)):
-        return OVERFLOW
-    floor = min(out[1].min(), cloud_floor)
-    t_hit, q_hit = _first_contact(
-        chain, levers, obstacles, self_fields, q, q_next, t, dt, floor, self_clearance
+
+
+@njit(cache=True, inline="always")
+def _first_contact(
+    chain: ChainArrays,
+    levers: tuple[FloatArray, float],
+    swept: SweptObstacles,
+    self_fields: SelfFields,
+    q: FloatArray,
+    q_next: FloatArray,
+    t: float,
+    dt: float,
+    clearance: float,
+    self_clearance: float,
+) -> tuple[float, FloatArray]:
+    """The first contact on the step from q at t to ``q_next`` at t + dt: the obstacles'
+    (`sweep_obstacles` over ``swept``, `Scene`'s, from their least ``clearance`` at q) or the
+    self-collision's (`sweep_self`, from ``self_clearance``), whichever comes first; its time
+    and joint positions (NaN and ``q_next`` if none)."""
+    offsets, reach = levers
+    n_self = self_fields[0].shape[0]
+    if swept[1].shape[0] + swept[3][0].shape[0] + swept[4][1].shape[0] == 0 and n_self == 0:
+        return np.nan, q_next
+    _, t_hit, q_hit = sweep_obstacles(chain, offsets, reach, swept, q, q_next, t, t + dt, clearance)
+    if n_self == 0:
+        return t_hit, q_hit
+    _, f, q_self = sweep_self(chain, offsets, reach, self_fields, q, q_next, self_clearance)
+    if not np.isnan(f) and (np.isnan(t_hit) or t + f * dt < t_hit):
+        return t + f * dt, q_self
+    return t_hit, q_hit
+
+
+# Inlined (numba optimises each compiled function with all it calls, so a function of its own
+# here would cost the law's compile again), as are the small phases a step calls
+@njit(cache=True, inline="always")
+def _steps(
+    chain: ChainArrays,
+    law: LawParams,
+    path: tuple[FloatArray, FloatArray, float, float, float, float, FloatArray, float, float],
+    obstacles: Scene,
+    levers: tuple[FloatArray, float],
+    limits: tuple[int, int],
+    self_fields: SelfFields,
+    q: FloatArray,
+    law_state: FloatArray,
+    state: IntArray,
+    fstate: FloatArray,
+    records: Records,
+    stop: int,
+    bias: FloatArray,
+    hold: bool,
+) -> int:
+    """`run_steps`' loop over its steps (its arguments, ``obstacles`` as `_scene` made them);
+    returns how the plan ended, `RUNNING` at ``stop``."""
+    motions, slots, slot_radii, owner = (
+        obstacles.motions,
+        obstacles.slots,
+        obstacles.slot_radii,
+        obstacles.owner,
     )
-    if np.isnan(t_hit):
+    centers, velocities, _, _ = slots
+    s = obstacles.radii.shape[0]
+    safety_radii, motion_ends = obstacles.safety_radii, obstacles.motion_ends
+    dt, progress = path[4], 0.25 * path[2]  # the least progress that counts: a quarter step
+    waypoint = np.zeros(3)
+    target, row, status, step = state[TARGET], state[ROWS], RUNNING, state[STEP]
+    while step < stop:
+        t = step * dt
+        tip, rotation, target, done, aim, xd = _command(chain, path, q, target, hold, waypoint)
+        spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
+        # a recovery's self-motion (``hold``) makes no progress by design: not a stall either
+        moving = hold or moving_sphere_near(chain, q, centers[:s], safety_radii, motion_ends, t)
+        live, cloud_floor = 0, np.inf
+        if obstacles.has_proxies:
+            moving, live, cloud_floor = _proxies_at(chain, obstacles, q, t, moving)
+        step_bias, self_clearance = _self_bias(chain, q, self_fields, law, bias)
+        spheres = _law_spheres(slots, slot_radii, s + live)
+        out = joint_velocity(chain, q, xd, spheres, law, law_state, step_bias, waypoint)
+        owner_of_proxies(out[2], s, owner)
+        _record(records, row, t, q, tip, rotation, out, aim)
+        row += 1
+        remaining = 0.0 if done else _remaining(path, tip, rotation, aim)
+        status = _outcome(
+            out, self_clearance, done, remaining, moving, step, limits, progress, state, fstate
+        )
+        if status != RUNNING:
+            break
+        q_next = q + out[0] * dt
+        if not np.all(np.isfinite(q_next)):
+            status = OVERFLOW
+            break
+        floor = min(out[1].min(), cloud_floor)
+        t_hit, q_hit = _first_contact(
+            chain, levers, obstacles.swept, self_fields, q, q_next, t, dt, floor, self_clearance
+        )
+        if not np.isnan(t_hit):  # record the state where, within the step, the arm meets it
+            tip, rotation = _tip(chain, q_hit, tip.shape[0])
+            spheres_at(motions.times, motions.points, motions.first, t_hit, centers, velocities)
+            if obstacles.has_proxies:
+                live = _proxies_at(chain, obstacles, q_hit, t_hit, hold)[1]
+            xd[:] = 0.0  # no tip command there
+            spheres = _law_spheres(slots, slot_radii, s + live)
+            out = joint_velocity(chain, q_hit, xd, spheres, law, law_state, step_bias, waypoint)
+            owner_of_proxies(out[2], s, owner)
+            _record(records, row, t_hit, q_hit, tip, rotation, out, aim)
+            row += 1
+            status = COLLISION_BETWEEN
+            break
         q[:] = q_next
-        return RUNNING
-    tip, rotation = _tip(chain, q_hit, tip.shape[0])
-    live = _obstacles_at(chain, obstacles, q_hit, t_hit, hold)[1]
-    xd[:] = 0.0
-    spheres = _law_spheres(obstacles, live)
-    out = joint_velocity(chain, q_hit, xd, spheres, law, law_state, step_bias, waypoint)
-    owner_of_proxies(out[2], s, obstacles.owner)
-    _record(records, state[ROWS], t_hit, q_hit, tip, rotation, out, aim)
-    state[ROWS] += 1
-    return COLLISION_BETWEEN
+        step += 1
+    state[STEP], state[TARGET], state[ROWS] = step, target, row
+    return status
 
 
 @njit(cache=True)
@@ -706,8 +714,8 @@ def run_steps(
 ) -> None:
     """Plan from step ``state[STEP]`` up to (not including) step ``stop``, or until the plan ends.
 
-    A step (`_step`; METHOD.md section 6, paper Remark 1): the tip's command along the path
-    (`_command`), the obstacles at the step's time (`_obstacles_at`), the law
+    A step (`_steps`; METHOD.md section 6, paper Remark 1): the tip's command along the path
+    (`_command`), the obstacles at the step's time (and the proxies, `_proxies_at`), the law
     (`joint_velocity`, with the self-collision pairs' escape in its bias, `_self_bias`), the
     row recorded, how the step ends (`step_outcome`), then q integrated and the step swept for
     a contact (`_first_contact`). The named tuples come as plain tuples of their
@@ -738,27 +746,20 @@ def run_steps(
     law = LawParams(*law_fields)
     records = Records(*record_fields)
     obstacles = _scene(chain, law, motion_fields, zones, motion_ends, shapes)
-    waypoint = np.zeros(3)
-    status = RUNNING
-    while state[STEP] < stop:
-        status = _step(
-            chain,
-            law,
-            path,
-            obstacles,
-            levers,
-            limits,
-            shapes[8],
-            q,
-            law_state,
-            state,
-            fstate,
-            records,
-            bias,
-            hold,
-            waypoint,
-        )
-        if status != RUNNING:
-            break
-        state[STEP] += 1
-    state[STATUS] = status
+    state[STATUS] = _steps(
+        chain,
+        law,
+        path,
+        obstacles,
+        levers,
+        limits,
+        shapes[8],
+        q,
+        law_state,
+        state,
+        fstate,
+        records,
+        stop,
+        bias,
+        hold,
+    )

@@ -127,10 +127,29 @@ def shape_distances(
     return out
 
 
-def sweep_clouds(obstacles: Obstacles) -> tuple[MotionArrays, FloatArray, GridFields]:
-    """`sweep_obstacles`'s ``clouds`` argument for the obstacles' point clouds."""
-    motions = obstacles.cloud_motion_arrays()
-    return motions, cloud_references(motions), obstacles.cloud_grid().as_tuple()
+#: What `sweep_obstacles` takes of the obstacles: the spheres' `MotionArrays` and radii, the
+#: shapes' `MotionArrays` and geometry (their kinds, rotations and half extents), and the
+#: clouds' `MotionArrays`, each motion's first point (C, 3) and their grids' fields.
+SweptObstacles = tuple[
+    MotionArrays,
+    FloatArray,
+    MotionArrays,
+    tuple[IntArray, FloatArray, FloatArray],
+    tuple[MotionArrays, FloatArray, GridFields],
+]
+
+
+def swept_obstacles(obstacles: Obstacles) -> SweptObstacles:
+    """The obstacles as `sweep_obstacles` takes them (`SweptObstacles`)."""
+    shapes = obstacles.shape_geometry()
+    clouds = obstacles.cloud_motion_arrays()
+    return (
+        obstacles.motion_arrays(),
+        obstacles.at(0.0).radii,
+        obstacles.shape_motion_arrays(),
+        (shapes.kinds, shapes.rotations, shapes.half_extents),
+        (clouds, cloud_references(clouds), obstacles.cloud_grid().as_tuple()),
+    )
 
 
 def first_collision_between(
@@ -173,16 +192,11 @@ def first_collision_between(
             clearance0, cloud_clearance(chain.arrays(), q_start, grid, clouds.offsets, cap)
         )
     offsets, reach = levers(chain)
-    shapes = obstacles.shape_geometry()
     _, t_hit, q_hit = sweep_obstacles(
         chain.arrays(),
         offsets,
         reach,
-        obstacles.motion_arrays(),
-        obstacles.at(t0).radii,
-        obstacles.shape_motion_arrays(),
-        (shapes.kinds, shapes.rotations, shapes.half_extents),
-        sweep_clouds(obstacles),
+        swept_obstacles(obstacles),
         np.ascontiguousarray(q0, dtype=np.float64),
         np.ascontiguousarray(q1, dtype=np.float64),
         float(t0),
@@ -320,11 +334,7 @@ def sweep_step(
         chain,
         offsets,
         reach,
-        motions,
-        radii,
-        no_shapes,
-        geometry,
-        no_clouds,
+        (motions, radii, no_shapes, geometry, no_clouds),
         q0,
         q1,
         t0,
@@ -368,24 +378,19 @@ def sweep_obstacles(
     chain: ChainArrays,
     offsets: FloatArray,
     reach: float,
-    motions: MotionArrays,
-    radii: FloatArray,
-    shape_motions: MotionArrays,
-    geometry: tuple[IntArray, FloatArray, FloatArray],
-    clouds: tuple[MotionArrays, FloatArray, GridFields],
+    obstacles: SweptObstacles,
     q0: FloatArray,
     q1: FloatArray,
     t0: float,
     t1: float,
     clearance0: float,
 ) -> tuple[int, float, FloatArray]:
-    """`sweep_step` over the spheres, the shapes (``shape_motions``, their `MotionArrays`,
-    and ``geometry``: their kinds, rotations and half extents; a shape moves without turning, so
-    no point of it moves faster than its centre) and the point clouds (``clouds``: their
-    `MotionArrays`, each motion's first point (C, 3) and their grids' fields; each one's
-    clearance is its nearest point's through the grid, looked for within twice the step's
-    motion bound: a lower bound of the clearance where none is nearer). ``clearance0`` must not
-    exceed the true clearance at (q0, t0). Returns as `sweep_step`."""
+    """`sweep_step` over the spheres, the shapes and the point clouds (``obstacles``,
+    `SweptObstacles`; a shape moves without turning, so no point of it moves faster than its
+    centre; each cloud's clearance is its nearest point's through the grid, looked for within
+    twice the step's motion bound: a lower bound of the clearance where none is nearer).
+    ``clearance0`` must not exceed the true clearance at (q0, t0). Returns as `sweep_step`."""
+    motions, radii, shape_motions, geometry, clouds = obstacles
     s = radii.shape[0]
     n_shapes = geometry[0].shape[0]
     cloud_motions, references, grid = clouds
