@@ -359,7 +359,10 @@ def _keep_spread(
     return kept[:count]
 
 
-@njit(cache=True)
+# _seed, _link and _layer are inlined into search_layers: numba optimises each compiled function
+# with all it calls (a function of its own would repeat the IK's and the sweep's optimisation),
+# and a call per candidate passes every array of its arguments
+@njit(cache=True, inline="always")
 def _seed(
     chain: ChainArrays,
     c: int,
@@ -409,7 +412,7 @@ def _seed(
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _link(
     chain: ChainArrays,
     levers: tuple[FloatArray, float],
@@ -465,7 +468,7 @@ def _link(
     return reached, parents, clear
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _layer(
     chain: ChainArrays,
     levers: tuple[FloatArray, float],
