@@ -32,7 +32,7 @@ from sidestep.geometry.self_pairs import SelfFields
 from sidestep.geometry.shape_distance import segment_shape
 from sidestep.planning.path import next_pose_target, path_command, pose_remaining
 from sidestep.planning.self_sweep import sweep_self
-from sidestep.planning.sweep import sweep_obstacles
+from sidestep.planning.sweep import SweptObstacles, sweep_obstacles
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import body_segments, joint_poses
 
@@ -300,6 +300,112 @@ def _record(
     records.limit_kind[row] = out[8]
 
 
+class Scene(NamedTuple):
+    """The obstacles as `run_steps` moves them, and the rows the law reads: the spheres first,
+    then the slots of the shapes' and clouds' proxies (`sidestep.geometry.proxies`; none
+    without shapes and clouds). Built once per call (`_scene`), before the step loop."""
+
+    motions: MotionArrays  #: the spheres' motions
+    radii: FloatArray  #: the spheres' radii, shape (s,)
+    safety_radii: FloatArray  #: the spheres' d_m, shape (s,)
+    motion_ends: FloatArray  #: when each sphere's motion ends, shape (s,)
+    #: the law's rows: centres and velocities (each (s + P, 3)), safety and full-priority radii
+    slots: tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+    slot_radii: FloatArray  #: the law's rows' radii (0 for a proxy), shape (s + P,)
+    owner: IntArray  #: each proxy's shape (the clouds after the shapes), shape (P,)
+    shape_motions: MotionArrays  #: the boxes' and planes' motions
+    #: the shapes at time t: kinds, centres, velocities, rotations, half extents, safety and
+    #: full-priority margins
+    shapes_now: tuple[
+        IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray
+    ]
+    shape_ends: FloatArray  #: when each shape's motion ends, shape (S,)
+    cloud_motions: tuple[MotionArrays, FloatArray]  #: the clouds' motions and first points
+    clouds_now: CloudFields  #: the clouds at time t
+    cloud_ends: FloatArray  #: when each cloud's motion ends, shape (C,)
+    hints: IntArray  #: each capsule's (and the tip's) last nearest cloud points, (k + 1, C)
+    horizon: float  #: how far ahead the law looks, s (its look-ahead plus one period)
+    has_proxies: bool  #: there are shapes or clouds
+    swept: SweptObstacles  #: the obstacles as `sweep_obstacles` takes them
+
+
+@njit(cache=True)
+def _scene(
+    chain: ChainArrays,
+    law: LawParams,
+    motion_fields: tuple[FloatArray, FloatArray, IntArray],
+    zones: tuple[FloatArray, FloatArray, FloatArray],
+    motion_ends: FloatArray,
+    shapes: tuple,  # type: ignore[type-arg]
+) -> Scene:
+    """The `Scene` of `run_steps`'s obstacle arguments.
+
+    Args:
+        chain: the chain's arrays; law: the method's parameters (its horizon).
+        motion_fields: the spheres' `MotionArrays`.
+        zones: the spheres' radii, safety radii and full-priority radii.
+        motion_ends: when each sphere's motion ends (`Obstacles.motion_ends`).
+        shapes: the boxes and planes: their `MotionArrays` fields, their kinds, rotations and
+            half extents, safety and full-priority margins (`sidestep.geometry.shapes`) and when
+            each one's motion ends; then the point clouds: their `MotionArrays` fields, each
+            motion's first point (C, 3), their `sidestep.geometry.cloud.CloudGrid` fields,
+            safety and full-priority margins and when each one's motion ends (then the
+            self-collision pairs, not read here).
+    """
+    radii, safety_radii, full_priority_radii = zones
+    shape_motion_fields, kinds, rotations, halves, margins, full_margins, shape_ends, cloud = (
+        shapes[:8]
+    )
+    cloud_motion_fields, references, grid, cloud_margins, cloud_full, cloud_ends = cloud
+    motions = MotionArrays(*motion_fields)
+    shape_motions = MotionArrays(*shape_motion_fields)
+    cloud_motions = MotionArrays(*cloud_motion_fields)
+    s = radii.shape[0]
+    n_shapes = kinds.shape[0]
+    n_clouds = cloud_margins.shape[0]
+    n_bodies = chain.body_links.shape[0]
+    total = s + proxy_count(n_bodies, n_shapes + n_clouds)
+    slot_radii = np.zeros(total)
+    safety = np.empty(total)
+    full = np.empty(total)
+    slot_radii[:s] = radii
+    safety[:s] = safety_radii
+    full[:s] = full_priority_radii
+    return Scene(
+        motions,
+        radii,
+        safety_radii,
+        motion_ends,
+        (np.empty((total, 3)), np.empty((total, 3)), safety, full),
+        slot_radii,
+        np.empty(total - s, dtype=np.int64),
+        shape_motions,
+        (
+            kinds,
+            np.empty((n_shapes, 3)),
+            np.empty((n_shapes, 3)),
+            rotations,
+            halves,
+            margins,
+            full_margins,
+        ),
+        shape_ends,
+        (cloud_motions, references),
+        (grid, np.zeros((n_clouds, 3)), np.zeros((n_clouds, 3)), cloud_margins, cloud_full),
+        cloud_ends,
+        np.full((n_bodies + 1, n_clouds), -1, dtype=np.int64),
+        law.lookahead + law.period,
+        n_shapes + n_clouds > 0,
+        (
+            motions,
+            radii,
+            shape_motions,
+            (kinds, rotations, halves),
+            (cloud_motions, references, grid),
+        ),
+    )
+
+
 @njit(cache=True)
 def _tip(chain: ChainArrays, q: FloatArray, m_p: int) -> tuple[FloatArray, FloatArray]:
     """The tip's task position, shape (m_p,) (the task's first ``m_p`` rows, its position rows),
@@ -312,60 +418,115 @@ def _tip(chain: ChainArrays, q: FloatArray, m_p: int) -> tuple[FloatArray, Float
     return tip, rotations[n].copy()
 
 
-@njit(cache=True)
-def _shape_proxies(
+@njit(cache=True, inline="always")
+def _command(
     chain: ChainArrays,
+    path: tuple[FloatArray, FloatArray, float, float, float, float, FloatArray, float, float],
     q: FloatArray,
-    t: float,
-    motions: MotionArrays,
-    shapes: tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
-    cloud_motions: tuple[MotionArrays, FloatArray],
-    clouds: CloudFields,
-    horizon: float,
-    first: int,
-    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
-    owner: IntArray,
-    hints: IntArray,
-) -> tuple[FloatArray, FloatArray, int, float]:
-    """The shapes and clouds moved to time t (into ``shapes``' centres and velocities, each
-    (S, 3), and ``clouds``' offsets and velocities, each (C, 3)) and their proxies near the arm
-    at q written from row ``first`` of ``out`` (`sidestep.geometry.proxies.fill_proxies`, then
-    `fill_cloud_proxies`); returns the capsules' world segments at q, how many proxies were
-    written and a lower bound of the capsules' clearance to the clouds (inf without clouds).
-    ``cloud_motions``: the clouds' motions and each one's first point; ``hints``: the capsules'
-    last nearest points (`fill_cloud_proxies`), updated."""
-    centers, velocities = shapes[1], shapes[2]
-    spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
-    rotations_q, origins, _ = joint_poses(chain, q)
-    starts, ends = body_segments(chain, rotations_q, origins)
-    if clouds[3].shape[0] > 0:
-        clouds_at(cloud_motions[0], cloud_motions[1], t, clouds[1], clouds[2])
-    count, floor = fill_all_proxies(
-        starts, ends, chain, origins[q.shape[0]], shapes, clouds, horizon, first, out, owner, hints
-    )
-    return starts, ends, count, floor
-
-
-@njit(cache=True)
-def _law_with_proxies(
-    chain: ChainArrays,
-    q: FloatArray,
-    xd: FloatArray,
-    slots: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
-    radii: FloatArray,
-    rows: int,
-    law: LawParams,
-    law_state: FloatArray,
-    bias: FloatArray,
+    target: int,
+    hold: bool,
     waypoint: FloatArray,
-) -> tuple:  # type: ignore[type-arg]
-    """`joint_velocity` over the first ``rows`` rows of the spheres and proxies (``slots``:
-    centres, velocities, safety and full-priority radii; ``radii``)."""
-    centers, velocities, safety, full = slots
-    spheres = SphereArrays(
-        centers[:rows], velocities[:rows], radii[:rows], safety[:rows], full[:rows]
+) -> tuple[FloatArray, FloatArray, int, bool, int, FloatArray]:
+    """The tip at q and its command along the path (METHOD.md section 6): the waypoint pursued
+    moves on where the tip has reached ``target`` (`next_pose_target`), and the command aims at
+    it (`path_command`), or is zero once all are reached or while ``hold``.
+
+    Args:
+        path: the path's points (k + 1, m_p), the length beyond each (`TipPath.rest`), step,
+            speed, dt and tolerance, then its orientations as unit quaternions
+            (`TipPath.quaternions`: (k + 1, 4) for a full pose, (0, 4) for a position path),
+            angular speed and angular tolerance.
+        target: the waypoint pursued before this step (its index, beyond the last once all are
+            reached).
+        waypoint: the kernel's waypoint, shape (3,): written (NaN where the command is zero).
+
+    Returns:
+        The tip's position (m_p,) and orientation (3, 3), the waypoint pursued, whether all are
+        reached, the waypoint aimed at (the last once all are) and the command, shape (m,).
+    """
+    points, _, step_length, speed, dt, tolerance, quaternions, angular_speed, turn = path
+    m_p = points.shape[1]  # the task's position rows (all m but for a full pose)
+    n_waypoints = points.shape[0] - 1
+    tip, rotation = _tip(chain, q, m_p)
+    target = next_pose_target(points, quaternions, (tolerance, turn), tip, rotation, target)
+    done = target > n_waypoints
+    aim = min(target, n_waypoints)
+    if done or hold:
+        xd = np.zeros(chain.task_rows.shape[0])
+        waypoint[:] = np.nan
+    else:
+        motion = (step_length, speed, angular_speed, dt)
+        xd = path_command(points, quaternions, motion, tip, rotation, aim)
+        for r in range(m_p):
+            waypoint[chain.task_rows[r]] = points[aim, r]
+    return tip, rotation, target, done, aim, xd
+
+
+@njit(cache=True, inline="always")
+def _remaining(
+    path: tuple[FloatArray, FloatArray, float, float, float, float, FloatArray, float, float],
+    tip: FloatArray,
+    rotation: FloatArray,
+    aim: int,
+) -> float:
+    """How far the tip still has to go along ``path`` (`_command`'s) from waypoint ``aim`` on
+    (`pose_remaining`)."""
+    points, rest, _, speed, _, _, quaternions, angular_speed, _ = path
+    return pose_remaining(points, rest, quaternions, (speed, angular_speed), tip, rotation, aim)
+
+
+@njit(cache=True, inline="always")
+def _proxies_at(
+    chain: ChainArrays, scene: Scene, q: FloatArray, t: float, moving: bool
+) -> tuple[bool, int, float]:
+    """The shapes and clouds moved to time t (into ``scene.shapes_now`` and
+    ``scene.clouds_now``) and their proxies near the arm at q written after the spheres' rows
+    of ``scene.slots`` (`sidestep.geometry.proxies.fill_proxies`, then `fill_cloud_proxies`;
+    the capsules' last nearest cloud points, ``scene.hints``, updated).
+
+    Returns:
+        Whether an obstacle that matters is still moving (``moving``: a sphere is, or a
+        recovery holds the tip; else `moving_cloud_near`, `moving_shape_near`), how many
+        proxies were written and a lower bound of the capsules' clearance to the clouds (inf
+        without clouds).
+    """
+    motions, shapes, clouds = scene.shape_motions, scene.shapes_now, scene.clouds_now
+    kinds, centers, velocities, rotations, halves, margins, _ = shapes
+    spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
+    poses, origins, _ = joint_poses(chain, q)
+    starts, ends = body_segments(chain, poses, origins)
+    if clouds[3].shape[0] > 0:
+        clouds_at(scene.cloud_motions[0], scene.cloud_motions[1], t, clouds[1], clouds[2])
+    live, floor = fill_all_proxies(
+        starts,
+        ends,
+        chain,
+        origins[q.shape[0]],
+        shapes,
+        clouds,
+        scene.horizon,
+        scene.radii.shape[0],
+        scene.slots,
+        scene.owner,
+        scene.hints,
     )
-    return joint_velocity(chain, q, xd, spheres, law, law_state, bias, waypoint)
+    radii = chain.body_radii
+    moving = moving or moving_cloud_near(starts, ends, radii, clouds, scene.cloud_ends, t)
+    moving = moving or moving_shape_near(
+        starts, ends, radii, kinds, centers, rotations, halves, margins, scene.shape_ends, t
+    )
+    return moving, live, floor
+
+
+@njit(cache=True, inline="always")
+def _law_spheres(
+    slots: tuple[FloatArray, FloatArray, FloatArray, FloatArray], radii: FloatArray, rows: int
+) -> SphereArrays:
+    """The obstacles the law reads: the first ``rows`` rows of `Scene`'s ``slots`` and
+    ``slot_radii``, the spheres' and then the proxies' written after them (`_proxies_at`; the
+    law's closest obstacles are turned into the obstacles' indices by `owner_of_proxies`)."""
+    centers, velocities, safety, full = slots
+    return SphereArrays(centers[:rows], velocities[:rows], radii[:rows], safety[:rows], full[:rows])
 
 
 @njit(cache=True)
@@ -386,28 +547,149 @@ def _self_bias(
     return out, least
 
 
-@njit(cache=True)
-def _first_hit(
+@njit(cache=True, inline="always")
+def _outcome(
+    out: tuple[FloatArray, FloatArray, IntArray, float, int, bool, float, int, int],
+    self_clearance: float,
+    done: bool,
+    remaining: float,
+    moving: bool,
+    step: int,
+    limits: tuple[int, int],
+    progress: float,
+    state: IntArray,
+    fstate: FloatArray,
+) -> int:
+    """`step_outcome` of a step whose law gave ``out`` (`joint_velocity`'s), the arm's least
+    clearance that of its links or of its self-collision pairs (``self_clearance``);
+    ``limits``: max_steps and stall_steps; ``progress``: the least that counts as progress."""
+    clearance = min(out[1].min(), self_clearance)
+    max_steps, stall_steps = limits
+    return step_outcome(
+        out[0],
+        clearance,
+        done,
+        remaining,
+        moving,
+        step,
+        stall_steps,
+        progress,
+        max_steps,
+        state,
+        fstate,
+    )
+
+
+@njit(cache=True, inline="always")
+def _first_contact(
     chain: ChainArrays,
     levers: tuple[FloatArray, float],
+    swept: SweptObstacles,
     self_fields: SelfFields,
     q: FloatArray,
     q_next: FloatArray,
     t: float,
     dt: float,
+    clearance: float,
     self_clearance: float,
-    t_hit: float,
-    q_hit: FloatArray,
 ) -> tuple[float, FloatArray]:
-    """The obstacles' first contact on the step (``t_hit``, ``q_hit``; NaN if none) or the
-    self-collision's (`sweep_self`), whichever comes first."""
-    if self_fields[0].shape[0] == 0:
-        return t_hit, q_hit
+    """The first contact on the step from q at t to ``q_next`` at t + dt: the obstacles'
+    (`sweep_obstacles` over ``swept``, `Scene`'s, from their least ``clearance`` at q) or the
+    self-collision's (`sweep_self`, from ``self_clearance``), whichever comes first; its time
+    and joint positions (NaN and ``q_next`` if none)."""
     offsets, reach = levers
+    n_self = self_fields[0].shape[0]
+    if swept[1].shape[0] + swept[3][0].shape[0] + swept[4][1].shape[0] == 0 and n_self == 0:
+        return np.nan, q_next
+    _, t_hit, q_hit = sweep_obstacles(chain, offsets, reach, swept, q, q_next, t, t + dt, clearance)
+    if n_self == 0:
+        return t_hit, q_hit
     _, f, q_self = sweep_self(chain, offsets, reach, self_fields, q, q_next, self_clearance)
     if not np.isnan(f) and (np.isnan(t_hit) or t + f * dt < t_hit):
         return t + f * dt, q_self
     return t_hit, q_hit
+
+
+# Inlined (numba optimises each compiled function with all it calls, so a function of its own
+# here would cost the law's compile again), as are the small phases a step calls
+@njit(cache=True, inline="always")
+def _steps(
+    chain: ChainArrays,
+    law: LawParams,
+    path: tuple[FloatArray, FloatArray, float, float, float, float, FloatArray, float, float],
+    obstacles: Scene,
+    levers: tuple[FloatArray, float],
+    limits: tuple[int, int],
+    self_fields: SelfFields,
+    q: FloatArray,
+    law_state: FloatArray,
+    state: IntArray,
+    fstate: FloatArray,
+    records: Records,
+    stop: int,
+    bias: FloatArray,
+    hold: bool,
+) -> int:
+    """`run_steps`' loop over its steps (its arguments, ``obstacles`` as `_scene` made them);
+    returns how the plan ended, `RUNNING` at ``stop``."""
+    motions, slots, slot_radii, owner = (
+        obstacles.motions,
+        obstacles.slots,
+        obstacles.slot_radii,
+        obstacles.owner,
+    )
+    centers, velocities, _, _ = slots
+    s = obstacles.radii.shape[0]
+    safety_radii, motion_ends = obstacles.safety_radii, obstacles.motion_ends
+    dt, progress = path[4], 0.25 * path[2]  # the least progress that counts: a quarter step
+    waypoint = np.zeros(3)
+    target, row, status, step = state[TARGET], state[ROWS], RUNNING, state[STEP]
+    while step < stop:
+        t = step * dt
+        tip, rotation, target, done, aim, xd = _command(chain, path, q, target, hold, waypoint)
+        spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
+        # a recovery's self-motion (``hold``) makes no progress by design: not a stall either
+        moving = hold or moving_sphere_near(chain, q, centers[:s], safety_radii, motion_ends, t)
+        live, cloud_floor = 0, np.inf
+        if obstacles.has_proxies:
+            moving, live, cloud_floor = _proxies_at(chain, obstacles, q, t, moving)
+        step_bias, self_clearance = _self_bias(chain, q, self_fields, law, bias)
+        spheres = _law_spheres(slots, slot_radii, s + live)
+        out = joint_velocity(chain, q, xd, spheres, law, law_state, step_bias, waypoint)
+        owner_of_proxies(out[2], s, owner)
+        _record(records, row, t, q, tip, rotation, out, aim)
+        row += 1
+        remaining = 0.0 if done else _remaining(path, tip, rotation, aim)
+        status = _outcome(
+            out, self_clearance, done, remaining, moving, step, limits, progress, state, fstate
+        )
+        if status != RUNNING:
+            break
+        q_next = q + out[0] * dt
+        if not np.all(np.isfinite(q_next)):
+            status = OVERFLOW
+            break
+        floor = min(out[1].min(), cloud_floor)
+        t_hit, q_hit = _first_contact(
+            chain, levers, obstacles.swept, self_fields, q, q_next, t, dt, floor, self_clearance
+        )
+        if not np.isnan(t_hit):  # record the state where, within the step, the arm meets it
+            tip, rotation = _tip(chain, q_hit, tip.shape[0])
+            spheres_at(motions.times, motions.points, motions.first, t_hit, centers, velocities)
+            if obstacles.has_proxies:
+                live = _proxies_at(chain, obstacles, q_hit, t_hit, hold)[1]
+            xd[:] = 0.0  # no tip command there
+            spheres = _law_spheres(slots, slot_radii, s + live)
+            out = joint_velocity(chain, q_hit, xd, spheres, law, law_state, step_bias, waypoint)
+            owner_of_proxies(out[2], s, owner)
+            _record(records, row, t_hit, q_hit, tip, rotation, out, aim)
+            row += 1
+            status = COLLISION_BETWEEN
+            break
+        q[:] = q_next
+        step += 1
+    state[STEP], state[TARGET], state[ROWS] = step, target, row
+    return status
 
 
 @njit(cache=True)
@@ -432,27 +714,23 @@ def run_steps(
 ) -> None:
     """Plan from step ``state[STEP]`` up to (not including) step ``stop``, or until the plan ends.
 
-    The named tuples come as plain tuples of their fields (numba's dispatch types those fast).
+    A step (`_steps`; METHOD.md section 6, paper Remark 1): the tip's command along the path
+    (`_command`), the obstacles at the step's time (and the proxies, `_proxies_at`), the law
+    (`joint_velocity`, with the self-collision pairs' escape in its bias, `_self_bias`), the
+    row recorded, how the step ends (`step_outcome`), then q integrated and the step swept for
+    a contact (`_first_contact`). The named tuples come as plain tuples of their
+    fields (numba's dispatch types those fast).
 
     Args:
         chain_fields: `ChainArrays` of a position task (its m rows) or of the full pose
             (`sidestep.robots.chain.POSE_ROWS`).
         law_fields: the method's `LawParams`.
-        path: the path's points (k + 1, m_p), the length beyond each (`TipPath.rest`), step,
-            speed, dt and tolerance, then its orientations as unit quaternions
-            (`TipPath.quaternions`: (k + 1, 4) for a full pose, (0, 4) for a position path),
-            angular speed and angular tolerance.
-        motion_fields: the spheres' `MotionArrays`.
-        zones: the spheres' radii, safety radii and full-priority radii.
-        motion_ends: when each sphere's motion ends (`Obstacles.motion_ends`).
+        path: the path (`TipPath`), as `_command` takes it.
+        motion_fields, zones, motion_ends, shapes: the spheres, shapes, clouds and
+            self-collision pairs (``shapes[8]``, `sidestep.geometry.self_pairs.SelfFields`), as
+            `_scene` takes them.
         levers: the chain's fixed offsets and reach (`sidestep.planning.sweep.displacement_bound`).
         limits: max_steps and stall_steps.
-        shapes: the boxes and planes: their `MotionArrays` fields, their kinds, rotations and
-            half extents, safety and full-priority margins (`sidestep.geometry.shapes`) and when
-            each one's motion ends; then the point clouds: their `MotionArrays` fields, each
-            motion's first point (C, 3), their `sidestep.geometry.cloud.CloudGrid` fields,
-            safety and full-priority margins and when each one's motion ends. Fed to the law as
-            proxies (`sidestep.geometry.proxies`), none without shapes and clouds.
         q: joint positions at step ``state[STEP]``; advanced in place.
         law_state: the kernel's state (`joint_velocity`); updated in place.
         state, fstate: the loop state (`STEP`, `BEST_REMAINING`); updated in place, with
@@ -466,211 +744,22 @@ def run_steps(
     """
     chain = ChainArrays(*chain_fields)
     law = LawParams(*law_fields)
-    motions = MotionArrays(*motion_fields)
     records = Records(*record_fields)
-    points, rest, step_length, speed, dt, tolerance, quaternions, angular_speed, turn = path
-    motion = (step_length, speed, angular_speed, dt)
-    tolerances = (tolerance, turn)  # the angular tolerance, rad
-    radii, safety_radii, full_priority_radii = zones
-    offsets, reach = levers
-    max_steps, stall_steps = limits
-    shape_motion_fields, kinds, rotations, halves, margins, full_margins, shape_ends, cloud = (
-        shapes[:8]
+    obstacles = _scene(chain, law, motion_fields, zones, motion_ends, shapes)
+    state[STATUS] = _steps(
+        chain,
+        law,
+        path,
+        obstacles,
+        levers,
+        limits,
+        shapes[8],
+        q,
+        law_state,
+        state,
+        fstate,
+        records,
+        stop,
+        bias,
+        hold,
     )
-    self_fields = shapes[8]
-    n_self = self_fields[0].shape[0]
-    shape_motions = MotionArrays(*shape_motion_fields)
-    geometry = (kinds, rotations, halves)
-    cloud_motion_fields, references, grid, cloud_margins, cloud_full, cloud_ends = cloud
-    cloud_motions = (MotionArrays(*cloud_motion_fields), references)
-    s = radii.shape[0]
-    n_shapes = kinds.shape[0]
-    n_clouds = cloud_margins.shape[0]
-    has_proxies = n_shapes + n_clouds > 0
-    m = chain.task_rows.shape[0]
-    m_p = points.shape[1]  # the task's position rows (all m but for a full pose)
-    n_waypoints = points.shape[0] - 1
-    min_progress = 0.25 * step_length
-    # the spheres, then the shapes' proxy slots (`sidestep.geometry.proxies`; none without shapes)
-    total = s + proxy_count(chain.body_links.shape[0], n_shapes + n_clouds)
-    centers = np.empty((total, 3))
-    velocities = np.empty((total, 3))
-    all_radii = np.zeros(total)
-    all_safety = np.empty(total)
-    all_full = np.empty(total)
-    all_radii[:s] = radii
-    all_safety[:s] = safety_radii
-    all_full[:s] = full_priority_radii
-    slots = (centers, velocities, all_safety, all_full)
-    owner = np.empty(total - s, dtype=np.int64)
-    shape_centers = np.empty((n_shapes, 3))
-    shape_velocities = np.empty((n_shapes, 3))
-    at_t = (kinds, shape_centers, shape_velocities, rotations, halves, margins, full_margins)
-    clouds_now = (
-        grid,
-        np.zeros((n_clouds, 3)),
-        np.zeros((n_clouds, 3)),
-        cloud_margins,
-        cloud_full,
-    )
-    sweep_clouds = (cloud_motions[0], references, grid)
-    hints = np.full((chain.body_links.shape[0] + 1, n_clouds), -1, dtype=np.int64)
-    horizon = law.lookahead + law.period
-    waypoint = np.zeros(3)
-    target = state[TARGET]
-    row = state[ROWS]
-    status = RUNNING
-    step = state[STEP]
-    while step < stop:
-        t = step * dt
-        tip, rotation = _tip(chain, q, m_p)
-        target = next_pose_target(points, quaternions, tolerances, tip, rotation, target)
-        done = target > n_waypoints
-        aim = min(target, n_waypoints)
-        if done or hold:
-            xd = np.zeros(m)
-            waypoint[:] = np.nan
-        else:
-            xd = path_command(points, quaternions, motion, tip, rotation, aim)
-            for r in range(m_p):
-                waypoint[chain.task_rows[r]] = points[aim, r]
-        spheres_at(motions.times, motions.points, motions.first, t, centers, velocities)
-        # a recovery's self-motion (``hold``) makes no progress by design: not a stall either
-        obstacle_moving = hold or moving_sphere_near(
-            chain, q, centers[:s], safety_radii, motion_ends, t
-        )
-        cloud_floor = np.inf
-        if has_proxies:
-            starts, ends, live, cloud_floor = _shape_proxies(
-                chain,
-                q,
-                t,
-                shape_motions,
-                at_t,
-                cloud_motions,
-                clouds_now,
-                horizon,
-                s,
-                slots,
-                owner,
-                hints,
-            )
-            obstacle_moving = obstacle_moving or moving_cloud_near(
-                starts, ends, chain.body_radii, clouds_now, cloud_ends, t
-            )
-            obstacle_moving = obstacle_moving or moving_shape_near(
-                starts,
-                ends,
-                chain.body_radii,
-                kinds,
-                shape_centers,
-                rotations,
-                halves,
-                margins,
-                shape_ends,
-                t,
-            )
-        step_bias, self_clearance = _self_bias(chain, q, self_fields, law, bias)
-        if has_proxies:
-            out = _law_with_proxies(
-                chain, q, xd, slots, all_radii, s + live, law, law_state, step_bias, waypoint
-            )
-            owner_of_proxies(out[2], s, owner)
-        else:
-            spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
-            out = joint_velocity(chain, q, xd, spheres, law, law_state, step_bias, waypoint)
-        qd = out[0]
-        clearance = out[1].min() if total > 0 else np.inf
-        clearance = min(clearance, self_clearance)
-        _record(records, row, t, q, tip, rotation, out, aim)
-        row += 1
-        remaining = 0.0
-        if not done:
-            remaining = pose_remaining(
-                points, rest, quaternions, (speed, angular_speed), tip, rotation, aim
-            )
-        status = step_outcome(
-            qd,
-            clearance,
-            done,
-            remaining,
-            obstacle_moving,
-            step,
-            stall_steps,
-            min_progress,
-            max_steps,
-            state,
-            fstate,
-        )
-        if status != RUNNING:
-            break
-        q_next = q + qd * dt
-        if not np.all(np.isfinite(q_next)):
-            status = OVERFLOW
-            break
-        if total > 0 or n_self > 0:
-            obstacle_clearance = min(out[1].min(), cloud_floor)
-            _, t_hit, q_hit = sweep_obstacles(
-                chain,
-                offsets,
-                reach,
-                motions,
-                radii,
-                shape_motions,
-                geometry,
-                sweep_clouds,
-                q,
-                q_next,
-                t,
-                t + dt,
-                obstacle_clearance,
-            )
-            t_hit, q_hit = _first_hit(
-                chain, levers, self_fields, q, q_next, t, dt, self_clearance, t_hit, q_hit
-            )
-            if not np.isnan(t_hit):  # record where, within the step, the arm meets the obstacle
-                tip_hit, rotation_hit = _tip(chain, q_hit, m_p)
-                spheres_at(motions.times, motions.points, motions.first, t_hit, centers, velocities)
-                if has_proxies:
-                    live = _shape_proxies(
-                        chain,
-                        q_hit,
-                        t_hit,
-                        shape_motions,
-                        at_t,
-                        cloud_motions,
-                        clouds_now,
-                        horizon,
-                        s,
-                        slots,
-                        owner,
-                        hints,
-                    )[2]
-                    out = _law_with_proxies(
-                        chain,
-                        q_hit,
-                        np.zeros(m),
-                        slots,
-                        all_radii,
-                        s + live,
-                        law,
-                        law_state,
-                        step_bias,
-                        waypoint,
-                    )
-                    owner_of_proxies(out[2], s, owner)
-                else:
-                    spheres = SphereArrays(centers, velocities, all_radii, all_safety, all_full)
-                    out = joint_velocity(
-                        chain, q_hit, np.zeros(m), spheres, law, law_state, step_bias, waypoint
-                    )
-                _record(records, row, t_hit, q_hit, tip_hit, rotation_hit, out, aim)
-                row += 1
-                status = COLLISION_BETWEEN
-                break
-        q[:] = q_next
-        step += 1
-    state[STEP] = step
-    state[TARGET] = target
-    state[ROWS] = row
-    state[STATUS] = status
