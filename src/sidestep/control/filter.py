@@ -240,7 +240,7 @@ def _polish(
     solution = np.linalg.solve(K, rhs)
     if not np.all(np.isfinite(solution)):
         return u, mu, bound_mu, False
-    polished = solution[:n].copy()
+    polished = solution[:n].astype(np.float64)
     new_mu = np.zeros(p)
     new_bound = np.zeros(n)
     for c in range(rows.shape[0]):
