@@ -18,14 +18,6 @@ MAX_LINES = 80
 
 REASON = re.compile(r"#\s*long:\s*\S")
 
-#: Long functions in the modules issue 16's kernel part splits (the safety filter): known
-#: exceptions until then.
-#: Remove an entry when its function is split (the second test fails on a stale entry).
-KNOWN: dict[str, str] = {
-    "control/filter.py:safety_filter": "issue 16, kernel part",
-    "control/filter.py:_polish": "issue 16, kernel part",
-}
-
 
 def _functions(
     body: list[ast.stmt], prefix: str = ""
@@ -61,19 +53,12 @@ def long_functions(root: Path = SRC) -> dict[str, tuple[int, bool]]:
 
 def test_long_functions_say_why() -> None:
     unexplained = {
-        name: length
-        for name, (length, reason) in long_functions().items()
-        if not reason and name not in KNOWN
+        name: length for name, (length, reason) in long_functions().items() if not reason
     }
     assert not unexplained, (
         f"functions over {MAX_LINES} lines without a '# long: <reason>' comment beside the def "
         f"(split them at their phases, or say why they stay whole): {unexplained}"
     )
-
-
-def test_known_exceptions_are_still_long() -> None:
-    stale = sorted(set(KNOWN) - set(long_functions()))
-    assert not stale, f"no longer over {MAX_LINES} lines, remove from KNOWN: {stale}"
 
 
 def test_the_check_finds_long_functions_and_their_reasons(tmp_path: Path) -> None:

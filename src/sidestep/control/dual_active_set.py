@@ -91,8 +91,8 @@ def _violation(C: FloatArray, b: FloatArray, scale: FloatArray, x: FloatArray, i
     return total / scale[i]
 
 
-# long: the method's two nested loops (choose a violated constraint; step until it is added) read
-# as the paper's steps 1-3 only whole
+# the method's two nested loops (choose a violated constraint; step until it is added)
+# long: Goldfarb and Idnani's steps 1-3 read as the paper's only whole
 @njit(cache=True)
 def dual_active_set(
     J0: FloatArray,
