@@ -31,11 +31,33 @@ SciPy's SLSQP).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from sidestep.control.dual_active_set import SOLVED, dual_active_set
 from sidestep.robots.chain import FloatArray
+
+
+class FilterQP(NamedTuple):
+    """One filter problem (the module docstring's QP) as its phases take it.
+
+    Fields:
+        u_ref: the velocity to change least, shape (n,).
+        H: the Hessian I + rho J^T J, shape (n, n).
+        G: constraint rows, shape (p, n); h: their floors, shape (p,).
+        delta: each row's slack penalty, shape (p,) (0: a hard row).
+        lo, hi: bounds on u, shape (n,).
+    """
+
+    u_ref: FloatArray
+    H: FloatArray
+    G: FloatArray
+    h: FloatArray
+    delta: FloatArray
+    lo: FloatArray
+    hi: FloatArray
 
 
 @njit(cache=True)
@@ -110,12 +132,11 @@ def safety_filter(
             negative for an upper one.
     """
     H = _tip_weighted_metric(J, rho)
-    u, mu, bound_mu = _dual_ascent(u_ref, H, G, h, delta, lo, hi, max_sweeps, tolerance)
-    u, mu, bound_mu, exact = _polish(u_ref, H, G, h, delta, lo, hi, u, mu, bound_mu, tolerance)
+    qp = FilterQP(u_ref, H, G, h, delta, lo, hi)
+    u, mu, bound_mu = _dual_ascent(qp, max_sweeps, tolerance)
+    u, mu, bound_mu, exact = _polish(qp, u, mu, bound_mu, tolerance)
     if not exact:
-        solved, x, row_mu, solved_bound_mu = _solve_exactly(
-            u_ref, H, G, h, delta, lo, hi, tolerance
-        )
+        solved, x, row_mu, solved_bound_mu = _solve_exactly(qp, tolerance)
         if solved:
             u, mu, bound_mu = x, row_mu, solved_bound_mu
     # the bounds are hard: where the sweeps stop short of them (a stiff H makes the dual ascent
@@ -140,19 +161,14 @@ def _tip_weighted_metric(J: FloatArray, rho: float) -> FloatArray:
 
 @njit(cache=True)
 def _dual_ascent(
-    u_ref: FloatArray,
-    H: FloatArray,
-    G: FloatArray,
-    h: FloatArray,
-    delta: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    qp: FilterQP,
     max_sweeps: int,
     tolerance: float,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Hildreth's sweeps (the module docstring) from mu = 0 for `safety_filter`'s arguments, H
-    its Hessian (n, n). Returns the iterate u (n,), the rows' multipliers (p,) and the bounds'
-    (n,) (positive: a lower bound, negative: an upper one)."""
+    """Hildreth's sweeps (the module docstring) on ``qp`` from mu = 0. Returns the iterate u
+    (n,), the rows' multipliers (p,) and the bounds' (n,) (positive: a lower bound, negative: an
+    upper one)."""
+    u_ref, H, G, h, delta, lo, hi = qp
     n = u_ref.shape[0]
     p = G.shape[0]
     Hinv = _cholesky_inverse(H)
@@ -213,13 +229,7 @@ def _dual_ascent(
 
 @njit(cache=True)
 def _polish(
-    u_ref: FloatArray,
-    H: FloatArray,
-    G: FloatArray,
-    h: FloatArray,
-    delta: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    qp: FilterQP,
     u: FloatArray,
     mu: FloatArray,
     bound_mu: FloatArray,
@@ -232,9 +242,10 @@ def _polish(
     True); otherwise the iterate is returned as it is, with False (dual ascent converges slowly
     where rows are nearly parallel or cannot all be met, but it has usually found the active set
     long before)."""
+    G, h, delta, lo, hi = qp.G, qp.h, qp.delta, qp.lo, qp.hi
     n = u.shape[0]
     p = G.shape[0]
-    K, rhs, rows = _active_set_kkt(u_ref, H, G, h, delta, lo, hi, mu, bound_mu)
+    K, rhs, rows = _active_set_kkt(qp, mu, bound_mu)
     if rows.shape[0] == 0:  # nothing binds: u is u_ref, which meets every row (else a mu grew)
         return u, mu, bound_mu, True
     solution = np.linalg.solve(K, rhs)
@@ -266,13 +277,7 @@ def _polish(
 
 @njit(cache=True)
 def _active_set_kkt(
-    u_ref: FloatArray,
-    H: FloatArray,
-    G: FloatArray,
-    h: FloatArray,
-    delta: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    qp: FilterQP,
     mu: FloatArray,
     bound_mu: FloatArray,
 ) -> tuple[FloatArray, FloatArray, np.ndarray]:
@@ -284,6 +289,7 @@ def _active_set_kkt(
 
     Returns K (n + a, n + a), the right side (n + a,) and the a active entries (k < p: row k;
     p + j: joint j's bound, the lower one if bound_mu[j] > 0)."""
+    u_ref, H, G, h, delta, lo, hi = qp
     n = u_ref.shape[0]
     p = G.shape[0]
     rows = np.empty(p + n, dtype=np.int64)
@@ -322,13 +328,7 @@ def _active_set_kkt(
 
 @njit(cache=True)
 def _solve_exactly(
-    u_ref: FloatArray,
-    H: FloatArray,
-    G: FloatArray,
-    h: FloatArray,
-    delta: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
+    qp: FilterQP,
     tolerance: float,
 ) -> tuple[bool, FloatArray, FloatArray, FloatArray]:
     """`safety_filter`'s QP solved exactly by the dual active-set method
@@ -337,6 +337,7 @@ def _solve_exactly(
     the bounds. Returns (solved, u (n,), the rows' multipliers (p,), the bounds' (n,), signed as
     `safety_filter`'s); not solved only where the bounds are empty (lo_j > hi_j) or hard rows
     contradict each other."""
+    u_ref, H, G, h, delta, lo, hi = qp
     n = u_ref.shape[0]
     p = G.shape[0]
     soft = np.flatnonzero(delta > 0.0)
