@@ -333,8 +333,9 @@ def _solve_exactly(
 ) -> tuple[bool, FloatArray, FloatArray, FloatArray]:
     """`safety_filter`'s QP solved exactly by the dual active-set method
     (`sidestep.control.dual_active_set`), each soft row's slack a variable of its own:
-    x = (u, s), Hessian blockdiag(H, diag(1 / delta)), constraints G_k u + s_k >= h_k, s_k >= 0 and
-    the bounds. Returns (solved, u (n,), the rows' multipliers (p,), the bounds' (n,), signed as
+    x = (u, s), Hessian blockdiag(H, diag(1 / delta)), constraints G_k u + s_k >= h_k and the
+    bounds (no s_k >= 0: stationarity in s_k gives s_k = delta_k mu_k, so it always holds).
+    Returns (solved, u (n,), the rows' multipliers (p,), the bounds' (n,), signed as
     `safety_filter`'s); not solved only where the bounds are empty (lo_j > hi_j) or hard rows
     contradict each other."""
     u_ref, H, G, h, delta, lo, hi = qp
@@ -348,7 +349,7 @@ def _solve_exactly(
     x0[:n] = u_ref
     bounded = np.flatnonzero(np.isfinite(lo))
     capped = np.flatnonzero(np.isfinite(hi))
-    m = p + soft.shape[0] + bounded.shape[0] + capped.shape[0]
+    m = p + bounded.shape[0] + capped.shape[0]
     C = np.zeros((m, dim))
     b = np.zeros(m)
     C[:p, :n] = G
@@ -356,8 +357,7 @@ def _solve_exactly(
     for c in range(soft.shape[0]):
         J0[n + c, n + c] = np.sqrt(delta[soft[c]])
         C[soft[c], n + c] = 1.0  # the row's slack
-        C[p + c, n + c] = 1.0  # s >= 0
-    row = p + soft.shape[0]
+    row = p
     for j in bounded:
         C[row, j] = 1.0
         b[row] = lo[j]
@@ -368,7 +368,7 @@ def _solve_exactly(
         row += 1
     x, lam, status = dual_active_set(J0, x0, C, b, 4 * m + 10, tolerance)
     bound_mu = np.zeros(n)
-    row = p + soft.shape[0]
+    row = p
     for j in bounded:
         bound_mu[j] += lam[row]
         row += 1
