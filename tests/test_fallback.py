@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,6 +17,8 @@ from sidestep.planning.trajectory import Trajectory
 from sidestep.scenario import Scenario
 from sidestep.suites.generate import generate_scenario
 from sidestep.suites.panda import PANDA
+
+DATA = Path(__file__).parent / "data"
 
 
 def test_where_gp_wadv_gets_through_it_is_gp_wadv() -> None:
@@ -123,3 +126,25 @@ def test_a_stall_the_global_planner_cannot_leave_stays_a_stall(
     both = fallback.plan_with_fallback(problem)
     assert both.status == "stalled"
     assert "the global planner from step 10: no chain at this resolution" in both.reason
+
+
+def test_where_gp_wadv_is_hit_the_global_planner_takes_over_before_the_hit() -> None:
+    """Fresh seed 2's panda-cluttered-0019: a sphere crossing at 0.09 m/s pins a link against a
+    static one and gp-wadv is hit (with every restart); the global planner, which knows the
+    sphere's schedule, plans the rest from before the hit."""
+    problem = load_scenario(str(DATA / "panda-cluttered-seed2-0019.yaml")).problem
+    local = plan_one(problem, "gp-wadv")
+    assert local.status == "collision", local.reason
+    hit = len(local.t) - 1
+    both = plan(problem, "gp-wadv+global")
+    assert both.status == "reached", both.reason
+    (first, _), (second, switch) = both.segments
+    assert (first, second) == ("gp-wadv", "global")
+    assert 0 < switch < hit
+    assert switch in {int(share * hit) for share in fallback.COLLISION_RETREATS}
+    np.testing.assert_array_equal(both.q[: switch + 1], local.q[: switch + 1])
+    assert "gp-wadv alone: link" in both.reason and "hit sphere" in both.reason
+    dt, limits = problem.path.dt, problem.chain.acceleration_limits
+    accelerations = np.abs(np.diff(both.q[:-1], n=2, axis=0)) / dt**2
+    assert np.all(accelerations <= limits * (1 + 1e-9))
+    _assert_clear(problem, both)

@@ -424,7 +424,7 @@ METHODS: dict[str, Method] = {
         ),
         Method(
             "gp-wadv+global",
-            "gp-wadv, and where it stalls the global planner for the rest of the path",
+            "gp-wadv, and where it stalls or is hit the global planner for the rest of the path",
             planner="sidestep.planning.fallback:plan_with_fallback",
         ),
     )

@@ -1,4 +1,4 @@
-"""``gp-wadv+global``: gp-wadv, and where it stalls the global planner for the rest of the path.
+"""``gp-wadv+global``: gp-wadv, and where it stalls or is hit the global planner for the rest.
 
 gp-wadv plans (with its own recovery, the paper's Remark 1); if it ends ``stalled``, the plan is
 cut back to the state that had made the most progress along the path, and the global planner
@@ -8,9 +8,12 @@ the remaining ones, the spheres on their schedule from that instant, its first m
 acceleration limits of gp-wadv's last velocity (the handover) and the whole within the steps
 gp-wadv left (``max_steps``). Where a stall is a trap the rest cannot be planned from, it tries
 again from halfway back, then from the start (`RETREATS`: from the start it is the global plan
-of the whole path). The two parts form one `Trajectory` whose ``segments`` say which rows came
-from which method. A stall the global planner cannot get out of stays a stall, its reason saying
-why.
+of the whole path). If gp-wadv ends in a ``collision`` (a moving sphere it could not get out of
+the way of, seen reactively: the global planner knows the spheres' schedule), the plan is cut back
+to before the hit (`COLLISION_RETREATS`), where there is still time to get out of the way, and the
+global planner plans the rest from there in the same way. The two parts form one `Trajectory`
+whose ``segments`` say which rows came from which method. A stall or a collision the global
+planner cannot get out of stays what it was, its reason saying why.
 """
 
 from __future__ import annotations
@@ -30,16 +33,22 @@ LOCAL = "gp-wadv"
 GLOBAL = "global"
 #: Where the global planner takes over, as shares of the row of most progress, in order.
 RETREATS = (1.0, 0.5, 0.0)
+#: Where it takes over after a collision, as shares of the row of the hit: before it, with time
+#: to get out of the way.
+COLLISION_RETREATS = (0.75, 0.5, 0.0)
 
 
 def plan_with_fallback(problem: Problem, method: str = "gp-wadv+global") -> Trajectory:
-    """gp-wadv, then the global planner from where it stalled, or from further back (module
-    docstring)."""
+    """gp-wadv, then the global planner from where it stalled or from before it was hit, or from
+    further back (module docstring)."""
     local = plan(problem, LOCAL)
-    if local.status != "stalled":
+    if local.status == "stalled":
+        last, shares = _most_progress(problem.path, local), RETREATS
+    elif local.status == "collision":
+        last, shares = len(local.t) - 1, COLLISION_RETREATS
+    else:
         return dataclasses.replace(local, method=method, segments=((LOCAL, 0),))
-    best = _most_progress(problem.path, local)
-    for row in dict.fromkeys(int(share * best) for share in RETREATS):
+    for row in dict.fromkeys(int(share * last) for share in shares):
         rest = _rest_of_problem(problem, local, row)
         handover = local.qd[row - 1] if row > 0 else None
         ahead = plan_global(rest, GLOBAL, float(local.t[row]), handover)
