@@ -20,6 +20,7 @@ from sidestep.suites.generate import generate_scenario
 from sidestep.suites.panda import PANDA
 
 SLIDING = Path(__file__).parents[1] / "src/sidestep/scenarios/paper/sliding-two-holes.yaml"
+DATA = Path(__file__).parent / "data"
 
 
 def _in_metres(document: dict[str, Any]) -> dict[str, Any]:
@@ -112,3 +113,29 @@ def test_a_row_short_against_its_gradient_drives_no_flapping_self_motion() -> No
     assert trajectory.status == "reached", trajectory.reason
     longest, _ = chatter_report(trajectory)
     assert longest < 3
+
+
+def test_a_link_at_the_stopping_distance_slides_on_along_its_sphere() -> None:
+    """Seed 4's panda-cluttered-0053: from t = 12 s two capsules sit at the damper's stopping
+    distance d_s of static spheres and the path needs them to slide along. The filter's answer
+    holds every row at first order, but closes on a sphere by 3.6 um at second order, and with no
+    give in the one-period check every trial but standing still failed it: the arm froze at
+    d_s and stalled 0.245 short (with every restart). With `DISCRETE_GIVE` it slides on and
+    reaches, never inside the static floor."""
+    from sidestep.control.law import DAMPER_MARGIN, STATIC_FLOOR
+    from sidestep.planning.sweep import clearances
+
+    problem = load_scenario(str(DATA / "panda-cluttered-seed4-0053.yaml")).problem
+    trajectory = plan(problem)
+    assert trajectory.status == "reached", trajectory.reason
+    assert trajectory.restart == ""  # the first plan, no restart
+    obstacles = problem.obstacles
+    # the static floor: STATIC_FLOOR of the damper's margin, of the smallest zone band
+    spheres = obstacles.at(0.0)
+    band = float(np.min(spheres.safety_radii - spheres.radii))
+    floor = STATIC_FLOOR * DAMPER_MARGIN * band
+    least = min(
+        float(clearances(problem.chain, q, obstacles, t).min())
+        for q, t in zip(trajectory.q, trajectory.t, strict=True)
+    )
+    assert least > floor

@@ -104,6 +104,14 @@ LIMIT_PUSH_DAMPING = 0.25
 #: inverse were damped by this fraction of the law's damping (of a^+, or of a limit row).
 FILTER_SOFTNESS = 0.1
 
+#: The one-period check lets a pair end its step this share of the band between its stopping
+#: distance d_s and a static sphere's floor short of its discrete damper. The filter holds its rows
+#: at first order; a link sliding along a sphere at d_s closes on it at second order, by microns a
+#: step (seen: 3.6 um), and with no give every trial step but standing still failed the check: the
+#: arm froze at d_s (seed 4's panda-cluttered-0053; docs/method-notes.md, "The one-period check's
+#: give"). The floor's own check keeps none.
+DISCRETE_GIVE = 0.01
+
 #: The safety filter stops once a sweep moves no residual by more than this fraction of v0.
 FILTER_TOLERANCE = 1e-6
 
@@ -715,7 +723,9 @@ def _damped_step(
     alone), and a fast step can carry a link from outside a zone to contact. So the state one
     period ahead is evaluated: with h = d - d_s (d_s as in the pairs' dampers) and
     gamma = v0 period / (d_m - d_s), the pair must end the period with h >= (1 - gamma) h (the
-    discrete form of the same damper; inside d_s: no closer), each sphere where it will be then.
+    discrete form of the same damper; inside d_s: no closer), each sphere where it will be then,
+    give or take `DISCRETE_GIVE` of the band below d_s (a first-order slide along a sphere at d_s
+    closes on it by microns at second order; the static floor d_hard keeps no give).
     Pairs outside their zone at both ends are left alone (a far sphere coming fast is not a
     reason to stop the arm). Without acceleration limits only a moving sphere can leave no factor
     admissible (standing still keeps every static pair's bound).
@@ -772,6 +782,7 @@ class DamperBands(NamedTuple):
         d_hard: a static sphere's floor (`STATIC_FLOOR`).
         h_start: d - d_s at the start of the step.
         gamma: the share of h the damper lets go in one period, v0 period / (d_m - d_s), <= 1.
+        give: how far short of the discrete damper a step may end, `DISCRETE_GIVE` (d_s - d_hard).
         inside: the pair is inside its zone at the start.
         sphere_moves: shape (s,), how far each sphere moves in one period.
     """
@@ -781,6 +792,7 @@ class DamperBands(NamedTuple):
     d_hard: FloatArray
     h_start: FloatArray
     gamma: FloatArray
+    give: FloatArray
     inside: NDArray[np.bool_]
     sphere_moves: FloatArray
 
@@ -797,6 +809,7 @@ def _damper_bands(
     h_start = np.empty((n_bodies, n_spheres))
     gamma = np.empty((n_bodies, n_spheres))
     d_hard = np.empty((n_bodies, n_spheres))
+    give = np.empty((n_bodies, n_spheres))
     inside = np.empty((n_bodies, n_spheres), dtype=np.bool_)
     for b in range(n_bodies):
         for j in range(n_spheres):
@@ -804,6 +817,7 @@ def _damper_bands(
             contact = spheres.radii[j] + chain.body_radii[b]
             d_stop[b, j] = contact + DAMPER_MARGIN * (d_safe[b, j] - contact)
             d_hard[b, j] = contact + STATIC_FLOOR * DAMPER_MARGIN * (d_safe[b, j] - contact)
+            give[b, j] = DISCRETE_GIVE * (d_stop[b, j] - d_hard[b, j])
             d = distances[b, j]
             inside[b, j] = d < d_safe[b, j]
             h_start[b, j] = d - d_stop[b, j]
@@ -814,7 +828,7 @@ def _damper_bands(
         sphere_moves[j] = params.period * np.sqrt(
             _dot(spheres.velocities[j], spheres.velocities[j])
         )
-    return DamperBands(d_safe, d_stop, d_hard, h_start, gamma, inside, sphere_moves)
+    return DamperBands(d_safe, d_stop, d_hard, h_start, gamma, give, inside, sphere_moves)
 
 
 @njit(cache=True)
@@ -856,7 +870,7 @@ def _trial_slack(
                 if bands.inside[b, j] or d < bands.d_safe[b, j]:
                     h = bands.h_start[b, j]
                     allowed = (1.0 - part * bands.gamma[b, j]) * h if h > 0.0 else h
-                    short = d - bands.d_stop[b, j] - allowed
+                    short = d - bands.d_stop[b, j] - allowed + bands.give[b, j]
                     slack = min(slack, short)
                     if bands.sphere_moves[j] == 0.0:
                         static_slack = min(static_slack, d - bands.d_hard[b, j])
