@@ -77,7 +77,7 @@ def leaves(value: Any) -> tuple[int, int]:
 
 
 @njit
-def trivial(chain, q, xd_ee, spheres, params, law_state, bias, waypoint):  # type: ignore[no-untyped-def]
+def trivial(chain, q, xd_ee, spheres, params, law_state, bias, waypoint, self_dampers):  # type: ignore[no-untyped-def]
     """Nine results of the kernel's types (arrays float, float, int; six scalars), no work."""
     return q, xd_ee, chain[0], 0.0, 0, False, 1.0, -1, 0
 
@@ -88,11 +88,11 @@ def nothing() -> None:
 
 
 @njit
-def kernel_loop(calls, chain, q, xd_ee, spheres, params, law_state, bias, waypoint):  # type: ignore[no-untyped-def]
+def kernel_loop(calls, chain, q, xd_ee, spheres, params, law_state, bias, waypoint, self_dampers):  # type: ignore[no-untyped-def]
     total = 0.0
     for _ in range(calls):
         out = joint_velocity_from_tuples(
-            chain, q, xd_ee, spheres, params, law_state, bias, waypoint
+            chain, q, xd_ee, spheres, params, law_state, bias, waypoint, self_dampers
         )
         total += out[0][0]
     return total

@@ -70,6 +70,7 @@ from _common import (
     machine_info,
     measure_in_turns,
 )
+from sidestep.control.law import no_self_dampers
 
 REPO = Path(__file__).resolve().parents[1]
 URDF = REPO / "src" / "sidestep" / "robots" / "data" / "panda.urdf"
@@ -80,6 +81,7 @@ INSTALL_HINT = 'pip install ".[peers]"'
 Q_READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 NO_BIAS = np.zeros(7)
 NO_WAYPOINT = np.full(3, np.nan)
+NO_SELF = no_self_dampers(7)
 #: Every other call is made at Q_READY + Q_NUDGE (rad), beyond np.allclose's tolerance.
 Q_NUDGE = 1e-4
 #: Commanded flange velocity, m/s (a position task; angular velocity left free).
@@ -229,10 +231,12 @@ def sidestep_methods() -> list[Method]:
 
         args = (controller._arrays, controller._law, controller._law_state)
         chain, law_params, axis = args
-        joint_velocity(chain, Q_READY, XD, spheres, law_params, axis, NO_BIAS, NO_WAYPOINT)
+        joint_velocity(chain, Q_READY, XD, spheres, law_params, axis, NO_BIAS, NO_WAYPOINT, NO_SELF)
 
         def kernel(q: np.ndarray) -> np.ndarray:
-            return joint_velocity(chain, q, XD, spheres, law_params, axis, NO_BIAS, NO_WAYPOINT)[0]
+            return joint_velocity(
+                chain, q, XD, spheres, law_params, axis, NO_BIAS, NO_WAYPOINT, NO_SELF
+            )[0]
 
         methods.append(
             Method(

@@ -54,7 +54,7 @@ from _common import (
     measure_in_turns,
 )
 from sidestep.control import law
-from sidestep.control.law import joint_velocity
+from sidestep.control.law import joint_velocity, no_self_dampers
 from sidestep.control.methods import AvoidanceParams, Controller, VelocityCommand
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere, SphereArrays
 from sidestep.robots.chain import FloatArray
@@ -210,8 +210,12 @@ def _compiled_loop(
     total = 0.0
     bias = np.zeros(q.shape[0])
     waypoint = np.full(3, np.nan)
+    self_dampers = (np.empty((0, q.shape[0])), np.empty(0))
     for _ in range(calls):
-        total += joint_velocity(chain, q, xd_ee, spheres, params, law_state, bias, waypoint)[0][0]
+        out = joint_velocity(
+            chain, q, xd_ee, spheres, params, law_state, bias, waypoint, self_dampers
+        )
+        total += out[0][0]
     return total
 
 
@@ -304,7 +308,15 @@ def kernel_runner(
     def run(calls: int) -> None:
         for _ in range(calls):
             joint_velocity(
-                chain, q, xd_ee, spheres, params, axis, np.zeros(q.shape[0]), np.full(3, np.nan)
+                chain,
+                q,
+                xd_ee,
+                spheres,
+                params,
+                axis,
+                np.zeros(q.shape[0]),
+                np.full(3, np.nan),
+                no_self_dampers(q.shape[0]),
             )
 
     return run

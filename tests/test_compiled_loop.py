@@ -30,7 +30,9 @@ from sidestep.scenario import Scenario, builtin_scenarios, load_scenario, read_d
 REFERENCE = np.load(Path(__file__).parent / "data" / "planner" / "reference_stepwise.npz")
 CASES = [tuple(REFERENCE[key][:2]) for key in REFERENCE.files if key.endswith("/case")]
 FIELDS = [
-    key[2:] for key in REFERENCE.files if key.startswith("0/") and key[2:] not in ("case", "ints")
+    key[2:]
+    for key in REFERENCE.files
+    if key.startswith("0/") and key[2:] not in ("case", "ints", "pairs_off")
 ]
 METHODS = ("gp-wadv", "pinv", "paper-literal", "mk85")
 ARRAYS = (
@@ -171,8 +173,13 @@ def test_full_pose_plans_recover_in_the_compiled_loop(monkeypatch: pytest.Monkey
 
 @pytest.mark.parametrize("case", range(len(CASES)), ids=[" ".join(c) for c in CASES])
 def test_compiled_plan_equals_the_recorded_stepwise_plan(case: int) -> None:
+    # robot plans with their self-collision pairs off (``pairs_off``), as the suites plan, and
+    # the iiwa's with them on but never in a zone: recorded before the pairs' damper rows
     name, method, status, reason = REFERENCE[f"{case}/case"]
-    trajectory = plan(_problem(str(name)), str(method))
+    problem = _problem(str(name))
+    if REFERENCE[f"{case}/pairs_off"]:
+        problem = dataclasses.replace(problem, self_collision=None)
+    trajectory = plan(problem, str(method))
     assert (trajectory.status, trajectory.reason) == (status, reason)
     steps, reached = REFERENCE[f"{case}/ints"]
     assert (trajectory.steps, trajectory.waypoints_reached) == (steps, reached)

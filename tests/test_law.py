@@ -14,6 +14,7 @@ from sidestep.control.law import (
     escape_gain,
     initial_law_state,
     joint_velocity,
+    no_self_dampers,
     priority,
 )
 from sidestep.control.methods import METHODS, AvoidanceParams, Controller
@@ -419,6 +420,7 @@ def test_single_pair_closest_point_velocity(
         initial_law_state(len(q_arr)),
         np.zeros(len(q_arr)),
         NO_WAYPOINT,
+        no_self_dampers(len(q_arr)),
     )
     assume(n_active == 1)
     assert not tip_in_zone
@@ -480,9 +482,10 @@ def test_literal_gain_scales_the_avoidance_term_by_one_over_k(
     )
     axis = initial_law_state(len(q))
     none = np.zeros(len(q))
-    derived = joint_velocity(arr, q, xd, spheres, base, axis, none, NO_WAYPOINT)
+    no_self = no_self_dampers(len(q))
+    derived = joint_velocity(arr, q, xd, spheres, base, axis, none, NO_WAYPOINT, no_self)
     literal = joint_velocity(
-        arr, q, xd, spheres, base._replace(literal_gain=True), axis, none, NO_WAYPOINT
+        arr, q, xd, spheres, base._replace(literal_gain=True), axis, none, NO_WAYPOINT, no_self
     )
     assume(derived[4] >= 1)
     assert derived[3] == literal[3] and derived[4] == literal[4]

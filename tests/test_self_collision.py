@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -13,8 +14,15 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from sidestep import load_scenario, plan
+from sidestep.control import methods
+from sidestep.control.law import DAMPER_MARGIN
+from sidestep.control.methods import Controller
+from sidestep.control.self_avoidance import self_avoidance
 from sidestep.geometry.capsule_distance import segment_segment
 from sidestep.planning.metrics import self_clearance
+from sidestep.planning.planner import plan_stepwise
+from sidestep.planning.problem import Problem
+from sidestep.planning.trajectory import Trajectory
 from sidestep.robots.models import iiwa14, panda
 from sidestep.robots.self_collision import _compute, self_collision
 from sidestep.scenario import Scenario
@@ -23,6 +31,8 @@ from test_robot_scenarios import PinocchioArm, coal_capsule, coal_self_clearance
 coal = pytest.importorskip("coal")
 
 SUBSAMPLES = 4
+#: A path that folds the Panda's hand onto its base (its description says how).
+FOLD = Path(__file__).parent / "data" / "panda-fold-to-base.yaml"
 
 coordinate = st.floats(-2.0, 2.0, allow_nan=False)
 point = st.tuples(coordinate, coordinate, coordinate).map(np.array)
@@ -117,10 +127,10 @@ def test_without_self_collision_the_spheres_fold_the_panda_into_itself(panda_sph
     assert self_clearance(on.problem, planned_off) < 0.0  # yet two capsules of the arm overlap
 
 
-def test_with_self_collision_no_two_capsules_meet_by_pinocchio_and_coal(panda_spheres) -> None:  # type: ignore[no-untyped-def]
-    _, _, on, trajectory = panda_spheres
-    assert trajectory.status == "reached", trajectory.reason
-    pairs = on.problem.self_collision
+def _coal_worst(problem: Problem, trajectory: Trajectory) -> float:
+    """The least clearance of the Panda's checked pairs over every recorded state and
+    `SUBSAMPLES` states between each two, by Pinocchio's placements and coal's distances."""
+    pairs = problem.self_collision
     assert pairs is not None
     arm = PinocchioArm("panda", None)
     worst = np.inf
@@ -128,8 +138,80 @@ def test_with_self_collision_no_two_capsules_meet_by_pinocchio_and_coal(panda_sp
         for f in np.linspace(0.0, 1.0, SUBSAMPLES + 1)[:-1]:
             q = (1 - f) * trajectory.q[k] + f * trajectory.q[k + 1]
             worst = min(worst, coal_self_clearance(arm, q, pairs))
+    return worst
+
+
+def test_with_self_collision_no_two_capsules_meet_by_pinocchio_and_coal(panda_spheres) -> None:  # type: ignore[no-untyped-def]
+    _, _, on, trajectory = panda_spheres
+    assert trajectory.status == "reached", trajectory.reason
+    worst = _coal_worst(on.problem, trajectory)
     assert worst > 0.0
     assert self_clearance(on.problem, trajectory) == pytest.approx(worst, abs=5e-3)
+
+
+def _without_damper_rows(*arguments: Any) -> tuple[float, int]:
+    """`self_avoidance` as it was before the pairs' damper rows: the escape velocity only."""
+    least, _ = self_avoidance(*arguments)
+    return least, 0
+
+
+@pytest.fixture(scope="module")
+def fold() -> tuple[Problem, Trajectory]:
+    problem = load_scenario(FOLD).problem
+    return problem, plan(problem, "gp-wadv")
+
+
+def test_the_fold_path_folds_the_hand_onto_the_base_without_the_damper_rows(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # the null-space escape alone (as before issue 12): the path pulls the hand onto the base
+    monkeypatch.setattr(methods, "self_avoidance", _without_damper_rows)
+    trajectory = plan_stepwise(load_scenario(FOLD).problem, "gp-wadv")
+    assert trajectory.status == "collision"
+    assert trajectory.reason.startswith("self-collision: panda_link7 and panda_link0")
+
+
+def test_the_damper_rows_stop_the_fold_short_of_contact_by_pinocchio_and_coal(fold) -> None:  # type: ignore[no-untyped-def]
+    problem, trajectory = fold
+    assert trajectory.status == "stalled", trajectory.reason  # a reported stop, not a collision
+    assert problem.self_collision is not None
+    stop = DAMPER_MARGIN * problem.self_collision.safety_margin  # where the dampers stop a gap
+    worst = _coal_worst(problem, trajectory)
+    assert worst > 0.5 * stop
+    assert self_clearance(problem, trajectory) == pytest.approx(worst, abs=5e-3)
+    # the step-by-step loop (the `Controller`) passes the kernel the same rows
+    assert plan_stepwise(problem, "gp-wadv").status == "stalled"
+
+
+def test_a_self_pair_s_gap_closes_no_faster_than_its_damper_allows(
+    fold, monkeypatch: pytest.MonkeyPatch
+) -> None:  # type: ignore[no-untyped-def]
+    problem, trajectory = fold
+    pairs = problem.self_collision
+    assert pairs is not None
+    arrays, n = problem.chain.arrays(), problem.chain.n_joints
+    v0 = problem.params.escape_speed
+    rows, floors = np.empty((len(pairs.pairs), n)), np.empty(len(pairs.pairs))
+
+    def dampers(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        gap, count = self_avoidance(arrays, q, pairs.fields, v0, np.zeros(n), rows, floors)
+        return gap, (rows[:count].copy(), floors[:count].copy())
+
+    gaps = [dampers(q)[0] for q in trajectory.q[: trajectory.steps]]
+    k = int(np.argmax(np.array(gaps) < 0.3 * pairs.safety_margin))  # well into the zone
+    q, target = trajectory.q[k], problem.path.points[-1]
+    aim = target - trajectory.tip[k]
+    command = problem.path.speed * aim / np.linalg.norm(aim)  # the path's pull on the tip
+    gradient, floor = dampers(q)[1]
+
+    def least_slack() -> float:
+        controller = Controller(problem.chain, problem.params, "gp-wadv", problem.path.dt, pairs)
+        qd = controller.evaluate(q, command, controller.spheres([]), target).qd
+        return float(np.min(gradient @ qd - floor))
+
+    assert least_slack() >= -1e-3 * v0  # soft rows: within a thousandth of v0
+    monkeypatch.setattr(methods, "self_avoidance", _without_damper_rows)
+    assert least_slack() < -0.1 * v0  # the escape alone lets the path close it fast
 
 
 def _urdf_scenario(tmp_path: Path, srdf: str | None) -> dict:  # type: ignore[type-arg]

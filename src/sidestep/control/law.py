@@ -229,6 +229,23 @@ def escape_gain(d: float, d_safe: float) -> float:
 
 
 @njit(cache=True)
+def damper_floor(distance: float, contact: float, edge: float, speed: float) -> float:
+    """The velocity damper's floor on a distance's rate (Faverjon & Tournassoud 1987): the
+    distance may shrink at most at speed (distance - d_s) / (edge - d_s), d_s = contact +
+    `DAMPER_MARGIN` (edge - contact) just outside contact, so d_s is approached ever more slowly
+    and never crossed; returns that least rate (< 0 while closing is allowed, > 0 inside d_s),
+    in the distance's unit per second (``speed`` is one too)."""
+    stop = contact + DAMPER_MARGIN * (edge - contact)
+    return -speed * (distance - stop) / (edge - stop)
+
+
+def no_self_dampers(n: int) -> tuple[FloatArray, FloatArray]:
+    """`joint_velocity`'s ``self_dampers`` with no row (self-collision off) for ``n`` joints:
+    shapes (0, n) and (0,)."""
+    return np.empty((0, n)), np.empty(0)
+
+
+@njit(cache=True)
 def full_priority_radius(spheres: SphereArrays, j: int, params: LawParams) -> float:
     """d_i of sphere j, raised to its radius when ``params.priority_by_contact``."""
     if params.priority_by_contact:
@@ -504,8 +521,7 @@ def _limit_rows(
         gradients[k, j] = sign[j] * scales[j]
         rows[k] = (sign[j] * scales[j]) * P[j]
         targets[k] = speed * (1.0 - delta[j] / band[j]) ** 2
-        stop = DAMPER_MARGIN * band[j]
-        floors[k] = -speed * (delta[j] - stop) / (band[j] - stop)
+        floors[k] = damper_floor(delta[j], 0.0, band[j], speed)
     return active[:count], rows, gradients, targets, floors
 
 
@@ -585,6 +601,7 @@ def _filter(
     scales: FloatArray,
     gradients: FloatArray,
     floors: FloatArray,
+    self_dampers: tuple[FloatArray, FloatArray],
     limited: IntArray,
     limit_gradients: FloatArray,
     limit_floors: FloatArray,
@@ -594,8 +611,10 @@ def _filter(
 ) -> tuple[FloatArray, int, int, float]:
     """Eq 20's velocity ``u`` (scaled coordinates, shape (n,)) through the safety filter
     (`sidestep.control.filter.safety_filter`): every active pair's velocity damper (rows
-    ``gradients``, shape (p, n), floors (p,)), every joint-limit damper (``limit_gradients``,
-    ``limit_floors``, for the joints ``limited``) and each joint's speed limit and position limits
+    ``gradients``, shape (p, n), floors (p,)), every self-collision pair's (``self_dampers``,
+    `joint_velocity`'s, in joint units: scaled here; none unless ``params.avoid``), every
+    joint-limit damper (``limit_gradients``, ``limit_floors``, for the joints ``limited``) and
+    each joint's speed limit and position limits
     within one period, solved together with the least change of u, a change of the tip's
     velocity weighted by ``params.tip_weight``; and, where the robot has acceleration limits,
     each joint within ``acceleration_limits * period`` of its last velocity: the box ``low``,
@@ -620,17 +639,23 @@ def _filter(
     """
     n = u.shape[0]
     p = gradients.shape[0]
+    self_gradients, self_floors = self_dampers
+    r = self_gradients.shape[0] if params.avoid else 0
     c = limit_gradients.shape[0]
-    G = np.empty((p + c, n))
+    G = np.empty((p + r + c, n))
     G[:p] = gradients
-    G[p:] = limit_gradients
-    h = np.empty(p + c)
+    h = np.empty(p + r + c)
     h[:p] = floors
-    h[p:] = limit_floors
-    softness = (FILTER_SOFTNESS * params.eps_a) ** 2
-    delta = np.full(p + c, softness)
+    for k in range(r):  # a self pair's row in the scaled coordinates u, as the pairs' rows
+        for i in range(n):
+            G[p + k, i] = self_gradients[k, i] * scales[i]
+        h[p + k] = self_floors[k]
+    G[p + r :] = limit_gradients
+    h[p + r :] = limit_floors
+    softness = (FILTER_SOFTNESS * params.eps_a) ** 2  # the self pairs' rows are as soft
+    delta = np.full(p + r + c, softness)
     for k in range(c):
-        delta[p + k] = (FILTER_SOFTNESS * LIMIT_DAMPING * scales[limited[k]]) ** 2
+        delta[p + r + k] = (FILTER_SOFTNESS * LIMIT_DAMPING * scales[limited[k]]) ** 2
     lo = low / scales
     hi = high / scales
     tolerance = FILTER_TOLERANCE * params.escape_speed
@@ -638,7 +663,7 @@ def _filter(
         u, J, params.tip_weight, G, h, delta, lo, hi, params.filter_sweeps, tolerance
     )
     joint, kind, scale = _binding_limit(
-        chain, u, filtered, J, scales, mu[p:], bound_mu, limited, by_accel
+        chain, u, filtered, J, scales, mu[p + r :], bound_mu, limited, by_accel
     )
     return filtered, joint, kind, scale
 
@@ -996,10 +1021,9 @@ def _pair_rows(
         for i in range(n):
             gradients[k, i] *= scales[i]
         d_safe = spheres.safety_radii[j] + chain.body_radii[b]
-        d_stop = spheres.radii[j] + chain.body_radii[b]
-        d_stop += DAMPER_MARGIN * (d_safe - d_stop)
+        contact = spheres.radii[j] + chain.body_radii[b]
         approach = _dot(n0, spheres.velocities[j])  # > 0: the sphere closes in
-        floors[k] = approach - params.escape_speed * (pairs.d[k] - d_stop) / (d_safe - d_stop)
+        floors[k] = approach + damper_floor(pairs.d[k], contact, d_safe, params.escape_speed)
         targets[k] = escape_gain(pairs.d[k], d_safe) * params.escape_speed
         if params.feedforward:
             targets[k] += max(0.0, approach)
@@ -1125,12 +1149,13 @@ def _safeguards(
     distances: FloatArray,
     gradients: FloatArray,
     floors: FloatArray,
+    self_dampers: tuple[FloatArray, FloatArray],
     limited: IntArray,
     limit_gradients: FloatArray,
     limit_floors: FloatArray,
 ) -> tuple[FloatArray, float, int, int]:
     """From the law's velocity ``qd`` (n,, in its metric) to the joint velocity commanded: the
-    safety filter (every pair's and limit's damper and the joint box solved together,
+    safety filter (every pair's, self pair's and limit's damper and the joint box solved together,
     `_filter`), back to joint units, the one-period check on the true kinematics
     (`_damped_step`, with the capsules' segments (k, 3) and their distances (k, s) to the
     spheres) and the speed and position limits' scaling (`limit_step`). Returns the velocity,
@@ -1148,6 +1173,7 @@ def _safeguards(
             scales,
             gradients,
             floors,
+            self_dampers,
             limited,
             limit_gradients,
             limit_floors,
@@ -1167,7 +1193,7 @@ def _safeguards(
     return qd, limit_scale, limiting_joint, limit_kind
 
 
-# long: its docstring is the kernel's contract (8 arguments, 9 results); the body is the phases
+# long: its docstring is the kernel's contract (9 arguments, 9 results); the body is the phases
 @njit(cache=True)
 def joint_velocity(
     chain: ChainArrays,
@@ -1178,6 +1204,7 @@ def joint_velocity(
     law_state: FloatArray,
     bias: FloatArray,
     waypoint: FloatArray,
+    self_dampers: tuple[FloatArray, FloatArray],
 ) -> tuple[FloatArray, FloatArray, IntArray, float, int, bool, float, int, int]:
     """Joint velocity for one control cycle.
 
@@ -1198,6 +1225,12 @@ def joint_velocity(
             recovery from a stall, `sidestep.planning.recovery`).
         waypoint: the waypoint the tip is going to, shape (3,) (NaN if none): no safety zone
             holds the tip off it (`_deviate_tip`).
+        self_dampers: the self-collision pairs inside their zones as velocity dampers for the
+            safety filter (`sidestep.control.self_avoidance`): each pair's gap gradient in joint
+            units, shape (r, n) (length per rad or per length), and its damper's floor on the
+            gap's rate, shape (r,) (length/s; `damper_floor`); `no_self_dampers` for none.
+            Soft rows like the obstacle pairs'; used only where the method avoids
+            (``params.avoid``) and filters (``params.filter_sweeps`` > 0).
 
     Returns:
         qd: joint velocity, shape (n,) (rad/s or length/s).
@@ -1255,6 +1288,7 @@ def joint_velocity(
         pairs.distances,
         gradients,
         floors,
+        self_dampers,
         limited,
         limit_gradients,
         limit_floors,
@@ -1283,6 +1317,7 @@ def joint_velocity_from_tuples(
     law_state: FloatArray,
     bias: FloatArray,
     waypoint: FloatArray,
+    self_dampers: tuple[FloatArray, FloatArray],
 ) -> tuple[FloatArray, FloatArray, IntArray, float, int, bool, float, int, int]:
     """`joint_velocity` with its three named tuples passed as plain tuples (the same fields in
     the same order), for callers in Python: numba types plain tuples in its fast dispatch path
@@ -1296,4 +1331,5 @@ def joint_velocity_from_tuples(
         law_state,
         bias,
         waypoint,
+        self_dampers,
     )

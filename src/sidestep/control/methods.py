@@ -492,7 +492,9 @@ class Controller:
             ``params.lookahead_steps`` it sets how far ahead moving spheres are anticipated.
         self_collision: the arm's capsule pairs to keep apart
             (`sidestep.robots.self_collision.self_collision`; their escape velocity is added
-            through the null space, `sidestep.control.self_avoidance`); None: none.
+            through the null space and, where the method filters, each pair inside its zone
+            is a velocity damper of the safety filter, `sidestep.control.self_avoidance`);
+            None: none.
     """
 
     def __init__(
@@ -523,6 +525,9 @@ class Controller:
         self._law_state = initial_law_state(chain.n_joints)
         self._no_bias = np.zeros(chain.n_joints)
         self._self_fields = None if self_collision is None else self_collision.fields
+        n_pairs = 0 if self_collision is None else len(self_collision.pairs)
+        # the pairs' damper rows and floors, written each cycle (`self_avoidance`)
+        self._self_rows = (np.empty((n_pairs, chain.n_joints)), np.empty(n_pairs))
         # each capsule's nearest point of each cloud at the last cycle: where the grid's query
         # starts (any point will do: a new cloud's rows are as good a start as any)
         self._cloud_hints = np.full((len(chain.collision.radii) + 1, 0), -1, dtype=np.int64)
@@ -616,7 +621,7 @@ class Controller:
         rest at the first call (`reset` forgets both).
         """
         q, xd_ee, arrays, point = self._checked(q, xd_ee, spheres, waypoint)
-        bias = self._bias(q, posture, posture_gain)
+        bias, self_dampers = self._bias(q, posture, posture_gain)
         s = spheres.centers.shape[0]
         arrays, owner = self._with_proxies(q, arrays, shapes, clouds)
         out = joint_velocity_from_tuples(
@@ -628,6 +633,7 @@ class Controller:
             self._law_state,
             bias,
             point,
+            self_dampers,
         )
         qd, clearance, closest, total_priority, n_active, tip_in_zone, scale, joint, kind = out
         if owner is not None:
@@ -679,17 +685,24 @@ class Controller:
             raise ControllerInputError(f"{PROBLEMS[code]} ({item} {where})")
         return q, xd_ee, arrays, point
 
-    def _bias(self, q: FloatArray, posture: FloatArray | None, gain: float) -> FloatArray:
+    def _bias(
+        self, q: FloatArray, posture: FloatArray | None, gain: float
+    ) -> tuple[FloatArray, tuple[FloatArray, FloatArray]]:
         """The kernel's secondary velocity, shape (n,): the pull toward ``posture``
         (`_posture_bias`; none for None) plus the self-collision pairs' escape velocity at q
-        (`sidestep.control.self_avoidance`)."""
+        (`sidestep.control.self_avoidance`); and the kernel's ``self_dampers``, the pairs inside
+        their zones as damper rows (r, n) and floors (r,) (none without pairs)."""
         bias = self._no_bias
         if posture is not None:
             bias = self._posture_bias(q, posture, gain)
+        rows, floors = self._self_rows
+        count = 0
         if self._self_fields is not None and len(self._self_fields[0]):
             bias = bias.copy()
-            self_avoidance(self._arrays, q, self._self_fields, self._law.escape_speed, bias)
-        return bias
+            _, count = self_avoidance(
+                self._arrays, q, self._self_fields, self._law.escape_speed, bias, rows, floors
+            )
+        return bias, (rows[:count], floors[:count])
 
     def _with_proxies(
         self,

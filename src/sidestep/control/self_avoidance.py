@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.control.law import escape_gain, priority
+from sidestep.control.law import damper_floor, escape_gain, priority
 from sidestep.geometry.capsule_distance import segment_segment
 from sidestep.geometry.self_pairs import SelfFields, all_radii, placed_segments
 from sidestep.robots.chain import ChainArrays, FloatArray
@@ -47,12 +47,19 @@ def self_avoidance(
     self_fields: SelfFields,
     escape_speed: float,
     out: FloatArray,
-) -> float:
+    rows: FloatArray,
+    floors: FloatArray,
+) -> tuple[float, int]:
     """Add the pairs' escape velocity at q (see the module docstring) to ``out`` (shape (n,),
-    joint units per second) and return the least clearance of all pairs (inf with none)."""
+    joint units per second) and write each pair inside its zone as a velocity damper for the
+    safety filter: its gap gradient in row ``rows[r]`` (``rows`` shape (P, n), length per joint
+    unit) and its floor in ``floors[r]`` (shape (P,), length/s; `damper_floor` over the gap,
+    contact at 0, edge at the safety margin), r = 0, 1, ... Returns the least clearance of all
+    pairs (inf with none) and how many rows were written (`joint_velocity` takes
+    ``(rows[:count], floors[:count])`` as its ``self_dampers``)."""
     pairs, base_starts, base_ends, base_radii, margin, full_margin, size = self_fields
     if pairs.shape[0] == 0:
-        return np.inf
+        return np.inf, 0
     rotations, origins, axes = joint_poses(chain, q)
     starts, ends = placed_segments(chain, rotations, origins, base_starts, base_ends)
     radii = all_radii(chain, base_radii)
@@ -61,10 +68,10 @@ def self_avoidance(
     on_a = np.empty(3)
     on_b = np.empty(3)
     normal = np.empty(3)
-    row_a = np.empty(n)
     row_b = np.empty(n)
     eps = RELATIVE_DAMPING * size
     least = np.inf
+    count = 0
     for k in range(pairs.shape[0]):
         a, b = pairs[k, 0], pairs[k, 1]
         d = segment_segment(starts[a], ends[a], starts[b], ends[b], on_a, on_b)
@@ -77,14 +84,17 @@ def self_avoidance(
             normal[r] = (on_a[r] - on_b[r]) / d
         link_a = chain.body_links[a] if a < k_chain else -1
         link_b = chain.body_links[b] if b < k_chain else -1
-        distance_gradient(chain.joint_types, origins, axes, link_a, on_a, normal, row_a)
+        gradient = rows[count]
+        distance_gradient(chain.joint_types, origins, axes, link_a, on_a, normal, gradient)
         distance_gradient(chain.joint_types, origins, axes, link_b, on_b, normal, row_b)
         norm_sq = 0.0
         for i in range(n):
-            row_a[i] -= row_b[i]
-            norm_sq += row_a[i] * row_a[i]
+            gradient[i] -= row_b[i]
+            norm_sq += gradient[i] * gradient[i]
+        floors[count] = damper_floor(gap, 0.0, margin, escape_speed)
+        count += 1
         speed = escape_gain(max(d, 1e-3 * margin + both), margin + both) * escape_speed
         speed *= priority(gap, full_margin, margin)
         for i in range(n):
-            out[i] += speed * row_a[i] / (norm_sq + eps * eps)
-    return least
+            out[i] += speed * gradient[i] / (norm_sq + eps * eps)
+    return least, count

@@ -536,15 +536,26 @@ def _self_bias(
     self_fields: SelfFields,
     law: LawParams,
     bias: FloatArray,
-) -> tuple[FloatArray, float]:
+    dampers: tuple[FloatArray, FloatArray],
+) -> tuple[FloatArray, float, tuple[FloatArray, FloatArray]]:
     """``bias`` plus the self-collision pairs' escape velocity at q
-    (`sidestep.control.self_avoidance`), and the pairs' least clearance; ``bias`` itself and
-    inf without pairs."""
+    (`sidestep.control.self_avoidance`), the pairs' least clearance, and their velocity dampers
+    written into ``dampers`` (rows (P, n) and floors (P,), P pairs) and cut to the pairs inside
+    their zones (the law's ``self_dampers``); ``bias`` itself, inf and no rows without pairs."""
+    rows, floors = dampers
     if self_fields[0].shape[0] == 0:
-        return bias, np.inf
+        return bias, np.inf, (rows[:0], floors[:0])
     out = bias.copy()
-    least = self_avoidance(chain, q, self_fields, law.escape_speed, out)
-    return out, least
+    least, count = self_avoidance(chain, q, self_fields, law.escape_speed, out, rows, floors)
+    return out, least, (rows[:count], floors[:count])
+
+
+@njit(cache=True, inline="always")
+def _damper_room(self_fields: SelfFields, n: int) -> tuple[FloatArray, FloatArray]:
+    """Room for every self-collision pair's damper row, shape (P, n), and floor, (P,), which
+    `_self_bias` writes each step."""
+    count = self_fields[0].shape[0]
+    return np.empty((count, n)), np.empty(count)
 
 
 @njit(cache=True, inline="always")
@@ -643,6 +654,7 @@ def _steps(
     safety_radii, motion_ends = obstacles.safety_radii, obstacles.motion_ends
     dt, progress = path[4], 0.25 * path[2]  # the least progress that counts: a quarter step
     waypoint = np.zeros(3)
+    self_rows = _damper_room(self_fields, q.shape[0])
     target, row, status, step = state[TARGET], state[ROWS], RUNNING, state[STEP]
     while step < stop:
         t = step * dt
@@ -653,9 +665,9 @@ def _steps(
         live, cloud_floor = 0, np.inf
         if obstacles.has_proxies:
             moving, live, cloud_floor = _proxies_at(chain, obstacles, q, t, moving)
-        step_bias, self_clearance = _self_bias(chain, q, self_fields, law, bias)
+        step_bias, self_clearance, dampers = _self_bias(chain, q, self_fields, law, bias, self_rows)
         spheres = _law_spheres(slots, slot_radii, s + live)
-        out = joint_velocity(chain, q, xd, spheres, law, law_state, step_bias, waypoint)
+        out = joint_velocity(chain, q, xd, spheres, law, law_state, step_bias, waypoint, dampers)
         owner_of_proxies(out[2], s, owner)
         _record(records, row, t, q, tip, rotation, out, aim)
         row += 1
@@ -680,7 +692,9 @@ def _steps(
                 live = _proxies_at(chain, obstacles, q_hit, t_hit, hold)[1]
             xd[:] = 0.0  # no tip command there
             spheres = _law_spheres(slots, slot_radii, s + live)
-            out = joint_velocity(chain, q_hit, xd, spheres, law, law_state, step_bias, waypoint)
+            out = joint_velocity(
+                chain, q_hit, xd, spheres, law, law_state, step_bias, waypoint, dampers
+            )
             owner_of_proxies(out[2], s, owner)
             _record(records, row, t_hit, q_hit, tip, rotation, out, aim)
             row += 1
@@ -716,7 +730,8 @@ def run_steps(
 
     A step (`_steps`; METHOD.md section 6, paper Remark 1): the tip's command along the path
     (`_command`), the obstacles at the step's time (and the proxies, `_proxies_at`), the law
-    (`joint_velocity`, with the self-collision pairs' escape in its bias, `_self_bias`), the
+    (`joint_velocity`, with the self-collision pairs' escape in its bias and their dampers,
+    `_self_bias`), the
     row recorded, how the step ends (`step_outcome`), then q integrated and the step swept for
     a contact (`_first_contact`). The named tuples come as plain tuples of their
     fields (numba's dispatch types those fast).

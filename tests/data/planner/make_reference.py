@@ -10,11 +10,17 @@ the first contact, and paper-literal on sliding-two-holes-r100 ends in a collisi
 Re-recorded on 2026-12-18 (on an AMD EPYC) after the law's changes of issues 10 and 13: the
 one-period check within the joints' box and keeping the full step against moving spheres, a^+
 damped relative to |J_d|, the fold out of a stretched start.
+Re-recorded on 2026-12-22 (an Intel Xeon) at c7d2198, before the self-collision pairs got damper
+rows in the safety filter (issue 12), with four robot plans added: three with their
+self-collision pairs off, as the comparison suites plan (where those rows must change nothing),
+and the iiwa's with them on (no pair comes inside its zone there, so no row either); all four end
+before any stall (`plan` would recover from one, this loop does not).
 Re-run after a change of the law or the sweep: ``python tests/data/planner/make_reference.py``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +40,18 @@ CASES = [
     ("robustness/fast-obstacle", "pinv"),
     ("paper/sliding-two-holes-r100", "paper-literal"),
     ("paper/multiple", "mk85"),
+    ("robots/panda-table-shelf", "gp-wadv"),
+    ("robots/panda-spheres", "pinv"),
+    ("robots/panda-rail-cluster", "gp-wadv"),
+    ("robots/iiwa-rail-hole", "gp-wadv"),
 ]
+#: The cases planned with the scenario's self-collision pairs left out (``Problem.self_collision``
+#: None, stored as ``k/pairs_off``); the rest as their files say.
+PAIRS_OFF = {
+    ("robots/panda-table-shelf", "gp-wadv"),
+    ("robots/panda-spheres", "pinv"),
+    ("robots/panda-rail-cluster", "gp-wadv"),
+}
 FIELDS = (
     "t",
     "q",
@@ -52,8 +69,12 @@ FIELDS = (
 def main() -> None:
     out = {}
     for k, (name, method) in enumerate(CASES):
-        trajectory = plan_stepwise(load_scenario(name).problem, method)
+        problem = load_scenario(name).problem
+        if (name, method) in PAIRS_OFF:
+            problem = dataclasses.replace(problem, self_collision=None)
+        trajectory = plan_stepwise(problem, method)
         out[f"{k}/case"] = np.array([name, method, trajectory.status, trajectory.reason])
+        out[f"{k}/pairs_off"] = np.array((name, method) in PAIRS_OFF)
         out[f"{k}/ints"] = np.array([trajectory.steps, trajectory.waypoints_reached])
         for field in FIELDS:
             out[f"{k}/{field}"] = getattr(trajectory, field)
