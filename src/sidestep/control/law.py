@@ -33,7 +33,8 @@ with P = I - J^+ J, and
 * ``blend_primary``: the primary command is slowed by (1 - Lambda) (eq 20); without it the path
   keeps its full speed and avoidance only acts in the null space;
 * ``lookahead``: zones of moving spheres are centred one look-ahead time ahead (section 5.3);
-* ``filter_sweeps``: the safety filter (`_filter`): every pair's velocity damper, the joints'
+* ``filter_sweeps``: the safety filter (`_filter`): every pair's velocity damper, the
+  self-collision pairs' (``self_dampers``, `sidestep.control.self_avoidance`), the joints'
   limit dampers and their speed and position limits solved together, with the least change of
   the velocity (a change of the tip's dearer than one in the null space); ``discrete_damper``
   makes the dampers' bound hold over the whole period, not only at its start;

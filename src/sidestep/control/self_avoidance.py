@@ -1,4 +1,5 @@
-"""Self-collision avoidance as a secondary null-space velocity (docs/self-collision.md).
+"""Self-collision avoidance: a secondary null-space velocity and a damper row per pair
+(docs/self-collision.md).
 
 For every checked pair (`sidestep.robots.self_collision`) inside its safety zone, gap
 g < m (surface to surface), the joint velocity that opens the gap at the law's escape speed
@@ -12,16 +13,22 @@ x_a, x_b the closest points of the two segments, eps = `RELATIVE_DAMPING` of the
 (`Chain.reach`, per radian), summed over the pairs. The law
 (`sidestep.control.law.joint_velocity`) takes it as its ``bias``: its null-space part is added
 before the safety filter, so it never moves the tip and never works against an obstacle's damper
-or a joint limit (nor does the filter hold a damper row for a pair: the sweep between steps is
-what proves a step free of self-collision).
+or a joint limit.
+
+The same pass writes each such pair as a velocity damper row for the safety filter (the law's
+``self_dampers``): grad g and the floor -v0 (g - g_s) / (m - g_s) on its rate, g_s =
+`sidestep.control.law.DAMPER_MARGIN` m (`sidestep.control.law.damper_floor`), the damper of the
+obstacle pairs. Where the path itself folds the arm, so that the null space cannot keep a gap
+open, the filter slows the path or turns the tip off it, and the arm stops short of contact
+rather than fold into itself; the sweep between steps still proves every step free.
 
 Why not proxy spheres, as boxes, planes and clouds reach the law (`sidestep.geometry.proxies`):
 the law sees every sphere from every capsule, so a point standing for capsule b is also seen by
 b and by the links between a and b. Measured on ``robots/panda-spheres`` with the middle of the
 gap as the proxy (each side seeing g / 2, half zones): the wrist's capsules, adjacent to both
 links of the start's closest pair, lie over that middle, the law reads them as inside an
-obstacle, and the arm froze at the start (stalled, 200 steps). A pair row that only its own two
-capsules see needs a mask in the law.
+obstacle, and the arm froze at the start (stalled, 200 steps). The damper row above is seen by
+its own two capsules only.
 """
 
 from __future__ import annotations

@@ -10,11 +10,12 @@ the first contact, and paper-literal on sliding-two-holes-r100 ends in a collisi
 Re-recorded on 2026-12-18 (on an AMD EPYC) after the law's changes of issues 10 and 13: the
 one-period check within the joints' box and keeping the full step against moving spheres, a^+
 damped relative to |J_d|, the fold out of a stretched start.
-Re-recorded on 2026-12-22 (an Intel Xeon) at c7d2198, before the self-collision pairs got damper
-rows in the safety filter (issue 12), with four robot plans added: three with their
-self-collision pairs off, as the comparison suites plan (where those rows must change nothing),
-and the iiwa's with them on (no pair comes inside its zone there, so no row either); all four end
-before any stall (`plan` would recover from one, this loop does not).
+Re-recorded on 2026-12-22 at c7d2198 (an AMD EPYC again: the eleven plans above came out bit for
+bit), before the self-collision pairs got damper rows in the safety filter (issue 12), with four
+robot plans added: three with their self-collision pairs off, as the comparison suites plan
+(where those rows must change nothing), and the iiwa's with them on (no pair comes inside its
+zone there, so no row either); all four end before any stall (`plan` would recover from one,
+this loop does not).
 Re-run after a change of the law or the sweep: ``python tests/data/planner/make_reference.py``.
 """
 
