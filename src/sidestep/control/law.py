@@ -615,11 +615,11 @@ def _filter(
     ``gradients``, shape (p, n), floors (p,)), every self-collision pair's (``self_dampers``,
     `joint_velocity`'s, in joint units: scaled here; none unless ``params.avoid``), every
     joint-limit damper (``limit_gradients``, ``limit_floors``, for the joints ``limited``) and
-    each joint's speed limit and position limits
-    within one period, solved together with the least change of u, a change of the tip's
-    velocity weighted by ``params.tip_weight``; and, where the robot has acceleration limits,
-    each joint within ``acceleration_limits * period`` of its last velocity: the box ``low``,
-    ``high`` (shape (n,), rad/s or length/s) and ``by_accel`` of `joint_box`. Those bounds are
+    each joint's speed limit and position limits within one period, solved together with the
+    least change of u, a change of the tip's velocity weighted by ``params.tip_weight``; and,
+    where the robot has acceleration limits, each joint within ``acceleration_limits * period``
+    of its last velocity: the box ``low``, ``high`` (shape (n,), rad/s or length/s) and
+    ``by_accel`` of `joint_box`. Those bounds are
     hard and the dampers soft: a sphere that would need more than the arm can do is met as well
     as the arm can (measured: one more collision with a moving sphere in 300 Panda scenarios,
     none with a static one).
