@@ -731,10 +731,9 @@ def run_steps(
     A step (`_steps`; METHOD.md section 6, paper Remark 1): the tip's command along the path
     (`_command`), the obstacles at the step's time (and the proxies, `_proxies_at`), the law
     (`joint_velocity`, with the self-collision pairs' escape in its bias and their dampers,
-    `_self_bias`), the
-    row recorded, how the step ends (`step_outcome`), then q integrated and the step swept for
-    a contact (`_first_contact`). The named tuples come as plain tuples of their
-    fields (numba's dispatch types those fast).
+    `_self_bias`), the row recorded, how the step ends (`step_outcome`), then q integrated and
+    the step swept for a contact (`_first_contact`). The named tuples come as plain tuples of
+    their fields (numba's dispatch types those fast).
 
     Args:
         chain_fields: `ChainArrays` of a position task (its m rows) or of the full pose
