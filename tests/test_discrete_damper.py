@@ -10,7 +10,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from conftest import reference_pair_distances, reference_segments
-from sidestep.control.law import DAMPER_MARGIN, SphereArrays
+from sidestep.control.law import DAMPER_MARGIN, DISCRETE_GIVE, STATIC_FLOOR, SphereArrays
 from sidestep.control.methods import AvoidanceParams, Controller
 from sidestep.planning.planner import plan
 from sidestep.robots import planar
@@ -51,7 +51,9 @@ def test_every_pair_keeps_the_discrete_bound_one_period_on(seed: int, k: int) ->
     h0, h1 = d0 - d_stop, d1 - d_stop
     active = d0 < 0.8
     allowed = np.where(h0 > 0, (1 - gamma) * h0, h0)
-    assert np.all(h1[active] >= allowed[active] - 1e-9)
+    # the check's give: a share of the band between d_s and the static floor
+    give = DISCRETE_GIVE * (1 - STATIC_FLOOR) * DAMPER_MARGIN * (0.8 - radius)
+    assert np.all(h1[active] >= allowed[active] - give - 1e-9)
     assert d1.min() > radius  # and so no contact at the end of the step
 
 

@@ -4,6 +4,7 @@ shapes refuse them; the scenario file's errors name their field."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 from pathlib import Path
@@ -47,6 +48,10 @@ def test_planar_box_pinv_collides_and_gp_wadv_passes() -> None:
 
 def test_stepwise_and_compiled_loops_agree_with_shapes() -> None:
     problem = load_scenario("paper/case1-box").problem
+    # the step-by-step loop does not recover from stalls (`sidestep.planning.recovery`)
+    problem = dataclasses.replace(
+        problem, params=dataclasses.replace(problem.params, recovery=False)
+    )
     compiled, stepwise = plan(problem, "gp-wadv"), plan_stepwise(problem, "gp-wadv")
     assert np.array_equal(compiled.q, stepwise.q)
     assert np.array_equal(compiled.closest_sphere, stepwise.closest_sphere)
