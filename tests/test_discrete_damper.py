@@ -61,8 +61,9 @@ def test_every_pair_keeps_the_discrete_bound_one_period_on(seed: int, k: int) ->
 @given(seed=st.integers(0, 2**32 - 1))
 def test_the_step_is_scaled_by_the_largest_admissible_factor(seed: int) -> None:
     """`_damped_step` returns the first of qd, qd / 2, ..., qd / 16, 0 whose middle and end states
-    keep the discrete bound (with half the decay at the middle) of every pair in its zone there or
-    at the start (checked here on independent distances), not merely an admissible one."""
+    keep the discrete bound (with half the decay at the middle, give or take `DISCRETE_GIVE`) of
+    every pair in its zone there or at the start (checked here on independent distances), not
+    merely an admissible one."""
     from sidestep.control.law import _damped_step
     from sidestep.robots.kinematics import body_segments, joint_poses
 
@@ -91,10 +92,12 @@ def test_the_step_is_scaled_by_the_largest_admissible_factor(seed: int) -> None:
     d_stop = radius + DAMPER_MARGIN * (0.8 - radius)
     gamma = min(1.0, PARAMS.escape_speed * PERIOD / (0.8 - d_stop))
     h0 = d0 - d_stop
+    # the check's give: a share of the band between d_s and the static floor
+    give = DISCRETE_GIVE * (1 - STATIC_FLOOR) * DAMPER_MARGIN * (0.8 - radius)
 
     def holds(scale: float) -> bool:
         for part in (0.5, 1.0):
-            allowed = np.where(h0 > 0, (1 - part * gamma) * h0, h0)
+            allowed = np.where(h0 > 0, (1 - part * gamma) * h0, h0) - give
             d1 = _distances(q + part * scale * PERIOD * qd, center)[:, 0]
             counted = (d0 < 0.8) | (d1 < 0.8)  # in the zone at the start or there
             if not np.all(d1[counted] - d_stop >= allowed[counted] - 1e-12):
