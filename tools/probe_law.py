@@ -9,7 +9,10 @@ row given way), the one-period check's trials (least slack, static sphere slack,
 sphere falls short) and the velocity it keeps, and the same QP solved by daqp (qpsolvers, from the
 ``test`` extra) to show whether the filter's answer is the QP's minimum. The law's state is
 rebuilt from the row (the last velocity; no circulation about zones), so a step where the tip
-goes round a zone is only approximate. It calls the law's private phases and follows them.
+goes round a zone is only approximate, and it passes no bias and no self-collision rows (as
+the comparison suites plan, self-collision off). It calls the law's private phases in
+`joint_velocity`'s order, and the filter's QP is rebuilt as `_filter` builds it: both have to
+follow those functions when they change.
 """
 
 from __future__ import annotations
@@ -71,7 +74,7 @@ def main(scenario: str, run_dir: str, k: int) -> None:
     limited, limit_rows, limit_floors = L._add_secondary(chain, q, J, P, params, np.zeros(n), u)
     print(f"Lambda {total:.3f}  u before the filter (scaled) {u}")
     low, high, by_accel = L.joint_box(chain, q, params, state[L.PREVIOUS_VELOCITY :])
-    no_self = (np.zeros((0, n)), np.zeros(0))
+    no_self = L.no_self_dampers(n)
     filtered = L._filter(
         chain, u.copy(), J, params, scales, G, floors, no_self, limited, limit_rows,
         limit_floors, low, high, by_accel,

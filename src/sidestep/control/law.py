@@ -238,13 +238,20 @@ def escape_gain(d: float, d_safe: float) -> float:
 
 
 @njit(cache=True)
+def damper_stop(contact: float, edge: float) -> float:
+    """The velocity damper's stopping distance d_s = contact + `DAMPER_MARGIN` (edge - contact),
+    just outside contact (edge: the zone's edge d_m), in the distances' unit."""
+    return contact + DAMPER_MARGIN * (edge - contact)
+
+
+@njit(cache=True)
 def damper_floor(distance: float, contact: float, edge: float, speed: float) -> float:
     """The velocity damper's floor on a distance's rate (Faverjon & Tournassoud 1987): the
-    distance may shrink at most at speed (distance - d_s) / (edge - d_s), d_s = contact +
-    `DAMPER_MARGIN` (edge - contact) just outside contact, so d_s is approached ever more slowly
-    and never crossed; returns that least rate (< 0 while closing is allowed, > 0 inside d_s),
-    in the distance's unit per second (``speed`` is one too)."""
-    stop = contact + DAMPER_MARGIN * (edge - contact)
+    distance may shrink at most at speed (distance - d_s) / (edge - d_s), d_s = `damper_stop`,
+    so d_s is approached ever more slowly and never crossed; returns that least rate (< 0 while
+    closing is allowed, > 0 inside d_s), in the distance's unit per second (``speed`` is one
+    too)."""
+    stop = damper_stop(contact, edge)
     return -speed * (distance - stop) / (edge - stop)
 
 
@@ -627,10 +634,9 @@ def _filter(
     least change of u, a change of the tip's velocity weighted by ``params.tip_weight``; and,
     where the robot has acceleration limits, each joint within ``acceleration_limits * period``
     of its last velocity: the box ``low``, ``high`` (shape (n,), rad/s or length/s) and
-    ``by_accel`` of `joint_box`. Those bounds are
-    hard and the dampers soft: a sphere that would need more than the arm can do is met as well
-    as the arm can (measured: one more collision with a moving sphere in 300 Panda scenarios,
-    none with a static one).
+    ``by_accel`` of `joint_box`. Those bounds are hard and the dampers soft: a sphere that would
+    need more than the arm can do is met as well as the arm can (measured: one more collision
+    with a moving sphere in 300 Panda scenarios, none with a static one).
 
     The velocity damper (Faverjon & Tournassoud 1987) lets a pair's distance shrink at most at
     v0 (d - d_s) / (d_m - d_s), d_s just outside contact (`DAMPER_MARGIN`), so d_s is approached
@@ -841,7 +847,7 @@ def _damper_bands(
         for j in range(n_spheres):
             d_safe[b, j] = spheres.safety_radii[j] + chain.body_radii[b]
             contact = spheres.radii[j] + chain.body_radii[b]
-            d_stop[b, j] = contact + DAMPER_MARGIN * (d_safe[b, j] - contact)
+            d_stop[b, j] = damper_stop(contact, d_safe[b, j])
             d_hard[b, j] = contact + STATIC_FLOOR * DAMPER_MARGIN * (d_safe[b, j] - contact)
             give[b, j] = DISCRETE_GIVE * (d_stop[b, j] - d_hard[b, j])
             d = distances[b, j]
