@@ -13,7 +13,9 @@ import numpy as np
 import pytest
 
 from sidestep import Scenario, builtin_scenarios, load_scenario, plan
+from sidestep.control.methods import AvoidanceParams
 from sidestep.planning.trajectory import Trajectory
+from sidestep.scenario import AvoidanceSpec, _check_avoidance_spec
 
 PAPER = [
     "paper/case1",
@@ -184,3 +186,26 @@ def test_static_obstacle_by_the_goal_never_collides() -> None:
     assert trajectory.min_clearance.min() > 0
     undamped = replace(problem, params=replace(problem.params, damper=False))
     assert plan(undamped).status == "collision"
+
+
+def test_avoidance_spec_mirrors_avoidance_params() -> None:
+    """The file's ``avoidance:`` block builds `AvoidanceParams` field by field, and a spec whose
+    fields or defaults drift from the dataclass's is refused (checked on import)."""
+    spec = AvoidanceSpec(
+        safety_radius=1.5, full_priority_radius=1.0, escape_speed=0.5, joint_weights=[1.0, 2.0]
+    )
+    assert spec.params() == AvoidanceParams(1.5, 1.0, 0.5, joint_weights=(1.0, 2.0))
+    assert AvoidanceSpec(
+        safety_radius=1.5, full_priority_radius=1.0, escape_speed=0.5
+    ).params() == (AvoidanceParams(1.5, 1.0, 0.5))
+
+    class Drifted(AvoidanceSpec):
+        damping: float = 0.5
+
+    class Extended(AvoidanceSpec):
+        unknown_switch: bool = True
+
+    with pytest.raises(TypeError, match=r"Drifted\.damping's default"):
+        _check_avoidance_spec(Drifted)
+    with pytest.raises(TypeError, match="Extended's fields"):
+        _check_avoidance_spec(Extended)

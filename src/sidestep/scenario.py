@@ -7,6 +7,7 @@ indices: ``obstacles[1].radius``) and what is wrong.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import re
 from importlib import resources
@@ -357,18 +358,21 @@ ObstacleSpec = Annotated[
 
 
 class AvoidanceSpec(_Strict):
-    """Scenario-wide method parameters (METHOD.md sections 4 and 9)."""
+    """Scenario-wide method parameters (METHOD.md sections 4 and 9): every `AvoidanceParams`
+    field under its own name and with its default, bounded for a file, and the obstacles' default
+    margins (``safety_margin``, ``full_priority_margin``). `_check_avoidance_spec` checks, on
+    import, that the two keep the same names and defaults; `params` builds the dataclass."""
 
     safety_radius: Positive
     full_priority_radius: NonNegative
     escape_speed: Positive
-    nullspace_gain: Positive = 6.0
-    nullspace_form: NullspaceForm = "derived"
+    nullspace_gain: Positive = AvoidanceParams.nullspace_gain
+    nullspace_form: NullspaceForm = AvoidanceParams.nullspace_form
     damping: Positive = AvoidanceParams.damping
-    feedforward: bool = True
-    tip_deviation: bool = True
+    feedforward: bool = AvoidanceParams.feedforward
+    tip_deviation: bool = AvoidanceParams.tip_deviation
     lookahead_steps: NonNegative = AvoidanceParams.lookahead_steps
-    damper: bool = True
+    damper: bool = AvoidanceParams.damper
     limit_band: Annotated[float, Field(ge=0.0, lt=0.5)] = AvoidanceParams.limit_band
     limit_time: Positive = AvoidanceParams.limit_time
     directional_blend: bool = AvoidanceParams.directional_blend
@@ -386,6 +390,41 @@ class AvoidanceSpec(_Strict):
         if self.full_priority_radius >= self.safety_radius:
             raise ValueError("full_priority_radius must be smaller than safety_radius")
         return self
+
+    def params(self) -> AvoidanceParams:
+        """The method parameters: each `AvoidanceParams` field's value from this spec's field of
+        the same name (``joint_weights`` as a tuple)."""
+        values = {
+            field.name: getattr(self, field.name) for field in dataclasses.fields(AvoidanceParams)
+        }
+        if self.joint_weights is not None:
+            values["joint_weights"] = tuple(self.joint_weights)
+        return AvoidanceParams(**values)
+
+
+#: `AvoidanceSpec` fields that are not `AvoidanceParams` fields: the obstacles' default margins.
+_MARGIN_FIELDS = ("safety_margin", "full_priority_margin")
+
+
+def _check_avoidance_spec(spec: type[BaseModel]) -> None:
+    """Raise TypeError unless ``spec`` (`AvoidanceSpec`, checked on import) has exactly
+    `AvoidanceParams`' fields in its order (plus `_MARGIN_FIELDS`), each with the dataclass's
+    default, and required where the dataclass's is."""
+    fields = {name: f for name, f in spec.model_fields.items() if name not in _MARGIN_FIELDS}
+    params = {f.name: f for f in dataclasses.fields(AvoidanceParams)}
+    if list(fields) != list(params):
+        raise TypeError(
+            f"{spec.__name__}'s fields {list(fields)} are not AvoidanceParams' {list(params)}"
+        )
+    for name, param in params.items():
+        required = param.default is dataclasses.MISSING
+        if fields[name].is_required() != required or (
+            not required and fields[name].default != param.default
+        ):
+            raise TypeError(f"{spec.__name__}.{name}'s default is not AvoidanceParams'")
+
+
+_check_avoidance_spec(AvoidanceSpec)
 
 
 class ScenarioSpec(_Strict):
@@ -756,25 +795,7 @@ class Scenario:
         self._check_self_start(chain, q0, pairs)
         self._check_waypoints(chain, waypoints, obstacles, fields)
         a = spec.avoidance
-        params = AvoidanceParams(
-            safety_radius=a.safety_radius,
-            full_priority_radius=a.full_priority_radius,
-            escape_speed=a.escape_speed,
-            nullspace_gain=a.nullspace_gain,
-            nullspace_form=a.nullspace_form,
-            damping=a.damping,
-            feedforward=a.feedforward,
-            tip_deviation=a.tip_deviation,
-            lookahead_steps=a.lookahead_steps,
-            damper=a.damper,
-            limit_band=a.limit_band,
-            limit_time=a.limit_time,
-            directional_blend=a.directional_blend,
-            joint_weights=None if a.joint_weights is None else tuple(a.joint_weights),
-            recovery=a.recovery,
-            acceleration_limits=a.acceleration_limits,
-            global_samples=a.global_samples,
-        )
+        params = a.params()
         if a.joint_weights is not None and len(a.joint_weights) != chain.n_joints:
             raise ScenarioError(
                 src,
