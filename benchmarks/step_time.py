@@ -53,11 +53,11 @@ from _common import (
     machine_info,
     measure_in_turns,
 )
+from sidestep.arrays import FloatArray
 from sidestep.control import law
 from sidestep.control.law import joint_velocity, no_self_dampers
 from sidestep.control.methods import AvoidanceParams, Controller, VelocityCommand
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere, SphereArrays
-from sidestep.robots.chain import FloatArray
 from sidestep.robots.kinematics import joint_frames
 from sidestep.robots.models import planar
 

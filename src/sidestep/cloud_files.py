@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.limits import MAX_CLOUD_FILE_BYTES, MAX_CLOUD_POINTS
-from sidestep.robots.chain import FloatArray
 
 
 def _checked(points: np.ndarray, dim: int) -> FloatArray:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.robots.chain import FloatArray
+from sidestep.arrays import FloatArray
 
 #: What `first_bad_input` found, by its code (0: nothing).
 PROBLEMS = (

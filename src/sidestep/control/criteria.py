@@ -20,7 +20,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.robots.chain import ChainArrays, FloatArray
+from sidestep.arrays import FloatArray
+from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import joint_poses, scaled_tip_jacobian
 
 #: Central-difference step of the manipulability gradient, in the law's joint metric.

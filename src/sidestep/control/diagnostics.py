@@ -12,9 +12,10 @@ import dataclasses
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.control.methods import AvoidanceParams, Controller, VelocityCommand
 from sidestep.geometry.obstacles import SphereArrays
-from sidestep.robots.chain import Chain, FloatArray
+from sidestep.robots.chain import Chain
 
 
 class Diagnostics:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.robots.chain import FloatArray
+from sidestep.arrays import FloatArray
 
 #: `dual_active_set`'s status: the minimum found; the constraints infeasible; out of iterations.
 SOLVED, INFEASIBLE, ITERATION_LIMIT = 0, 1, 2

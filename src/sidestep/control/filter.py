@@ -36,8 +36,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from sidestep.arrays import FloatArray
 from sidestep.control.dual_active_set import SOLVED, dual_active_set
-from sidestep.robots.chain import FloatArray
 
 
 class FilterQP(NamedTuple):

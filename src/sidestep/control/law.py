@@ -58,13 +58,14 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.control.criteria import add_criteria
 from sidestep.control.filter import safety_filter
 from sidestep.control.pinv import pinv_and_projector
 from sidestep.control.unfold import add_unfolding
 from sidestep.geometry.distance import segment_distance
 from sidestep.geometry.obstacles import SphereArrays
-from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
+from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import (
     body_segments,
     distance_gradient,

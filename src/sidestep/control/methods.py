@@ -39,6 +39,7 @@ from typing import Any, Literal, Protocol
 
 import numpy as np
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.control.checks import PROBLEMS, SPHERE_PROBLEMS, first_bad_input
 from sidestep.control.law import (
     ACCELERATION_LIMIT,
@@ -57,7 +58,7 @@ from sidestep.geometry.cloud import CloudArrays, PointCloud, cloud_arrays
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.geometry.proxies import owner_of_proxies, with_proxies
 from sidestep.geometry.shapes import ShapeArrays
-from sidestep.robots.chain import PRISMATIC, Chain, FloatArray, IntArray
+from sidestep.robots.chain import PRISMATIC, Chain
 from sidestep.robots.self_collision import SelfCollision
 
 NullspaceForm = Literal["derived", "literal"]

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.robots.chain import FloatArray
+from sidestep.arrays import FloatArray
 
 #: One-sided Jacobi stops when every column pair's cosine is below this (about 4 ulp).
 _ORTHOGONAL = 1e-15

@@ -36,10 +36,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sidestep.arrays import FloatArray
 from sidestep.control.law import damper_floor, escape_gain, priority
 from sidestep.geometry.capsule_distance import segment_segment
 from sidestep.geometry.self_pairs import SelfFields, all_radii, placed_segments
-from sidestep.robots.chain import ChainArrays, FloatArray
+from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import distance_gradient, joint_poses
 
 #: The rows' damping, as a share of the chain's reach (the law's `RELATIVE_DAMPING` idea: a pair

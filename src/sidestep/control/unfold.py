@@ -19,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.robots.chain import ChainArrays, FloatArray
+from sidestep.arrays import FloatArray
+from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import joint_poses, tip_jacobian
 
 #: The share of the command the damped inverse may leave unserved before the arm folds.

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from sidestep.arrays import FloatArray
 from sidestep.export.result import PlannedPath
 from sidestep.geometry.obstacles import spheres_at
 from sidestep.planning.sweep import (
@@ -26,7 +27,7 @@ from sidestep.planning.sweep import (
     sweep_obstacles,
     swept_obstacles,
 )
-from sidestep.robots.chain import ChainArrays, FloatArray
+from sidestep.robots.chain import ChainArrays
 
 
 @dataclass(frozen=True)

@@ -14,8 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from sidestep.arrays import FloatArray
 from sidestep.errors import ScenarioError
-from sidestep.robots.chain import Chain, FloatArray
+from sidestep.robots.chain import Chain
 
 
 @dataclass(frozen=True, eq=False)

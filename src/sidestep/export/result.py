@@ -16,11 +16,12 @@ from typing import Any
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.errors import ScenarioError
 from sidestep.geometry.obstacles import Obstacles
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
-from sidestep.robots.chain import Chain, FloatArray
+from sidestep.robots.chain import Chain
 
 
 @dataclass(frozen=True, eq=False)

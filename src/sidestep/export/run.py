@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
+from sidestep.arrays import FloatArray
 from sidestep.atomic import write_atomically
 from sidestep.errors import OutputError, ScenarioError
 from sidestep.export.formats import write_csv, write_json, write_yaml
@@ -18,7 +19,6 @@ from sidestep.export.result import load_result
 from sidestep.export.ros import write_rosbag2
 from sidestep.export.timed import TimedPlan, TimingChoice, limits_for, time_plan
 from sidestep.export.timing import Samples
-from sidestep.robots.chain import FloatArray
 
 Writer = Callable[[Samples, tuple[str, ...], Path], None]
 

@@ -34,9 +34,10 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.errors import ScenarioError
 from sidestep.export.timing import Samples
-from sidestep.robots.chain import PRISMATIC, Chain, FloatArray, IntArray
+from sidestep.robots.chain import PRISMATIC, Chain
 
 
 @dataclass(frozen=True)

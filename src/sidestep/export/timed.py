@@ -16,6 +16,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.errors import ScenarioError, SidestepError
 from sidestep.export.check import Recheck, recheck
 from sidestep.export.limits import GivenLimits, JointLimits, resolve_limits
@@ -29,7 +30,6 @@ from sidestep.export.timing import (
     planner_timing,
     sample,
 )
-from sidestep.robots.chain import FloatArray
 
 TimingChoice = Literal["auto", "optimal", "planner"]
 TIMING_CHOICES: tuple[TimingChoice, ...] = ("auto", "optimal", "planner")

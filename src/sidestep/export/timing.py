@@ -26,10 +26,10 @@ from typing import Any, Literal
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.errors import ExtraUnavailableError, SidestepError
 from sidestep.export.limits import JointLimits
 from sidestep.export.result import PlannedPath
-from sidestep.robots.chain import FloatArray
 
 #: Samples per second on which the time-optimal timing is checked against the limits.
 CHECK_RATE = 1000.0

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.robots.chain import FloatArray, IntArray
+from sidestep.arrays import FloatArray, IntArray
 
 #: Below this share of |d1|^2 |d2|^2 the segments count as parallel (the determinant of the
 #: 2 x 2 system, |d1 x d2|^2, is then lost in rounding).

@@ -32,9 +32,9 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.frozen import KeepsArraysReadOnly
 from sidestep.limits import MAX_CLOUD_POINTS
-from sidestep.robots.chain import FloatArray, IntArray
 
 if TYPE_CHECKING:  # obstacles.py imports this module
     from sidestep.geometry.obstacles import Motion

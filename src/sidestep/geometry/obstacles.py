@@ -18,10 +18,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.frozen import KeepsArraysReadOnly
 from sidestep.geometry.cloud import CloudArrays, CloudGrid, PointCloud, cloud_references, pack_grids
 from sidestep.geometry.shapes import Shape, ShapeArrays, static_shape_arrays
-from sidestep.robots.chain import FloatArray, IntArray
 
 
 def _as_point(value: Sequence[float] | FloatArray) -> FloatArray:

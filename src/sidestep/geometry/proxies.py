@@ -21,11 +21,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.geometry.cloud import CloudArrays, GridFields, cloud_arrays, segment_cloud
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.geometry.shape_distance import segment_shape
 from sidestep.geometry.shapes import ShapeArrays, static_shape_arrays
-from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
+from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import body_segments, joint_poses
 
 

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from sidestep.robots.chain import FloatArray
+from sidestep.arrays import FloatArray
 
 
 def ring_basis(normal: Sequence[float] | FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.robots.chain import FloatArray
+from sidestep.arrays import FloatArray
 
 Quaternion = tuple[float, float, float, float]
 RotationVector = tuple[float, float, float]

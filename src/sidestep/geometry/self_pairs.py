@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.geometry.capsule_distance import pair_clearances
-from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
+from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import body_segments, joint_poses
 
 #: `sidestep.robots.self_collision.SelfCollision.fields`: pairs (P, 2), the base capsules'

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.robots.chain import FloatArray
+from sidestep.arrays import FloatArray
 
 #: Shape kinds (`sidestep.geometry.shapes.ShapeArrays.kinds`).
 BOX, PLANE = 0, 1

@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.geometry.shape_distance import BOX, PLANE
-from sidestep.robots.chain import FloatArray, IntArray
 
 if TYPE_CHECKING:  # obstacles.py imports this module
     from sidestep.geometry.obstacles import Motion

@@ -11,9 +11,10 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.control.diagnostics import Diagnostics
 from sidestep.geometry.obstacles import SphereArrays
-from sidestep.robots.chain import Chain, FloatArray, IntArray
+from sidestep.robots.chain import Chain
 
 if TYPE_CHECKING:
     from sidestep.control.methods import AvoidanceParams, VelocityCommand

@@ -56,6 +56,7 @@ import mujoco
 import numpy as np
 import qpsolvers
 
+from sidestep.arrays import FloatArray
 from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.peers.common import (
@@ -64,7 +65,7 @@ from sidestep.peers.common import (
     influence_distances,
     no_spheres,
 )
-from sidestep.robots.chain import PRISMATIC, Chain, FloatArray
+from sidestep.robots.chain import PRISMATIC, Chain
 
 CollisionBound = Literal["mink", "per-step"]
 

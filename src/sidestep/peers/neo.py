@@ -44,6 +44,7 @@ from roboticstoolbox import ET, Link
 from roboticstoolbox.robot.Robot import Robot
 from spatialgeometry.geom.Shape import aabb_corners
 
+from sidestep.arrays import FloatArray
 from sidestep.control import law
 from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import SphereArrays
@@ -53,7 +54,7 @@ from sidestep.peers.common import (
     influence_distances,
     z_to,
 )
-from sidestep.robots.chain import PRISMATIC, Chain, FloatArray
+from sidestep.robots.chain import PRISMATIC, Chain
 
 DamperRows = Literal["closest-point", "rtb"]
 

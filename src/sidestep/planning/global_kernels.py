@@ -16,10 +16,11 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.geometry.distance import segment_distance
 from sidestep.geometry.obstacles import MotionArrays, spheres_at
 from sidestep.planning.sweep import min_clearance, nearby_spheres, sweep_step
-from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
+from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import body_segments, distance_gradient, joint_poses, tip_jacobian
 
 #: How a layer can end the search (`LayerSearch.failure`): every layer has a sample (`FOUND`),

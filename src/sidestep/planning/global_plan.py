@@ -36,6 +36,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.control.diagnostics import Diagnostics
 from sidestep.control.methods import joint_scales
 from sidestep.geometry.distance import point_segment_distance
@@ -52,7 +53,7 @@ from sidestep.planning.problem import Problem
 from sidestep.planning.retime import point_on_chain, retime_chain
 from sidestep.planning.sweep import levers
 from sidestep.planning.trajectory import Status, Trajectory
-from sidestep.robots.chain import PRISMATIC, FloatArray, IntArray
+from sidestep.robots.chain import PRISMATIC
 from sidestep.robots.kinematics import joint_poses
 
 #: Random seeds per layer, as a share of the samples kept (at least `MIN_RANDOM_SEEDS`).

@@ -17,6 +17,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numba import njit
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.control.law import LawParams, joint_velocity
 from sidestep.control.self_avoidance import self_avoidance
 from sidestep.geometry.cloud import segment_cloud
@@ -33,7 +34,7 @@ from sidestep.geometry.shape_distance import segment_shape
 from sidestep.planning.path import next_pose_target, path_command, pose_remaining
 from sidestep.planning.self_sweep import sweep_self
 from sidestep.planning.sweep import SweptObstacles, sweep_obstacles
-from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
+from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import body_segments, joint_poses
 
 #: How a plan ended (`step_outcome`, ``state[STATUS]``); `RUNNING` while it goes on.

@@ -22,6 +22,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.frozen import KeepsArraysReadOnly
 from sidestep.geometry.rotations import (
     Quaternion,
@@ -36,7 +37,6 @@ from sidestep.geometry.rotations import (
     slerp,
     to_matrix,
 )
-from sidestep.robots.chain import FloatArray, IntArray
 
 
 def _fma_intrinsic(typingctx: Any, a: Any, b: Any, c: Any) -> tuple[Any, Any]:

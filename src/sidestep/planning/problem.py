@@ -6,10 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import Obstacles
 from sidestep.planning.path import TipPath
-from sidestep.robots.chain import POSE_ROWS, Chain, FloatArray
+from sidestep.robots.chain import POSE_ROWS, Chain
 from sidestep.robots.self_collision import SelfCollision
 
 

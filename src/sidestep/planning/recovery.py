@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.control.law import GOING_ROUND
 from sidestep.limits import MAX_STEPS
 from sidestep.planning.loop import (
@@ -47,7 +48,6 @@ from sidestep.planning.loop import (
     LoopArguments,
     run_steps,
 )
-from sidestep.robots.chain import FloatArray
 
 #: Joint-space distance of a candidate's self-motion, rad (in the law's metric: a prismatic
 #: joint's reach counts as one radian).

@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.robots.chain import FloatArray
+from sidestep.arrays import FloatArray
 
 #: The share of a joint's velocity change per row allowed to a kink's crossing (the rest to
 #: the change of speed along the path).

@@ -6,9 +6,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sidestep.arrays import FloatArray
 from sidestep.geometry.self_pairs import SelfFields, least_self_clearance, pair_gaps
 from sidestep.planning.sweep import CONTACT, MAX_SAMPLES, SCAN_SAMPLES, joint_travel
-from sidestep.robots.chain import ChainArrays, FloatArray
+from sidestep.robots.chain import ChainArrays
 
 
 @njit(cache=True)

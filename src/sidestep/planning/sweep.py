@@ -7,6 +7,7 @@ import weakref
 import numpy as np
 from numba import njit
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.geometry.cloud import GridFields, cloud_references, segment_cloud
 from sidestep.geometry.distance import link_point_distances, segment_distance
 from sidestep.geometry.obstacles import (
@@ -17,7 +18,7 @@ from sidestep.geometry.obstacles import (
     spheres_at,
 )
 from sidestep.geometry.shape_distance import segment_shape
-from sidestep.robots.chain import PRISMATIC, Chain, ChainArrays, FloatArray, IntArray
+from sidestep.robots.chain import PRISMATIC, Chain, ChainArrays
 from sidestep.robots.kinematics import body_segments, joint_poses
 
 #: At most this many states of a step are checked by conservative advancement; a step that

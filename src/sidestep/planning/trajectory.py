@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from sidestep.robots.chain import FloatArray, IntArray
+from sidestep.arrays import FloatArray, IntArray
 
 #: How a plan ended; ``no_plan``: the global planner found no chain at its sampling resolution.
 Status = Literal["reached", "collision", "stalled", "step_limit", "diverged", "no_plan"]

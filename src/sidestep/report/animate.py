@@ -23,13 +23,13 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.errors import OutputError
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
 from sidestep.report import style
 from sidestep.report.poses import is_planar, joint_positions, snapshot_steps, to_world
 from sidestep.report.snapshots import draw_nominal_path, fixed_axis, plane_view, sphere_patches
-from sidestep.robots.chain import FloatArray
 
 if TYPE_CHECKING:
     from matplotlib.artist import Artist

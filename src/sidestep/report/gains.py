@@ -12,11 +12,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.control.law import escape_gain, priority
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
 from sidestep.report import style
-from sidestep.robots.chain import FloatArray
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
-from sidestep.robots.chain import FloatArray, IntArray
 from sidestep.robots.kinematics import joint_frames
 
 _SNAPSHOTS = 10  # steps drawn by default

@@ -12,13 +12,13 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.geometry.cloud import segment_cloud
 from sidestep.geometry.obstacles import Sphere
 from sidestep.geometry.shape_distance import segment_shape
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments, clearances
 from sidestep.planning.trajectory import Trajectory
-from sidestep.robots.chain import FloatArray
 
 if TYPE_CHECKING:
     from mpl_toolkits.mplot3d.axes3d import Axes3D

@@ -13,10 +13,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.planning.problem import Problem
 from sidestep.planning.trajectory import Trajectory
 from sidestep.report import style
-from sidestep.robots.chain import PRISMATIC, REVOLUTE, FloatArray, IntArray
+from sidestep.robots.chain import PRISMATIC, REVOLUTE
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -9,10 +9,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.geometry.shapes import Box, Plane
 from sidestep.planning.problem import Problem
 from sidestep.report import style
-from sidestep.robots.chain import FloatArray
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.geometry.obstacles import Sphere
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments
@@ -26,7 +27,6 @@ from sidestep.report.poses import (
 )
 from sidestep.report.shape_draw import DRAWN_POINTS, draw_clouds_2d, draw_shapes_2d
 from sidestep.report.snapshots3d import snapshots_figure_3d
-from sidestep.robots.chain import FloatArray, IntArray
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

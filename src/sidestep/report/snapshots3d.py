@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments
 from sidestep.planning.trajectory import Trajectory
@@ -39,7 +40,7 @@ from sidestep.report.shape_draw import (
     draw_shapes_3d,
     shape_bounds,
 )
-from sidestep.robots.chain import PRISMATIC, FloatArray, IntArray
+from sidestep.robots.chain import PRISMATIC
 
 if TYPE_CHECKING:
     from matplotlib.artist import Artist

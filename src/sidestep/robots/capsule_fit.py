@@ -28,7 +28,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sidestep.robots.chain import FloatArray
+from sidestep.arrays import FloatArray
 
 Point2 = tuple[float, float]
 """A point of the plane, (x, y)."""

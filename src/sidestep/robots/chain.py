@@ -27,13 +27,11 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.frozen import KeepsArraysReadOnly
 
 REVOLUTE = 0
 PRISMATIC = 1
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 POSE_ROWS = (0, 1, 2, 3, 4, 5)

@@ -8,7 +8,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sidestep.robots.chain import PRISMATIC, ChainArrays, FloatArray, IntArray
+from sidestep.arrays import FloatArray, IntArray
+from sidestep.robots.chain import PRISMATIC, ChainArrays
 
 
 @njit(cache=True)

@@ -9,7 +9,8 @@ from importlib import resources
 
 import numpy as np
 
-from sidestep.robots.chain import PRISMATIC, REVOLUTE, Chain, FloatArray
+from sidestep.arrays import FloatArray
+from sidestep.robots.chain import PRISMATIC, REVOLUTE, Chain
 from sidestep.robots.urdf import CollisionModel, Rail, load_urdf
 
 #: Revolute link length of the paper's sliding manipulator, mm (METHOD.md section 7: inferred from

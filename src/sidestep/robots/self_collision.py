@@ -26,9 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.frozen import KeepsArraysReadOnly
 from sidestep.geometry.self_pairs import SelfFields, pair_gaps
-from sidestep.robots.chain import PRISMATIC, Chain, ChainArrays, FloatArray, IntArray
+from sidestep.robots.chain import PRISMATIC, Chain, ChainArrays
 
 #: Configurations drawn to find the pairs that never come close (MoveIt's default density).
 SAMPLES = 10_000

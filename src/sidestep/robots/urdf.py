@@ -29,9 +29,10 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.errors import RobotModelError, RobotModelWarning, brief, brief_repr
 from sidestep.limits import MAX_URDF_BYTES
-from sidestep.robots.chain import PRISMATIC, REVOLUTE, Bodies, Chain, FloatArray, link_segments
+from sidestep.robots.chain import PRISMATIC, REVOLUTE, Bodies, Chain, link_segments
 from sidestep.robots.urdf_check import check_urdf
 from sidestep.robots.urdf_meshes import mesh_capsule
 

@@ -15,10 +15,11 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import clearances
 from sidestep.planning.trajectory import Trajectory
-from sidestep.robots.chain import Chain, FloatArray
+from sidestep.robots.chain import Chain
 from sidestep.scenario import Scenario
 
 if TYPE_CHECKING:

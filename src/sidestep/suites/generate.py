@@ -19,9 +19,9 @@ import copy
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.planning.planner import plan
 from sidestep.planning.problem import tip_position
-from sidestep.robots.chain import FloatArray
 from sidestep.suites.common import Document, SuiteKind, load, meets_zone
 from sidestep.suites.placement import Placement
 

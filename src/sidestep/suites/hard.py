@@ -38,10 +38,11 @@ from functools import partial
 
 import numpy as np
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments
 from sidestep.planning.trajectory import Trajectory
-from sidestep.robots.chain import Chain, FloatArray, IntArray
+from sidestep.robots.chain import Chain
 from sidestep.suites.common import SuiteKind, task_points_3d
 from sidestep.suites.placement import (
     MAX_PLACEMENTS,

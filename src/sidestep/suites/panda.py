@@ -18,8 +18,9 @@ from functools import cache
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.planning.problem import tip_position
-from sidestep.robots.chain import Chain, FloatArray
+from sidestep.robots.chain import Chain
 from sidestep.robots.models import panda
 from sidestep.suites.common import SuiteKind
 from sidestep.suites.hard import hard_kinds

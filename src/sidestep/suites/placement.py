@@ -15,12 +15,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.geometry.distance import point_segment_distance
 from sidestep.geometry.obstacles import Motion, Obstacles, Sphere
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments, clearances
 from sidestep.planning.trajectory import Trajectory
-from sidestep.robots.chain import Chain, FloatArray, IntArray
+from sidestep.robots.chain import Chain
 from sidestep.suites.common import Document, SuiteKind, task_points_3d
 
 #: Attempts at placing one sphere against the plain motion before the scenario is redrawn.

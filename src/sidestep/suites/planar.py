@@ -17,9 +17,10 @@ from functools import cache
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.geometry.distance import link_point_distances
 from sidestep.planning.sweep import capsule_segments
-from sidestep.robots.chain import Chain, FloatArray
+from sidestep.robots.chain import Chain
 from sidestep.robots.models import planar
 from sidestep.suites.common import SuiteKind
 from sidestep.suites.hard import hard_kinds

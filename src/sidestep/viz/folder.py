@@ -16,9 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.errors import ScenarioError
 from sidestep.geometry.obstacles import Motion, Sphere
-from sidestep.robots.chain import FloatArray
 from sidestep.viz.record import SCENE_KEYS
 
 #: The per-step arrays of ``trajectory.npz`` a replay reads, besides `SCENE_KEYS`.

@@ -23,10 +23,11 @@ from typing import Any
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.errors import MethodUnavailableError
 from sidestep.geometry.obstacles import SphereArrays
 from sidestep.planning.sweep import capsule_segments
-from sidestep.robots.chain import Chain, FloatArray
+from sidestep.robots.chain import Chain
 
 _ARM = (47, 111, 176)
 _OBSTACLE = (214, 39, 40)

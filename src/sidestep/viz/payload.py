@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
+from sidestep.arrays import FloatArray, IntArray
 from sidestep.errors import ScenarioError
 from sidestep.geometry.distance import closest_point_on_segment
 from sidestep.report.style import unit_named
-from sidestep.robots.chain import FloatArray, IntArray
 from sidestep.viz.folder import ResultFolder
 
 #: At most this many rows of a plan are shown in the 3-D view.

@@ -11,11 +11,12 @@ from typing import Any
 
 import numpy as np
 
+from sidestep.arrays import FloatArray
 from sidestep.planning.problem import Problem
 from sidestep.planning.sweep import capsule_segments
 from sidestep.planning.trajectory import Trajectory
 from sidestep.report.poses import to_world
-from sidestep.robots.chain import PRISMATIC, FloatArray
+from sidestep.robots.chain import PRISMATIC
 from sidestep.robots.kinematics import joint_frames
 
 #: The keys `scene_arrays` adds to ``trajectory.npz``.
