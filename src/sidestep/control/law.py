@@ -65,6 +65,7 @@ from sidestep.control.pinv import pinv_and_projector
 from sidestep.control.unfold import add_unfolding
 from sidestep.geometry.distance import segment_distance
 from sidestep.geometry.obstacles import SphereArrays
+from sidestep.geometry.vectors import cross3
 from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import (
     body_segments,
@@ -308,14 +309,6 @@ def _project_row(gradient: FloatArray, P: FloatArray, gain: float, out: FloatArr
 
 
 @njit(cache=True)
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """a x b for shape (3,) vectors."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
-
-
-@njit(cache=True)
 def _reachable_tangent(normal: FloatArray, reachable: FloatArray) -> FloatArray:
     """The column of ``reachable`` (tip velocities per unit joint rate, shape (3, n)) with the
     largest part orthogonal to the unit ``normal``: that part, shape (3,).
@@ -371,17 +364,17 @@ def _slide(
     controllers).
     """
     speed = np.sqrt(np.sum(xd_cmd**2))
-    if np.isnan(axis[0]) or np.sum(_cross(axis, normal) ** 2) <= 1e-12:
+    if np.isnan(axis[0]) or np.sum(cross3(axis, normal) ** 2) <= 1e-12:
         tangent = xd_cmd - inward * normal
         if np.sqrt(np.sum(tangent**2)) <= 1e-6 * speed:
             tangent = _reachable_tangent(normal, reachable)
-        axis[:] = _cross(normal, tangent)
+        axis[:] = cross3(normal, tangent)
         size = np.sqrt(np.sum(axis**2))
         if size <= 0.0:
             axis[:] = np.nan
             return  # no way round to choose: leave the command as it is
         axis /= size
-    tangent = _cross(axis, normal)
+    tangent = cross3(axis, normal)
     tangent /= np.sqrt(np.sum(tangent**2))
     kept = (1.0 - lam) * inward
     along = np.sqrt(max(0.0, speed * speed - kept * kept))

@@ -45,9 +45,9 @@ from roboticstoolbox.robot.Robot import Robot
 from spatialgeometry.geom.Shape import aabb_corners
 
 from sidestep.arrays import FloatArray
-from sidestep.control import law
 from sidestep.control.methods import AvoidanceParams
 from sidestep.geometry.obstacles import SphereArrays
+from sidestep.geometry.vectors import cross3
 from sidestep.peers.common import (
     PeerController,
     capsule_frames,
@@ -79,10 +79,11 @@ REFERENCE_PERIOD = 0.01
 _SOLVE_ERRORS = (qpsolvers.QPError, np.linalg.LinAlgError, ValueError)
 
 
-#: a x b for shape (3,) vectors: the velocity law's own, as plain Python (numba's ``py_func``;
-#: the function itself under NUMBA_DISABLE_JIT=1), cheaper than np.cross on 3-vectors.
+#: a x b for shape (3,) vectors: the velocity law's own (`sidestep.geometry.vectors.cross3`), as
+#: plain Python (numba's ``py_func``; the function itself under NUMBA_DISABLE_JIT=1), cheaper than
+#: np.cross on 3-vectors.
 _cross: Callable[[FloatArray, FloatArray], FloatArray]
-_cross = getattr(law._cross, "py_func", law._cross)
+_cross = getattr(cross3, "py_func", cross3)
 
 
 class Capsule(sg.CollisionShape):  # type: ignore[misc]

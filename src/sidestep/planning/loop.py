@@ -274,7 +274,7 @@ def step_outcome(
 
 
 @njit(cache=True)
-def _record(
+def record_row(
     records: Records,
     row: int,
     t: float,
@@ -284,7 +284,22 @@ def _record(
     out: tuple[FloatArray, FloatArray, IntArray, float, int, bool, float, int, int],
     aim: int,
 ) -> None:
-    """Write one state and the kernel's result there into row ``row``."""
+    """Write one state and the velocity law's result there into row ``row`` of ``records``: the
+    one writer of a row, for the compiled loop and (as its ``py_func``) the step-by-step one.
+
+    Args:
+        records: the rows (`Records`), with room for row ``row``.
+        row: the row to write.
+        t: the state's time, s.
+        q: joint positions, shape (n,) (rad or length).
+        tip: the tip's position, shape (m_p,) (length).
+        rotation: the tip's orientation (world from tip), shape (3, 3).
+        out: `sidestep.control.law.joint_velocity`'s result: qd (shape (n,), rad/s or length/s),
+            each link's clearance (shape (n,), length) and closest sphere (shape (n,)), Lambda,
+            the active pairs, whether the tip deviates in a zone, the limit scale, the limiting
+            joint and the limit's kind code (`sidestep.control.law.NO_LIMIT` ...).
+        aim: the index (1-based) of the waypoint pursued.
+    """
     records.t[row] = t
     records.q[row] = q
     records.qd[row] = out[0]
@@ -670,7 +685,7 @@ def _steps(
         spheres = _law_spheres(slots, slot_radii, s + live)
         out = joint_velocity(chain, q, xd, spheres, law, law_state, step_bias, waypoint, dampers)
         owner_of_proxies(out[2], s, owner)
-        _record(records, row, t, q, tip, rotation, out, aim)
+        record_row(records, row, t, q, tip, rotation, out, aim)
         row += 1
         remaining = 0.0 if done else _remaining(path, tip, rotation, aim)
         status = _outcome(
@@ -697,7 +712,7 @@ def _steps(
                 chain, q_hit, xd, spheres, law, law_state, step_bias, waypoint, dampers
             )
             owner_of_proxies(out[2], s, owner)
-            _record(records, row, t_hit, q_hit, tip, rotation, out, aim)
+            record_row(records, row, t_hit, q_hit, tip, rotation, out, aim)
             row += 1
             status = COLLISION_BETWEEN
             break

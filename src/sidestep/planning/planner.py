@@ -44,11 +44,11 @@ from sidestep.planning.loop import (
     TARGET,
     LoopArguments,
     Records,
-    _record,
     initial_state,
     moving_cloud_near,
     moving_shape_near,
     moving_sphere_near,
+    record_row,
     run_steps,
     step_outcome,
 )
@@ -346,7 +346,7 @@ def _moving_shape(arrays: ChainArrays, q: np.ndarray, obstacles: Obstacles, t: f
 #: The compiled loop's row writer as plain Python (numba's ``py_func``; the function itself under
 #: NUMBA_DISABLE_JIT=1): one definition of a row for both loops, without a compiled call per
 #: Python step.
-_write_row: Callable[..., None] = getattr(_record, "py_func", _record)
+_write_row: Callable[..., None] = getattr(record_row, "py_func", record_row)
 
 
 def _store(
@@ -360,7 +360,7 @@ def _store(
     aim: int,
 ) -> None:
     """Write one state and the controller's result there into row ``row``, as
-    `sidestep.planning.loop.run_steps` writes a row (its ``_record``, `_write_row`)."""
+    `sidestep.planning.loop.run_steps` writes a row (`record_row`, as `_write_row`)."""
     out = (
         command.qd,
         command.link_clearance,
