@@ -181,20 +181,5 @@ def write_results(
 
 
 def _write_npz(problem: Problem, trajectory: Trajectory, path: Path) -> None:
-    np.savez_compressed(
-        path,
-        t=trajectory.t,
-        q=trajectory.q,
-        qd=trajectory.qd,
-        tip=trajectory.tip,
-        tip_rotation=trajectory.tip_rotation,
-        link_clearance=trajectory.link_clearance,
-        closest_sphere=trajectory.closest_sphere,
-        priority=trajectory.priority,
-        n_active=trajectory.n_active,
-        tip_in_zone=trajectory.tip_in_zone,
-        target=trajectory.target,
-        limit_scale=trajectory.limit_scale,
-        limiting_joint=trajectory.limiting_joint,
-        **scene_arrays(problem, trajectory),
-    )
+    arrays: dict[str, Any] = {**trajectory.row_arrays(), **scene_arrays(problem, trajectory)}
+    np.savez_compressed(path, **arrays)

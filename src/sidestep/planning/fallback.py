@@ -96,11 +96,7 @@ def _joined(
             after = after + offset
         return np.concatenate([before, after])
 
-    arrays: dict[str, Any] = {
-        field.name: joined(field.name)
-        for field in dataclasses.fields(Trajectory)
-        if isinstance(getattr(local, field.name), np.ndarray)
-    }
+    arrays: dict[str, Any] = {name: joined(name) for name in local.row_arrays()}
     reason = (
         f"reached all waypoints ({problem.path.n_waypoints}): {LOCAL} to step {row} "
         f"(t = {local.t[row]:.6g} s), then the global planner ({LOCAL} alone: {local.reason})"

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Literal
+
+import numpy as np
 
 from sidestep.arrays import FloatArray, IntArray
 
@@ -86,3 +89,12 @@ class Trajectory:
     def min_clearance(self) -> FloatArray:
         """Minimum clearance over links at each step, shape (N,)."""
         return self.link_clearance.min(axis=1)
+
+    def row_arrays(self) -> dict[str, FloatArray | IntArray]:
+        """Every per-row array (``t`` to ``limiting_joint``; not ``limit_kind``, a tuple), by
+        field name in field order, each with N rows."""
+        return {
+            field.name: getattr(self, field.name)
+            for field in dataclasses.fields(self)
+            if isinstance(getattr(self, field.name), np.ndarray)
+        }
