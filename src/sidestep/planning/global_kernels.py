@@ -4,7 +4,10 @@ layered graph between them and its search, in one numba call (`search_layers`).
 The maths is the local law's: forward kinematics and the tip Jacobian of
 `sidestep.robots.kinematics`, the clearance of `sidestep.planning.sweep.min_clearance` and the
 conservative-advancement sweep `sidestep.planning.sweep.sweep_step` between two layers, the
-spheres where `sidestep.geometry.obstacles.spheres_at` puts them at each layer's nominal time.
+spheres where `sidestep.geometry.obstacles.spheres_at` puts them at each layer's nominal time;
+where self-collision is checked, the clearance of the arm's checked capsule pairs
+(`sidestep.geometry.self_pairs.least_self_clearance`) and their sweep between two layers
+(`sidestep.planning.self_sweep.sweep_self`), the ones the local loop uses.
 `sidestep.planning.global_plan` prepares the arrays and turns the result into a `Trajectory`.
 """
 
@@ -18,14 +21,17 @@ from numpy.typing import NDArray
 
 from sidestep.geometry.distance import segment_distance
 from sidestep.geometry.obstacles import MotionArrays, spheres_at
+from sidestep.geometry.self_pairs import SelfFields, least_self_clearance
+from sidestep.planning.self_sweep import sweep_self
 from sidestep.planning.sweep import min_clearance, nearby_spheres, sweep_step
 from sidestep.robots.chain import ChainArrays, FloatArray, IntArray
 from sidestep.robots.kinematics import body_segments, distance_gradient, joint_poses, tip_jacobian
 
 #: How a layer can end the search (`LayerSearch.failure`): every layer has a sample (`FOUND`),
 #: or the first layer without one had no inverse-kinematics solution within the joint limits,
-#: none clear of the spheres, or none reachable from the layer before.
-FOUND, NO_SOLUTION, NO_CLEAR_SAMPLE, NO_CONNECTION = range(4)
+#: none clear of the spheres, none reachable from the layer before, or (where self-collision is
+#: checked) none whose own capsule pairs are apart.
+FOUND, NO_SOLUTION, NO_CLEAR_SAMPLE, NO_CONNECTION, NO_SELF_CLEAR_SAMPLE = range(5)
 
 #: At most this many of the cheapest samples of the layer before within the speed limits are
 #: swept toward a sample (a motion the sweep cannot prove clear costs up to
@@ -52,6 +58,7 @@ class LayerSearch(NamedTuple):
         tried: candidates solved per layer.
         solved: of those, inside the joint limits with the tip on the point.
         clear: of those, clear of every sphere.
+        apart: of those, with every checked self-collision pair apart (``clear`` without pairs).
     """
 
     q: FloatArray
@@ -64,6 +71,7 @@ class LayerSearch(NamedTuple):
     tried: int
     solved: int
     clear: int
+    apart: int
 
 
 class LayerInputs(NamedTuple):
@@ -79,6 +87,7 @@ class LayerInputs(NamedTuple):
     accel: tuple[FloatArray, FloatArray, bool]
     draws: tuple[FloatArray, FloatArray]
     numbers: tuple[int, float, float, float, float, float, float, float, float, float]
+    self_fields: SelfFields
 
 
 @njit(cache=True)
@@ -238,13 +247,15 @@ def _cheapest_parent(
     scales: FloatArray,
     max_step: FloatArray,
     accel: tuple[FloatArray, FloatArray, bool],
+    pairs: tuple[SelfFields, FloatArray],
 ) -> tuple[int, float]:
     """The sample of the layer before (rows of ``previous``, shape (k, n)) through which q is
     reached cheapest, and that cost (cost so far plus the motion's metric length squared), among
     those within the speed limits (and, where ``accel`` = (room, the samples' own motions
     shape (k, n), checked) says so, the acceleration limits, `_within_accel`) whose straight
-    motion to q the sweep finds clear (swept against the spheres that can reach the arm within
-    the step, `nearby_spheres`); (-1, inf) if none. Candidates are swept cheapest first, so the
+    motion to q the sweeps find clear (`motion_clear`: the spheres that can reach the arm within
+    the step, and the self-collision pairs of ``pairs``, with the least pair clearance of each
+    sample before, shape (k,)); (-1, inf) if none. Candidates are swept cheapest first, so the
     first clear one is the answer; after `CONNECT_TRIES` blocked ones the sample counts as
     unreachable."""
     room, motions_before, checked = accel
@@ -258,7 +269,9 @@ def _cheapest_parent(
     for a in np.argsort(costs)[:CONNECT_TRIES]:
         if not np.isfinite(costs[a]):
             break
-        if motion_clear(chain, levers, motions, radii, previous[a], q, times):
+        if motion_clear(
+            chain, levers, motions, radii, (pairs[0], pairs[1][a]), previous[a], q, times
+        ):
             return a, costs[a]
     return -1, np.inf
 
@@ -269,25 +282,29 @@ def motion_clear(
     levers: tuple[FloatArray, float],
     motions: MotionArrays,
     radii: FloatArray,
+    pairs: tuple[SelfFields, float],
     q0: FloatArray,
     q1: FloatArray,
     times: tuple[float, float],
 ) -> bool:
-    """Whether the sweep (`sweep_step`, against the spheres that can reach the arm within the
-    step, `nearby_spheres`) proves the straight joint motion q0 -> q1 (each shape (n,)) over
-    ``times`` clear of every sphere; q0 itself is taken to be clear."""
-    if radii.shape[0] == 0:
-        return True
+    """Whether the sweeps prove the straight joint motion q0 -> q1 (each shape (n,)) over
+    ``times`` clear of every sphere (`sweep_step`, against the spheres that can reach the arm
+    within the step, `nearby_spheres`) and of every checked self-collision pair (`sweep_self`;
+    ``pairs``: the pairs' fields, none with self-collision off, and the least pair clearance
+    at q0, length, 0 if not known); q0 itself is taken to be clear."""
     offsets, reach = levers
-    near, near_radii, near_clearance = nearby_spheres(
-        chain, offsets, reach, motions, radii, q0, q1, times[0], times[1]
-    )
-    if near_radii.shape[0] == 0:
-        return True
-    _, t_hit, _ = sweep_step(
-        chain, offsets, reach, near, near_radii, q0, q1, times[0], times[1], near_clearance
-    )
-    return bool(np.isnan(t_hit))
+    if radii.shape[0] > 0:
+        near, near_radii, near_clearance = nearby_spheres(
+            chain, offsets, reach, motions, radii, q0, q1, times[0], times[1]
+        )
+        if near_radii.shape[0] > 0:
+            _, t_hit, _ = sweep_step(
+                chain, offsets, reach, near, near_radii, q0, q1, times[0], times[1], near_clearance
+            )
+            if not np.isnan(t_hit):
+                return False
+    _, f, _ = sweep_self(chain, offsets, reach, pairs[0], q0, q1, max(pairs[1], 0.0))
+    return bool(np.isnan(f))
 
 
 @njit(cache=True)
@@ -296,12 +313,13 @@ def first_blocked_row(
     levers: tuple[FloatArray, float],
     motion_fields: tuple[FloatArray, FloatArray, IntArray],
     radii: FloatArray,
+    self_fields: SelfFields,
     q: FloatArray,
     times: FloatArray,
 ) -> int:
     """The first row of a plan (``q`` shape (N, n) at ``times`` shape (N,)) that is not clear
-    of every sphere, or whose motion to the next row the sweep (`motion_clear`) does not prove
-    clear; -1 if there is none."""
+    of every sphere and, with self-collision pairs (``self_fields``), of itself, or whose motion
+    to the next row the sweeps (`motion_clear`) do not prove clear; -1 if there is none."""
     chain = ChainArrays(*chain_fields)
     motions = MotionArrays(*motion_fields)
     s = radii.shape[0]
@@ -309,10 +327,18 @@ def first_blocked_row(
     velocities = np.empty((s, 3))
     for k in range(q.shape[0]):
         spheres_at(motions.times, motions.points, motions.first, times[k], centers, velocities)
-        if min_clearance(chain, q[k], centers, radii) <= 0:
+        gap = least_self_clearance(chain, q[k], self_fields)[0]
+        if min_clearance(chain, q[k], centers, radii) <= 0 or gap <= 0:
             return k
         if k + 1 < q.shape[0] and not motion_clear(
-            chain, levers, motions, radii, q[k], q[k + 1], (times[k], times[k + 1])
+            chain,
+            levers,
+            motions,
+            radii,
+            (self_fields, gap),
+            q[k],
+            q[k + 1],
+            (times[k], times[k + 1]),
         ):
             return k
     return -1
@@ -425,22 +451,29 @@ def _link(
     metric: tuple[FloatArray, FloatArray],
     accel: tuple[FloatArray, bool],
     costs: tuple[float, float],
-) -> tuple[FloatArray, IntArray, int]:
+    pairs: tuple[SelfFields, FloatArray, FloatArray],
+) -> tuple[FloatArray, IntArray, int, int]:
     """Each solved candidate (rows of ``candidates`` where ``on_path``) clear of every sphere
-    (``spheres``: their centres at the layer's time and radii) linked to the cheapest sample of
-    the layer before it can be reached from (`_cheapest_parent`; ``previous``: their postures,
-    costs and motions): its cost (that chain's, plus ``penalty`` times (1 - clearance /
-    ``band``)^2 where the clearance is below ``band``; ``costs`` = (band, penalty)), its parent
-    (-1 and inf cost where it has none) and how many were clear. ``accel``: the acceleration
-    room and whether it is checked at this layer (where samples carry motions: from layer 1 on
-    if the start is tied to a motion before it, from layer 2 on otherwise)."""
+    (``spheres``: their centres at the layer's time and radii) and with every checked
+    self-collision pair apart linked to the cheapest sample of the layer before it can be
+    reached from (`_cheapest_parent`; ``previous``: their postures, costs and motions): its
+    cost (that chain's, plus ``penalty`` times (1 - clearance / ``band``)^2 where the clearance
+    is below ``band``, ``costs`` = (band, penalty), plus ``penalty`` times (1 - gap / m)^2 where
+    the least pair clearance (gap) is below the pairs' safety margin m), its parent (-1 and inf
+    cost where it has none), how many were clear of the spheres and how many of those had their
+    pairs apart. ``pairs``: the self-collision fields (none with it off), the least pair
+    clearance of each sample before (shape (k,)), and room where each candidate's is written
+    (shape (candidates,)). ``accel``: the acceleration room and whether it is checked at this
+    layer (where samples carry motions: from layer 1 on if the start is tied to a motion before
+    it, from layer 2 on otherwise)."""
     postures, previous_cost, previous_motion = previous
     scales, max_step = metric
     band, penalty = costs
+    self_fields, previous_gaps, gaps = pairs
     tried = candidates.shape[0]
     reached = np.full(tried, np.inf)
     parents = np.full(tried, -1, dtype=np.int64)
-    clear = 0
+    clear = apart = 0
     for c in range(tried):
         if not on_path[c]:
             continue
@@ -448,6 +481,10 @@ def _link(
         if clearance <= 0:
             continue
         clear += 1
+        gaps[c] = least_self_clearance(chain, candidates[c], self_fields)[0]
+        if gaps[c] <= 0:
+            continue
+        apart += 1
         a, through = _cheapest_parent(
             chain,
             levers,
@@ -460,12 +497,16 @@ def _link(
             scales,
             max_step,
             (accel[0], previous_motion, accel[1]),
+            (self_fields, previous_gaps),
         )
         if a >= 0:
             shortfall = max(0.0, 1.0 - clearance / band) if band > 0 else 0.0
             reached[c] = through + penalty * shortfall * shortfall
+            if np.isfinite(gaps[c]):
+                closeness = max(0.0, 1.0 - gaps[c] / self_fields[4])
+                reached[c] += penalty * closeness * closeness
             parents[c] = a
-    return reached, parents, clear
+    return reached, parents, clear, apart
 
 
 @njit(cache=True, inline="always")
@@ -475,16 +516,18 @@ def _layer(
     k: int,
     inputs: LayerInputs,
     found: tuple[FloatArray, IntArray, IntArray, FloatArray, FloatArray],
-    work: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
-) -> tuple[int, int, int]:
+    work: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+) -> tuple[int, int, int, int]:
     """Layer k of `search_layers` (``found``: its result's arrays so far, ``work``: room for
-    the spheres' centres and velocities, the candidates and one posture): 2 K + r candidates
-    seeded (`_seed`), solved (`solve_tip_pose`; candidate c aims at target c mod T), linked
-    (`_link`) and kept (`_keep_spread`); returns `FOUND` (the layer stored) or why it has no
-    sample, and how many candidates were solved and clear."""
-    radii, targets, rotations, times, joint_box, metric, accel, draws, numbers = inputs[1:]
+    the spheres' centres and velocities, the candidates, one posture, the least self-collision
+    pair clearance of each sample of the layer before (K,), replaced by the layer's own, and of
+    each candidate): 2 K + r candidates seeded (`_seed`), solved (`solve_tip_pose`; candidate
+    c aims at target c mod T), linked (`_link`) and kept (`_keep_spread`); returns `FOUND`
+    (the layer stored) or why it has no sample, and how many candidates were solved, clear of
+    the spheres and, of those, with their self-collision pairs apart."""
+    radii, targets, rotations, times, joint_box, metric, accel, draws, numbers = inputs[1:10]
     q, counts, parent, motion, cost = found
-    centers, velocities, candidates, before = work
+    centers, velocities, candidates, before, kept_gaps, gaps = work
     motions = MotionArrays(*inputs.motion_fields)
     samples, tolerance, angular_tolerance, damping, largest, length = numbers[:6]
     spread, separation, band, penalty = numbers[6:]
@@ -522,7 +565,7 @@ def _layer(
             (damping, largest, length),
             NEAR_ITERATIONS if near else RANDOM_ITERATIONS,
         )
-    reached, parents, clear = _link(
+    reached, parents, clear, apart = _link(
         chain,
         levers,
         motions,
@@ -534,6 +577,7 @@ def _layer(
         metric,
         (room, extrapolate and (k > 1 or tied)),
         (band, penalty),
+        (inputs.self_fields, kept_gaps[:count], gaps),
     )
     solved = int(on_path.sum())
     kept = _keep_spread(candidates, reached, scales, samples, separation)
@@ -541,14 +585,17 @@ def _layer(
         failure = NO_CONNECTION
         if clear == 0:
             failure = NO_SOLUTION if solved == 0 else NO_CLEAR_SAMPLE
-        return failure, solved, clear
+        elif apart == 0:
+            failure = NO_SELF_CLEAR_SAMPLE
+        return failure, solved, clear, apart
     for i in range(kept.shape[0]):
         q[k, i] = candidates[kept[i]]
         parent[k, i] = parents[kept[i]]
         motion[k, i] = q[k, i] - previous[parents[kept[i]]]
         cost[k, i] = reached[kept[i]]
+        kept_gaps[i] = gaps[kept[i]]
     counts[k] = kept.shape[0]
-    return FOUND, solved, clear
+    return FOUND, solved, clear, apart
 
 
 @njit(cache=True)
@@ -585,17 +632,19 @@ def search_layers(
     accel: tuple[FloatArray, FloatArray, bool],
     draws: tuple[FloatArray, FloatArray],
     numbers: tuple[int, float, float, float, float, float, float, float, float, float],
+    self_fields: SelfFields,
 ) -> LayerSearch:
     """Sample every path point's configurations, link consecutive layers, keep the cheapest chains.
 
     Layer 0 is q0 alone. At layer k (`_layer`), 2 K + r inverse-kinematics solves
     (`solve_tip_pose`) start from the samples of layer k - 1 and from random configurations
-    (`_seed`). A solution counts if the tip is on the point, the joints within their limits and
-    every capsule clear of every sphere at the layer's time. Each is linked to the cheapest
-    sample of layer k - 1 that it can be reached from (`_link`); the layer keeps ``samples`` of
-    them, the cheapest half and then the farthest apart (`_keep_spread`). The cost of a chain
-    is the sum of its motions' squared metric lengths plus a penalty where a sample's clearance
-    is below a band.
+    (`_seed`). A solution counts if the tip is on the point, the joints within their limits,
+    every capsule clear of every sphere at the layer's time and every checked self-collision
+    pair apart. Each is linked to the cheapest sample of layer k - 1 that it can be reached
+    from (`_link`); the layer keeps ``samples`` of them, the cheapest half and then the
+    farthest apart (`_keep_spread`). The cost of a chain is the sum of its motions' squared
+    metric lengths plus a penalty where a sample's clearance is below a band, and one where its
+    least self-collision pair clearance is below the pairs' safety margin.
 
     With acceleration limits (``accel``'s room finite at some joint), a sample carries the
     motion that reached it, seeds move on by it, and a sample is linked only where its motion
@@ -626,20 +675,44 @@ def search_layers(
         numbers: samples (K), the IK's position and orientation tolerances, its damping,
             largest error and orientation length (`solve_tip_pose`), spread (metric length of
             the offsets), separation, clearance band, penalty; see `_keep_spread`.
+        self_fields: the checked self-collision pairs
+            (`sidestep.robots.self_collision.SelfCollision.fields`; none with self-collision
+            off, `sidestep.robots.self_collision.no_self_fields`).
     """
     layers, samples, n = targets.shape[0], numbers[0], q0.shape[0]
     found = _first_layer(q0, accel, layers, samples)
     q, counts, parent, motion, cost = found
     tried = 2 * samples + draws[1].shape[1]
     s = radii.shape[0]
-    work = (np.empty((s, 3)), np.empty((s, 3)), np.empty((tried, n)), np.empty(n))
-    inputs = LayerInputs(
-        motion_fields, radii, targets, rotations, times, joint_box, metric, accel, draws, numbers
-    )
+    kept_gaps = np.empty(samples)
     chain = ChainArrays(*chain_fields)
-    solved = clear = 0
+    kept_gaps[0] = least_self_clearance(chain, q0, self_fields)[0]
+    work = (
+        np.empty((s, 3)),
+        np.empty((s, 3)),
+        np.empty((tried, n)),
+        np.empty(n),
+        kept_gaps,
+        np.empty(tried),
+    )
+    inputs = LayerInputs(
+        motion_fields,
+        radii,
+        targets,
+        rotations,
+        times,
+        joint_box,
+        metric,
+        accel,
+        draws,
+        numbers,
+        self_fields,
+    )
+    solved = clear = apart = 0
     for k in range(1, layers):
-        failure, solved, clear = _layer(chain, levers, k, inputs, found, work)
+        failure, solved, clear, apart = _layer(chain, levers, k, inputs, found, work)
         if failure != FOUND:
-            return LayerSearch(q, counts, parent, motion, cost, k, failure, tried, solved, clear)
-    return LayerSearch(q, counts, parent, motion, cost, layers, FOUND, tried, solved, clear)
+            return LayerSearch(
+                q, counts, parent, motion, cost, k, failure, tried, solved, clear, apart
+            )
+    return LayerSearch(q, counts, parent, motion, cost, layers, FOUND, tried, solved, clear, apart)

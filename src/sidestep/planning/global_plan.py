@@ -9,13 +9,15 @@ sidestep's own kernels (`sidestep.planning.global_kernels`):
 * at each point, samples of the redundant posture (`AvoidanceParams.global_samples` kept per
   layer) that put the tip on the point (and, on a full-pose path, turned to the orientation
   slerped there, `TipPath.nominal_rotations`) within a tenth of the path's tolerances, inside
-  the joint limits and clear of every sphere;
+  the joint limits, clear of every sphere and, where the problem checks self-collision
+  (`Problem.self_collision`), with every checked pair of the arm's own capsules apart;
 * consecutive layers linked where every joint stays within its speed limit over dt (a joint
   without one within `UNLIMITED_SPEED`) and the
-  conservative-advancement sweep (`sidestep.planning.sweep.sweep_step`) proves the straight
-  joint motion clear of the moving spheres;
+  conservative-advancement sweeps (`sidestep.planning.sweep.sweep_step`,
+  `sidestep.planning.self_sweep.sweep_self`) prove the straight joint motion clear of the
+  moving spheres and of itself;
 * dynamic programming for the chain of least joint motion (squared lengths in the law's joint
-  metric, `joint_scales`) plus a clearance term.
+  metric, `joint_scales`) plus a clearance term (the spheres' and the self pairs').
 
 Where the robot has acceleration limits the search carries each sample's motion and links only
 motions within them (`search_layers`); where that finds no chain, the chain of the search
@@ -39,10 +41,12 @@ import numpy as np
 from sidestep.control.diagnostics import Diagnostics
 from sidestep.control.methods import joint_scales
 from sidestep.geometry.distance import point_segment_distance
+from sidestep.geometry.self_pairs import SelfFields
 from sidestep.planning.global_kernels import (
     FOUND,
     NO_CLEAR_SAMPLE,
     NO_CONNECTION,
+    NO_SELF_CLEAR_SAMPLE,
     NO_SOLUTION,
     LayerSearch,
     first_blocked_row,
@@ -54,6 +58,7 @@ from sidestep.planning.sweep import levers
 from sidestep.planning.trajectory import Status, Trajectory
 from sidestep.robots.chain import PRISMATIC, FloatArray, IntArray
 from sidestep.robots.kinematics import joint_poses
+from sidestep.robots.self_collision import no_self_fields
 
 #: Random seeds per layer, as a share of the samples kept (at least `MIN_RANDOM_SEEDS`).
 RANDOM_SHARE = 0.25
@@ -97,11 +102,13 @@ NO_TIMING_FROM_START = (
 SLOWED_INTO_A_SPHERE = (
     "slowed to keep the acceleration limits, the chain is no longer proved clear of the spheres"
 )
+SLOWED_INTO_ITSELF = SLOWED_INTO_A_SPHERE + " and of itself"
 
 _WHY = {
     NO_SOLUTION: "no inverse-kinematics solution within the joint limits",
     NO_CLEAR_SAMPLE: "no sample clear of the spheres",
     NO_CONNECTION: "no sample reachable from the layer before (speed limits and the sweep)",
+    NO_SELF_CLEAR_SAMPLE: "no sample without self-collision",
 }
 
 
@@ -198,7 +205,8 @@ def timed_rows(
     path kept, the tip slowed along it where a motion would change a joint's speed by more
     than its limit over dt), at most ``max_steps + 1`` rows; where the rows leave the nominal
     schedule they are checked again against the spheres on their own times
-    (`first_blocked_row`), and cut before the first that is not clear. A chain that already
+    (`first_blocked_row`, and against the self-collision pairs), and cut before the first
+    that is not clear. A chain that already
     keeps the limits is its own rows."""
     chain, dt = problem.chain, problem.path.dt
     limits = np.asarray(chain.acceleration_limits, dtype=float)
@@ -222,17 +230,20 @@ def timed_rows(
         t = start_time + np.arange(len(q), dtype=float) * dt
         obstacles = problem.obstacles
         motions = obstacles.motion_arrays()
+        pairs = self_fields(problem)
         row = first_blocked_row(
             tuple(chain.arrays()),
             levers(chain),
             (motions.times, motions.points, motions.first),
             obstacles.at(start_time).radii,
+            pairs,
             q,
             t,
         )
         if row >= 0:
             q, progress, complete = q[: max(row, 1)], progress[: max(row, 1)], False
-            why = f"{SLOWED_INTO_A_SPHERE} at t = {t[row]:.6g} s"
+            slowed = SLOWED_INTO_ITSELF if len(pairs[0]) else SLOWED_INTO_A_SPHERE
+            why = f"{slowed} at t = {t[row]:.6g} s"
     return TimedRows(q, progress, complete, why)
 
 
@@ -357,7 +368,15 @@ def _search_arguments(
         accel,
         draws,
         numbers,
+        self_fields(problem),
     )
+
+
+def self_fields(problem: Problem) -> SelfFields:
+    """The problem's checked self-collision pairs as the kernels take them
+    (`sidestep.robots.self_collision.SelfCollision.fields`), none where it checks none."""
+    pairs = problem.self_collision
+    return no_self_fields() if pairs is None else pairs.fields
 
 
 def _first_layers(arguments: tuple) -> tuple:  # type: ignore[type-arg]
@@ -379,6 +398,7 @@ def _compile(problem: Problem, arguments: tuple) -> None:  # type: ignore[type-a
         levers(chain),
         (motions.times, motions.points, motions.first),
         problem.obstacles.at(0.0).radii,
+        self_fields(problem),
         np.stack([q0, q0]),
         np.zeros(2),
     )
@@ -515,8 +535,11 @@ def _outcome(
         f"no chain at this resolution ({samples} samples per layer): path point "
         f"{found.depth} of {len(pursued) - 1} (t = {times[found.depth]:.6g} s) has "
         f"{_WHY[found.failure]} (of {found.tried} candidates: {found.solved} on the path "
-        f"within the limits, {found.clear} clear)"
+        f"within the limits, {found.clear} clear"
     )
+    if problem.self_collision is not None and len(problem.self_collision.pairs):
+        reason += f", {found.apart} of them without self-collision"
+    reason += ")"
     if blocked is not None:
         point, body, sphere = blocked
         reason = (
