@@ -13,7 +13,9 @@ the way of, seen reactively: the global planner knows the spheres' schedule), th
 to before the hit (`COLLISION_RETREATS`), where there is still time to get out of the way, and the
 global planner plans the rest from there in the same way. The two parts form one `Trajectory`
 whose ``segments`` say which rows came from which method. A stall or a collision the global
-planner cannot get out of stays what it was, its reason saying why.
+planner cannot get out of stays what it was, its reason saying why. The rest is the problem's
+with its self-collision pairs (`Problem.self_collision`), which the global planner keeps apart
+as gp-wadv does.
 """
 
 from __future__ import annotations

@@ -87,7 +87,6 @@ class LayerInputs(NamedTuple):
     accel: tuple[FloatArray, FloatArray, bool]
     draws: tuple[FloatArray, FloatArray]
     numbers: tuple[int, float, float, float, float, float, float, float, float, float]
-    self_fields: SelfFields
 
 
 @njit(cache=True)
@@ -515,6 +514,7 @@ def _layer(
     levers: tuple[FloatArray, float],
     k: int,
     inputs: LayerInputs,
+    self_fields: SelfFields,
     found: tuple[FloatArray, IntArray, IntArray, FloatArray, FloatArray],
     work: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
 ) -> tuple[int, int, int, int]:
@@ -523,10 +523,10 @@ def _layer(
     pair clearance of each sample of the layer before (K,), replaced by the layer's own, and of
     each candidate): 2 K + r candidates seeded (`_seed`), solved (`solve_tip_pose`; candidate
     c aims at target c mod T), linked (`_link`) and kept (`_keep_spread`); returns `FOUND`
-    (the layer stored) or why it has no sample, and how many candidates were solved, clear of
-    the spheres and, of those, with their self-collision pairs apart."""
-    radii, targets, rotations, times, joint_box, metric, accel, draws, numbers = inputs[1:10]
-    q, counts, parent, motion, cost = found
+    (the layer stored, `_store`) or why it has no sample (`_why_empty`), and how many
+    candidates were solved, clear of the spheres and, of those, with their pairs apart."""
+    radii, targets, rotations, times, joint_box, metric, accel, draws, numbers = inputs[1:]
+    q, counts, _, motion, cost = found
     centers, velocities, candidates, before, kept_gaps, gaps = work
     motions = MotionArrays(*inputs.motion_fields)
     samples, tolerance, angular_tolerance, damping, largest, length = numbers[:6]
@@ -577,17 +577,46 @@ def _layer(
         metric,
         (room, extrapolate and (k > 1 or tied)),
         (band, penalty),
-        (inputs.self_fields, kept_gaps[:count], gaps),
+        (self_fields, kept_gaps[:count], gaps),
     )
     solved = int(on_path.sum())
     kept = _keep_spread(candidates, reached, scales, samples, separation)
     if kept.shape[0] == 0:
-        failure = NO_CONNECTION
-        if clear == 0:
-            failure = NO_SOLUTION if solved == 0 else NO_CLEAR_SAMPLE
-        elif apart == 0:
-            failure = NO_SELF_CLEAR_SAMPLE
-        return failure, solved, clear, apart
+        return _why_empty(solved, clear, apart), solved, clear, apart
+    _store(k, kept, candidates, (reached, parents, gaps), previous, found, kept_gaps)
+    return FOUND, solved, clear, apart
+
+
+@njit(cache=True)
+def _why_empty(solved: int, clear: int, apart: int) -> int:
+    """Why a layer kept no sample, from how many candidates were solved, clear of the spheres
+    and, of those, with their self-collision pairs apart: the first stage none passed, else
+    `NO_CONNECTION`."""
+    if solved == 0:
+        return NO_SOLUTION
+    if clear == 0:
+        return NO_CLEAR_SAMPLE
+    if apart == 0:
+        return NO_SELF_CLEAR_SAMPLE
+    return NO_CONNECTION
+
+
+@njit(cache=True, inline="always")
+def _store(
+    k: int,
+    kept: IntArray,
+    candidates: FloatArray,
+    linked: tuple[FloatArray, IntArray, FloatArray],
+    previous: FloatArray,
+    found: tuple[FloatArray, IntArray, IntArray, FloatArray, FloatArray],
+    kept_gaps: FloatArray,
+) -> None:
+    """Store the rows ``kept`` of ``candidates`` (shape (tried, n)) as layer k of ``found``
+    (`_layer`'s), each with its cost and parent (``linked``: per candidate, its cost, parent
+    row in ``previous``, the layer before's postures, and least self-collision pair
+    clearance, which goes into ``kept_gaps``) and its motion from that parent."""
+    q, counts, parent, motion, cost = found
+    reached, parents, gaps = linked
     for i in range(kept.shape[0]):
         q[k, i] = candidates[kept[i]]
         parent[k, i] = parents[kept[i]]
@@ -595,7 +624,6 @@ def _layer(
         cost[k, i] = reached[kept[i]]
         kept_gaps[i] = gaps[kept[i]]
     counts[k] = kept.shape[0]
-    return FOUND, solved, clear, apart
 
 
 @njit(cache=True)
@@ -679,15 +707,38 @@ def search_layers(
             (`sidestep.robots.self_collision.SelfCollision.fields`; none with self-collision
             off, `sidestep.robots.self_collision.no_self_fields`).
     """
-    layers, samples, n = targets.shape[0], numbers[0], q0.shape[0]
+    layers, samples = targets.shape[0], numbers[0]
     found = _first_layer(q0, accel, layers, samples)
-    q, counts, parent, motion, cost = found
     tried = 2 * samples + draws[1].shape[1]
-    s = radii.shape[0]
-    kept_gaps = np.empty(samples)
     chain = ChainArrays(*chain_fields)
+    work = _work_room(chain, q0, self_fields, (samples, tried, radii.shape[0]))
+    inputs = LayerInputs(
+        motion_fields, radii, targets, rotations, times, joint_box, metric, accel, draws, numbers
+    )
+    solved = clear = apart = 0
+    depth, failure = layers, FOUND
+    for k in range(1, layers):
+        failure, solved, clear, apart = _layer(chain, levers, k, inputs, self_fields, found, work)
+        if failure != FOUND:
+            depth = k
+            break
+    q, counts, parent, motion, cost = found
+    return LayerSearch(q, counts, parent, motion, cost, depth, failure, tried, solved, clear, apart)
+
+
+@njit(cache=True)
+def _work_room(
+    chain: ChainArrays, q0: FloatArray, self_fields: SelfFields, sizes: tuple[int, int, int]
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """`_layer`'s ``work`` for ``sizes`` = (samples K, candidates per layer, spheres s): room
+    for the spheres' centres and velocities (s, 3), the candidates (candidates, n), one posture
+    (n,), the samples' least self-collision pair clearance (K,; layer 0's, q0's, filled in) and
+    the candidates' (candidates,)."""
+    samples, tried, s = sizes
+    n = q0.shape[0]
+    kept_gaps = np.empty(samples)
     kept_gaps[0] = least_self_clearance(chain, q0, self_fields)[0]
-    work = (
+    return (
         np.empty((s, 3)),
         np.empty((s, 3)),
         np.empty((tried, n)),
@@ -695,24 +746,3 @@ def search_layers(
         kept_gaps,
         np.empty(tried),
     )
-    inputs = LayerInputs(
-        motion_fields,
-        radii,
-        targets,
-        rotations,
-        times,
-        joint_box,
-        metric,
-        accel,
-        draws,
-        numbers,
-        self_fields,
-    )
-    solved = clear = apart = 0
-    for k in range(1, layers):
-        failure, solved, clear, apart = _layer(chain, levers, k, inputs, found, work)
-        if failure != FOUND:
-            return LayerSearch(
-                q, counts, parent, motion, cost, k, failure, tried, solved, clear, apart
-            )
-    return LayerSearch(q, counts, parent, motion, cost, layers, FOUND, tried, solved, clear, apart)
