@@ -17,10 +17,11 @@ from sidestep.planning.problem import Problem
 from sidestep.planning.self_sweep import sweep_self
 from sidestep.planning.sweep import levers
 from sidestep.planning.trajectory import Trajectory
-from sidestep.robots.self_collision import no_self_fields
+from sidestep.robots.self_collision import no_self_fields, self_collision
 
+DATA = Path(__file__).parent / "data"
 #: A path that folds the Panda's hand onto its base (its description says how).
-FOLD = Path(__file__).parent / "data" / "panda-fold-to-base.yaml"
+FOLD = DATA / "panda-fold-to-base.yaml"
 
 #: States checked inside every step of a plan, besides the sweep.
 SUB_STEPS = 8
@@ -79,6 +80,18 @@ def test_gp_wadv_global_never_hands_back_a_self_colliding_plan(fold: Problem) ->
     assert trajectory.status != "collision", trajectory.reason
     assert summarize(fold, trajectory)["min_clearance_by_kind"]["self"] > 0.0
     assert _least_self_clearance_between(fold, trajectory) > 0.0
+
+
+def test_a_rest_planned_with_self_collision_on_keeps_the_pairs_apart() -> None:
+    """Fresh seed 2's panda-cluttered-0003 with self-collision turned on: gp-wadv stalls, the
+    global planner plans the rest from the handover, checking the pairs."""
+    problem = load_scenario(str(DATA / "panda-cluttered-seed2-0003.yaml")).problem
+    problem = dataclasses.replace(problem, self_collision=self_collision(problem.chain))
+    trajectory = plan(problem, "gp-wadv+global")
+    assert trajectory.status == "reached", trajectory.reason
+    (_, _), (second, switch) = trajectory.segments
+    assert second == "global" and switch > 0
+    assert _least_self_clearance_between(problem, trajectory) > 0.0
 
 
 #: Two Panda configurations within the joint limits, every checked pair 0.02 m apart at both,
