@@ -262,6 +262,9 @@ def test_samples_per_layer_are_read_from_the_scenario() -> None:
     st.floats(0.05, 2.0),
 )
 @example(corners=[(0.0, 0.0), (0.0, 7.328148480489701e-211)], step=1.0)
+@example(
+    corners=[(0.0, 0.0), (0.0, 5.94476065362965e-187), (0.0, 1.8360400730718255e-249)], step=1.0
+)
 def test_nominal_points_are_one_step_apart_along_the_path(
     corners: list[tuple[int, int]], step: float
 ) -> None:
