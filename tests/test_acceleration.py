@@ -8,8 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from sidestep.control.law import initial_law_state
+from sidestep.control.law import braking_speed, initial_law_state
 from sidestep.control.methods import AvoidanceParams, Controller
 from sidestep.planning.metrics import joint_accelerations
 from sidestep.planning.planner import plan
@@ -92,3 +94,40 @@ def test_slowing_for_the_discrete_damper_keeps_the_acceleration_limits() -> None
         problem.chain.acceleration_limits
     )
     assert ratio.max() <= 1 + 1e-9
+
+
+def test_a_joint_brakes_in_time_for_its_position_limit() -> None:
+    """A sphere crossing the elbow drives panda_joint2 toward its lower limit: the joint slows
+    early enough to stop there within its acceleration limit (before the braking bound, the
+    position limit's last cycle took 1.07 times the limit), and the plan still reaches."""
+    problem = load_scenario(DATA / "panda-elbow-crossing-seed6-0005.yaml").problem
+    trajectory = plan(problem)
+    assert trajectory.status == "reached", trajectory.reason
+    ratio = np.abs(joint_accelerations(trajectory, problem.path.dt)) / np.array(
+        problem.chain.acceleration_limits
+    )
+    assert ratio.max() <= 1 + 1e-9
+    assert np.all(trajectory.q >= problem.chain.lower - 1e-12)
+    assert np.all(trajectory.q <= problem.chain.upper + 1e-12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    distance=st.floats(0.0, 3.0),
+    acceleration=st.floats(0.5, 50.0),
+    period=st.floats(0.001, 0.2),
+)
+def test_the_braking_speed_stops_short_of_the_limit(
+    distance: float, acceleration: float, period: float
+) -> None:
+    """One cycle at the braking speed, then slowing by acceleration * period a cycle to rest,
+    covers no more than the distance; and it is no slower than one cycle's reach of the limit
+    needs (the bound only binds where braking, not the position limit, is the issue)."""
+    speed = braking_speed(distance, acceleration, period)
+    covered, v = 0.0, speed
+    while v > 0.0:
+        covered += v * period
+        v -= acceleration * period
+    assert covered <= distance * (1 + 1e-9) + 1e-15
+    assert speed >= 0.0
+    assert speed <= distance / period * (1 + 1e-9) + 1e-15

@@ -565,6 +565,19 @@ def limit_step(
 
 
 @njit(cache=True)
+def braking_speed(distance: float, acceleration: float, period: float) -> float:
+    """The largest speed toward a limit ``distance`` away (rad or length; inf: none) that one
+    cycle of ``period`` s at it and then slowing by ``acceleration`` * period a cycle still stops
+    short of: v period + v^2 / (2 a) <= distance (the cycles' sum is at most that), so
+    v = a (sqrt(period^2 + 2 distance / a) - period). 0 at the limit or past it."""
+    if not distance < np.inf:
+        return np.inf
+    if distance <= 0.0:
+        return 0.0
+    return acceleration * (np.sqrt(period * period + 2.0 * distance / acceleration) - period)
+
+
+@njit(cache=True)
 def joint_box(
     chain: ChainArrays, q: FloatArray, params: LawParams, previous: FloatArray
 ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
@@ -573,7 +586,10 @@ def joint_box(
     Each joint's speed limit, its position limits within one period and, where the robot has
     acceleration limits, ``acceleration_limits * period`` about its ``previous`` velocity
     (shape (n,)); where the last cannot meet the others, the nearest velocities to the previous
-    one that they allow.
+    one that they allow. With acceleration limits a joint also moves toward a position limit
+    no faster than it can still stop before it at its acceleration limit, cycle by cycle
+    (`braking_speed`), so the limit is met by braking in time, not by a step past the
+    acceleration limit at the last cycle (seen: 1.07 times panda_joint2's limit).
 
     Returns:
         low, high: shape (n,), rad/s or length/s.
@@ -586,11 +602,15 @@ def joint_box(
     by_accel = np.zeros((n, 2), dtype=np.bool_)
     for j in range(n):
         lo, hi = -chain.velocity_limits[j], chain.velocity_limits[j]
+        accel = params.acceleration_limits[j]
         if params.period > 0.0:
             lo = max(lo, (chain.lower[j] - q[j]) / params.period)
             hi = min(hi, (chain.upper[j] - q[j]) / params.period)
+            if accel < np.inf:
+                lo = max(lo, -braking_speed(q[j] - chain.lower[j], accel, params.period))
+                hi = min(hi, braking_speed(chain.upper[j] - q[j], accel, params.period))
         lo = min(lo, hi)
-        change = params.acceleration_limits[j] * params.period
+        change = accel * params.period
         if change < np.inf and params.period > 0.0:
             by_accel[j, 0] = previous[j] - change > lo
             by_accel[j, 1] = previous[j] + change < hi
