@@ -2,7 +2,9 @@
 
 Containment is checked with the test's own point-segment distance; the smallest enclosing
 circle against brute force over every circle through two or three of the points; the radius of
-a box's capsule against the capsule along its longest edge.
+a box's capsule against the capsule along its longest edge. A URDF ``<box>``'s closed-form
+capsule (`box_capsule`): every corner inside at any pose, the least volume of the three along the
+box's edges, and the capsule the fit gives the same corners.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from sidestep.robots.capsule_fit import enclosing_circle, fit_capsule
+from sidestep.robots.capsule_fit import Capsule, box_capsule, enclosing_circle, fit_capsule
 
 TOL = 1e-9
 
@@ -137,3 +139,74 @@ def test_enclosing_circle_is_the_smallest(points: list[tuple[float, float]]) -> 
     centre, radius = enclosing_circle(array)
     assert max(math.dist(centre, p) for p in array) <= radius + 1e-9
     assert radius <= _brute_force_circle(array) + 1e-9
+
+
+# --- a URDF box's capsule ----------------------------------------------------------------------
+
+#: Box sizes, some sides 0 (a flat box, a stick, a point).
+SIZES = st.tuples(*[st.one_of(st.just(0.0), st.floats(1e-4, 5.0))] * 3)
+#: A URDF origin: rpy (rad, about fixed x, y, z) and xyz.
+ORIGINS = st.tuples(
+    st.tuples(*[st.floats(-math.pi, math.pi)] * 3), st.tuples(*[st.floats(-10.0, 10.0)] * 3)
+)
+
+
+@settings(max_examples=200, deadline=None)
+@given(extents=SIZES, origin=ORIGINS)
+def test_a_box_capsule_holds_every_corner_at_any_pose(
+    extents: tuple[float, float, float], origin: tuple[tuple[float, ...], tuple[float, ...]]
+) -> None:
+    """The corners and the capsule moved by one rigid motion (a URDF origin): all inside; the
+    radius is the least one along the longest edge, and the segment that edge's length."""
+    size, (rpy, xyz) = np.asarray(extents), origin
+    rotation = Rotation.from_euler("xyz", rpy)
+    capsule = box_capsule(size)
+    corners = rotation.apply(box_corners(size)) + np.asarray(xyz)
+    start, end = rotation.apply([capsule.start, capsule.end]) + np.asarray(xyz)
+    scale = max(1.0, float(np.abs(xyz).max()))
+    worst = max(distance_to_segment(p, start, end) for p in corners)
+    assert worst <= capsule.radius + 1e-12 * scale
+    assert capsule.radius == tightest_box_radius(size)
+    assert math.isclose(math.dist(start, end), float(size.max()), rel_tol=1e-12, abs_tol=1e-12)
+
+
+def _along_edge(size: np.ndarray, axis: int) -> Capsule:
+    """The capsule along the box's edge ``axis``: that edge's length, the other two's half
+    diagonal."""
+    half = np.zeros(3)
+    half[axis] = size[axis] / 2
+    return Capsule(-half, half, 0.5 * float(np.linalg.norm(np.delete(size, axis))))
+
+
+@settings(max_examples=200, deadline=None)
+@given(extents=SIZES)
+def test_a_box_capsule_is_the_least_volume_one_along_an_edge(
+    extents: tuple[float, float, float],
+) -> None:
+    size = np.asarray(extents)
+    least = min(_along_edge(size, axis).volume for axis in range(3))
+    assert box_capsule(size).volume <= least * (1 + 1e-12)
+
+
+@settings(max_examples=100, deadline=None)
+@given(extents=st.tuples(*[st.floats(1e-3, 5.0)] * 3))
+def test_a_box_capsule_is_what_the_fit_gives_its_corners(
+    extents: tuple[float, float, float],
+) -> None:
+    """In the box's frame: the fit's capsule where the sides differ by 10 % (the fit's own slack
+    aside); where two are close, the fit may find a rounder one, never 11 % smaller (a cube's
+    sphere: 0.89 of the capsule along an edge)."""
+    size = np.asarray(extents)
+    ours, fit = box_capsule(size), fit_capsule(box_corners(size))
+    assert fit.volume >= 0.89 * ours.volume
+    short, middle, long = np.sort(size)
+    if long >= 1.1 * middle and middle >= 1.1 * short:
+        assert math.isclose(ours.radius, fit.radius, rel_tol=1e-9)
+        assert math.isclose(ours.volume, fit.volume, rel_tol=1e-6)
+
+
+def test_a_cube_capsule_runs_along_x() -> None:
+    capsule = box_capsule(np.array([0.2, 0.2, 0.2]))
+    np.testing.assert_array_equal(capsule.start, [-0.1, 0.0, 0.0])
+    np.testing.assert_array_equal(capsule.end, [0.1, 0.0, 0.0])
+    assert capsule.radius == 0.5 * math.hypot(0.2, 0.2)

@@ -7,15 +7,17 @@ moving ones, a continuous and a prismatic joint and a side branch (``data/urdf/f
 * at `N_CONFIGS` random configurations within the joint limits, every joint frame and axis, the
   tip pose, the tip Jacobian (position task and full pose) and the Jacobians of three random
   points on the collision capsules agree with Pinocchio's to `TOL`, and the tip does move;
-* at 5 of them, the collision capsules agree with Pinocchio's collision model: its spheres and
-  cylinders matched to ours by link and position (midpoint, direction, length, radius), and a
-  link without either keeps the default segment from its joint to the next;
+* at 5 of them, the collision capsules agree with Pinocchio's collision model: its spheres,
+  cylinders and boxes (as the capsule along a box's longest side) matched to ours by link and
+  position (midpoint, direction, length, radius), and a link without any (every link, with
+  ``collision="segments"``) keeps the default segment from its joint to the next;
 * shapes of links fixed to a chain link off the base-to-tip path (a side branch, a hand past the
   tip) ride that link, where Pinocchio puts them too (`test_shapes_of_links_fixed_off_the_path`);
 * the position and speed limits are Pinocchio's (no position limit for a continuous joint, none
   given is no speed limit).
 
-Then the fixture's folded joints and limits, the rail, ``<capsule>`` elements, and bad input
+Then the fixture's folded joints and limits, the rail, ``<capsule>`` and ``<box>`` elements (every
+corner of a box at any size, origin and q inside its link's capsule), and bad input
 through `load_urdf`, `load_scenario` and the command line. Meshes: tests/test_urdf_meshes.py.
 """
 
@@ -26,6 +28,7 @@ import os
 import shutil
 import subprocess
 import sys
+import warnings
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -34,14 +37,19 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from scipy.optimize import linear_sum_assignment
+from scipy.spatial.transform import Rotation
 
 from sidestep.cli import EXIT_BAD_INPUT, main
 from sidestep.errors import RobotModelError, ScenarioError
 from sidestep.planning.sweep import capsule_segments
 from sidestep.robots import POSE_ROWS, PRISMATIC, REVOLUTE, Chain, Rail, iiwa14, load_urdf, panda
 from sidestep.robots.kinematics import body_segments, joint_poses, point_jacobian, tip_jacobian
+from sidestep.robots.urdf import CollisionModel
 from sidestep.scenario import load_scenario
+from test_capsule_fit import box_corners, distance_to_segment
 
 TOL = 1e-9
 N_CONFIGS = 1000
@@ -58,6 +66,7 @@ class Arm:
     tip: str
     link_radius: float = 0.0
     seed: int = 0
+    collision: CollisionModel = "urdf"
 
 
 ARMS = {
@@ -69,6 +78,8 @@ ARMS = {
     "folded-from-upper": Arm(FOLDED, "upper", "flange", 0.02, seed=14),
 }
 ARM_IDS = list(ARMS)
+#: The capsule comparison's arms: those, and the fixture with every link's default segment.
+CAPSULE_ARMS = ARMS | {"folded-segments": Arm(FOLDED, "world", "tool_tip", 0.01, 15, "segments")}
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +88,7 @@ def pin() -> Any:
 
 
 def _chain(arm: Arm) -> Chain:
-    return load_urdf(arm.path, arm.base, arm.tip, arm.link_radius)
+    return load_urdf(arm.path, arm.base, arm.tip, arm.link_radius, arm.collision)
 
 
 def _skew(v: np.ndarray) -> np.ndarray:
@@ -263,23 +274,32 @@ def _match(ours: list[Capsule], theirs: list[Capsule]) -> list[tuple[Capsule, Ca
 def _pin_capsules(
     ref: Reference, geom: Any, geom_data: Any, link_of: dict[int, int]
 ) -> list[Capsule]:
-    """Pinocchio's spheres and cylinders, in the base frame, on the chain's link whose joint
-    carries them (the others cannot move relative to the base, or are off the chain), including
-    links fixed to a chain link off the base-tip path (a side branch, or past the tip)."""
+    """Pinocchio's spheres, cylinders and boxes, in the base frame, on the chain's link whose
+    joint carries them (the others cannot move relative to the base, or are off the chain),
+    including links fixed to a chain link off the base-tip path (a side branch, or past the tip).
+    A coal box (half sides h) is the capsule along its longest side through its centre, that
+    side's whole length, of radius |h| over the other two sides."""
     out = []
     for obj, placement in zip(geom.geometryObjects, geom_data.oMg, strict=True):
         kind = type(obj.geometry).__name__
-        if obj.parentJoint not in link_of or kind not in ("Sphere", "Cylinder"):
+        if obj.parentJoint not in link_of or kind not in ("Sphere", "Cylinder", "Box"):
             continue
         M = ref.base_inv * placement
-        half = obj.geometry.halfLength if kind == "Cylinder" else 0.0
-        a, b = M.translation - half * M.rotation[:, 2], M.translation + half * M.rotation[:, 2]
-        out.append((link_of[obj.parentJoint], a, b, float(obj.geometry.radius)))
+        if kind == "Box":
+            sides = np.asarray(obj.geometry.halfSide, dtype=float)
+            axis = int(np.argmax(sides))
+            half, direction = sides[axis], M.rotation[:, axis]
+            radius = float(np.linalg.norm(np.delete(sides, axis)))
+        else:
+            half = obj.geometry.halfLength if kind == "Cylinder" else 0.0
+            direction, radius = M.rotation[:, 2], float(obj.geometry.radius)
+        a, b = M.translation - half * direction, M.translation + half * direction
+        out.append((link_of[obj.parentJoint], a, b, radius))
     return out
 
 
 def capsule_errors(pin: Any, name: str, count: int = 5) -> dict[str, float]:
-    arm = ARMS[name]
+    arm = CAPSULE_ARMS[name]
     chain = _chain(arm)
     ref = Reference(pin, arm, chain)
     geom = pin.buildGeomFromUrdf(ref.model, str(arm.path), pin.GeometryType.COLLISION)
@@ -295,8 +315,8 @@ def capsule_errors(pin: Any, name: str, count: int = 5) -> dict[str, float]:
             (int(link), s, e, float(r))
             for link, s, e, r in zip(bodies.links, starts, ends, bodies.radii, strict=True)
         ]
-        theirs = _pin_capsules(ref, geom, geom_data, link_of)
-        # a link that carries no sphere or cylinder has one default segment: from its joint to
+        theirs = _pin_capsules(ref, geom, geom_data, link_of) if arm.collision == "urdf" else []
+        # a link that carries no sphere, cylinder or box has one default segment: from its joint to
         # where the next joint sits before its own motion (the tip for the last link)
         bare = sorted(set(range(n)) - {c[0] for c in theirs})
         for k in bare:
@@ -327,7 +347,7 @@ def capsule_errors(pin: Any, name: str, count: int = 5) -> dict[str, float]:
     return errors
 
 
-@pytest.mark.parametrize("name", ARM_IDS)
+@pytest.mark.parametrize("name", list(CAPSULE_ARMS))
 def test_capsules_match_pinocchio_collision_model(pin: Any, name: str) -> None:
     _assert_within_tolerance(capsule_errors(pin, name), f"{name}: capsules (collision model)")
 
@@ -373,8 +393,8 @@ def test_fixture_chain_folds_fixed_joints() -> None:
     assert chain.joint_names == ("shoulder", "elbow", "slide", "wrist")
     assert chain.joint_types.tolist() == [REVOLUTE, REVOLUTE, PRISMATIC, REVOLUTE]
     np.testing.assert_allclose(chain.joint_axes[1], [0.0, 0.6, 0.8], rtol=0, atol=1e-15)
-    # upper + upper_ext + side_arm | fore's default segment | slider + mid_b | hand + flange
-    assert chain.collision.links.tolist() == [0, 0, 0, 0, 1, 2, 2, 3, 3]
+    # upper + upper_ext + side_arm | fore's box | slider's cylinder and box + mid_b | hand + flange
+    assert chain.collision.links.tolist() == [0, 0, 0, 0, 1, 2, 2, 2, 3, 3]
     sub = _chain(ARMS["folded-from-upper"])
     assert sub.joint_names == ("elbow", "slide", "wrist")
     # the same joints from another base: the same fixed transforms between them
@@ -484,6 +504,67 @@ def test_capsule_element_is_the_cylinder_capsule(tmp_path: Path) -> None:
     assert capsule.links[b] == 3
     np.testing.assert_allclose(capsule.starts[b], [0.0, 0.0, 0.04 - 0.15], rtol=0, atol=1e-15)
     np.testing.assert_allclose(capsule.ends[b], [0.0, 0.0, 0.04 + 0.15], rtol=0, atol=1e-15)
+
+
+# --- box elements ---------------------------------------------------------------------------------
+
+
+def _box_arm(path: Path, boxes: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> Path:
+    """Two revolute joints (z, then y), link k carrying ``boxes[k]`` = (size, xyz, rpy)."""
+
+    def numbers(v: np.ndarray) -> str:
+        return " ".join(repr(float(x)) for x in v)  # every digit: the file is the test's box
+
+    links = [
+        f'<link name="l{k + 1}"><collision><origin xyz="{numbers(xyz)}" rpy="{numbers(rpy)}"/>'
+        f'<geometry><box size="{numbers(size)}"/></geometry></collision></link>'
+        for k, (size, xyz, rpy) in enumerate(boxes)
+    ]
+    limit = '<limit lower="-3" upper="3" velocity="1" effort="1"/>'
+    path.write_text(
+        f'<robot name="boxes"><link name="l0"/>{"".join(links)}<link name="tip"/>'
+        '<joint name="j1" type="revolute"><parent link="l0"/><child link="l1"/>'
+        f'<origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>{limit}</joint>'
+        '<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>'
+        f'<origin xyz="0.3 0 0" rpy="0.2 0 0"/><axis xyz="0 1 0"/>{limit}</joint>'
+        '<joint name="t" type="fixed"><parent link="l2"/><child link="tip"/>'
+        '<origin xyz="0.2 0 0"/></joint></robot>',
+        encoding="utf-8",
+    )
+    return path
+
+
+_BOX = st.tuples(
+    st.tuples(*[st.floats(1e-3, 1.0)] * 3).map(np.array),
+    st.tuples(*[st.floats(-1.0, 1.0)] * 3).map(np.array),
+    st.tuples(*[st.floats(-math.pi, math.pi)] * 3).map(np.array),
+)
+
+
+@settings(
+    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(boxes=st.lists(_BOX, min_size=2, max_size=2), seed=st.integers(0, 2**32 - 1))
+def test_a_box_is_inside_its_capsule_in_the_world(
+    tmp_path: Path, boxes: list[tuple[np.ndarray, np.ndarray, np.ndarray]], seed: int
+) -> None:
+    """Each link's box corners, placed by the URDF's own origin (rpy about fixed x, y, z) and the
+    link's frame at a random q: inside the link's one capsule, of radius > 0, no warning."""
+    urdf = _box_arm(tmp_path / "boxes.urdf", boxes)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        chain = load_urdf(urdf, "l0", "tip")
+    assert list(chain.collision.links) == [0, 1]
+    q = _configs(chain, np.random.default_rng(seed), 1)[0]
+    T_world_frames = chain.fk(q)
+    starts, ends = capsule_segments(chain, q)
+    for k, (size, xyz, rpy) in enumerate(boxes):
+        corners = Rotation.from_euler("xyz", rpy).apply(box_corners(size)) + xyz
+        in_world = corners @ T_world_frames[k, :3, :3].T + T_world_frames[k, :3, 3]
+        radius = chain.collision.radii[k]
+        assert radius > 0
+        worst = max(distance_to_segment(p, starts[k], ends[k]) for p in in_world)
+        assert worst <= radius + TOL
 
 
 # --- bad input ----------------------------------------------------------------------------------

@@ -6,12 +6,14 @@ The fixture ``data/urdf/mesh_arm.urdf`` is an arm whose every shape is the unit 
 here from the URDF's own numbers (not through sidestep's loader), must lie in the link's capsule.
 The published mesh arms of example-robot-data (UR5: STL, Kinova: DAE) are checked against
 Pinocchio: every vertex of every moving collision mesh, placed by Pinocchio and coal, inside a
-capsule of its link. Then a plan of the mesh arm, and bad meshes through the loader and the CLI.
+capsule of its link. Then a plan of the mesh arm, and bad meshes through the loader and the CLI;
+a link with no shape warns, one with the ``<box>`` of its mesh gets the mesh's capsule.
 """
 
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import shutil
 import warnings
@@ -285,26 +287,44 @@ def _bare(folder: Path, l2: str = "") -> Path:
     return path
 
 
-@pytest.mark.parametrize(
-    ("l2", "unread"),
-    [("", ""), ('<collision><geometry><box size="0.3 0.1 0.1"/></geometry></collision>', True)],
-    ids=["nothing", "a box"],
-)
-def test_a_link_without_collision_shapes_warns(tmp_path: Path, l2: str, unread: bool) -> None:
-    urdf = _bare(tmp_path, l2)
+def test_a_link_without_collision_shapes_warns(tmp_path: Path) -> None:
+    urdf = _bare(tmp_path)
     with pytest.warns(RobotModelWarning) as caught:
         chain = load_urdf(urdf, "base", "flange", link_radius=0.02)
     (warning,) = caught
     expected = (
-        f"{urdf}: link 'l2' has no collision sphere, cylinder, capsule or mesh"
-        + (" (its boxes are not read)" if unread else "")
-        + ": its default segment of radius 0.02 is used"
+        f"{urdf}: link 'l2' has no collision sphere, cylinder, capsule, box or mesh"
+        ": its default segment of radius 0.02 is used"
     )
     assert str(warning.message) == expected
     assert warning.filename == __file__  # the caller's line, not the loader's
     (b,) = np.flatnonzero(chain.collision.links == 1)
     np.testing.assert_allclose(chain.collision.ends[b], [0.3, 0.0, 0.0])
     assert chain.collision.radii[b] == 0.02
+
+
+def test_a_link_with_a_box_gets_the_capsule_of_its_mesh(tmp_path: Path) -> None:
+    """l2's cube mesh scaled to 0.3 x 0.06 x 0.06 and placed at x = 0.15, written as the
+    ``<box>`` it is: no warning, and the capsule the mesh gets (along x, the whole side)."""
+    box = '<collision><origin xyz="0.15 0 0"/><geometry><box size="0.3 0.06 0.06"/></geometry>'
+    urdf = _bare(tmp_path, box + "</collision>")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        chain = load_urdf(urdf, "base", "flange", link_radius=0.02)
+    (b,) = np.flatnonzero(chain.collision.links == 1)
+    mesh = load_urdf(MESH_ARM, "base", "flange").collision
+    (m,) = np.flatnonzero(mesh.links == 1)
+    assert math.isclose(chain.collision.radii[b], mesh.radii[m], rel_tol=1e-9)
+    assert chain.collision.radii[b] == 0.5 * math.hypot(0.06, 0.06)
+    ends = sorted([chain.collision.starts[b], chain.collision.ends[b]], key=lambda e: e[0])
+    np.testing.assert_allclose(ends, [[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]], atol=1e-15)
+    # summary.json's robot.capsules lists it, as the plan was checked with it
+    code = main(["run", str(_cli_scenario(tmp_path)), "--no-figures", "-o", str(tmp_path / "out")])
+    assert code in (0, 1)
+    (summary,) = (tmp_path / "out").glob("*/summary.json")
+    capsules = json.loads(summary.read_text())["robot"]["capsules"]
+    assert [c["radius"] for c in capsules] == [float(r) for r in chain.collision.radii]
+    assert {"moved_by": "j2", "radius": 0.5 * math.hypot(0.06, 0.06), "length": 0.3} in capsules
 
 
 def test_segments_and_the_built_in_arms_do_not_warn(tmp_path: Path) -> None:
@@ -326,5 +346,5 @@ def test_the_cli_prints_the_warning_as_one_line(
     err = capsys.readouterr().err
     assert code in (0, 1)
     assert err == f"sidestep: warning: {urdf}: link 'l2' has no collision sphere, cylinder, " + (
-        "capsule or mesh: its default segment of radius 0 is used\n"
+        "capsule, box or mesh: its default segment of radius 0 is used\n"
     )

@@ -376,9 +376,9 @@ def _parameters_entry(problem: Problem) -> dict[str, Any]:
 
 
 def _capsules(problem: Problem) -> list[dict[str, Any]]:
-    """The collision capsules the plan was checked with (fitted to a URDF's meshes, its spheres
-    and cylinders, or the default segments), each with the joint that moves it, its radius and
-    its segment's length (the chain's length unit)."""
+    """The collision capsules the plan was checked with (fitted to a URDF's meshes, its spheres,
+    cylinders and boxes, or the default segments), each with the joint that moves it, its radius
+    and its segment's length (the chain's length unit)."""
     bodies = problem.chain.collision
     names = problem.chain.joint_names
     return [

@@ -1,4 +1,5 @@
-"""A capsule that encloses a point set: the collision envelope of a URDF mesh.
+"""A capsule that encloses a point set: the collision envelope of a URDF mesh (and, in closed
+form, of a URDF box: `box_capsule`).
 
 The fit is conservative: every point lies inside the capsule (its radius is the largest
 distance of a point from the fitted segment, computed last, so rounding cannot leave a vertex
@@ -78,6 +79,43 @@ def fit_capsule(points: FloatArray) -> Capsule:
     # the radius over every point, not only the hull's (exact containment, whatever qhull did)
     radius = float(np.max(segment_distances(points, best.start, best.end)))
     return Capsule(best.start, best.end, radius)
+
+
+def box_capsule(size: FloatArray) -> Capsule:
+    """The capsule around a box centred at the origin of its frame, edges along the frame's axes.
+
+    Its segment runs through the centre along the longest edge (the first of equal ones), the
+    whole edge's length; its radius is half the diagonal of the other two edges' face. That is
+    the least radius along that axis (the face's corners lie on the circle), and with it the
+    segment cannot be shortened: the corners of the end faces are on the cylinder's surface, so
+    they are inside only if the segment reaches the end faces. (A larger radius buys a shorter
+    segment: for a near-cubic box a capsule of less volume, 13.5 % less for a cube at its best,
+    but one that stands farther off the box's long sides.) Of the three capsules along the box's
+    edges this one, along the longest, is always the one of least volume.
+
+    Closed form rather than `fit_capsule` over the 8 corners, on purpose. In the box's frame the
+    fit's frame-axis candidates are exactly these three capsules, and for a box whose sides
+    differ (an arm's link, a rail, a carriage) it keeps this one too, so a box-shaped mesh
+    modelled along its own axes gets the capsule of the ``<box>`` it stands for. Where two sides
+    are (nearly) equal, the fit's PCA axes are arbitrary within their plane and one across it
+    can give a rounder capsule of up to 11 % less volume (a cube: the sphere around it); but
+    which one it finds then swings with the last digits of the sizes. Here the capsule follows
+    the sizes continuously, its radius across the long axis is always the least, and nothing
+    (qhull, Welzl's circle) stands between the URDF's numbers and it.
+
+    Args:
+        size: the box's edge lengths along x, y, z, shape (3,), each finite and >= 0, length unit.
+
+    Returns:
+        The capsule in the box's frame; every point of the box is inside it (a box of zero
+        size is a sphere of radius 0 at the origin).
+    """
+    size = np.asarray(size, dtype=float)
+    longest = int(np.argmax(size))
+    half = np.zeros(3)
+    half[longest] = 0.5 * size[longest]
+    across = np.delete(size, longest)
+    return Capsule(-half, half, 0.5 * math.hypot(float(across[0]), float(across[1])))
 
 
 def _hull_vertices(points: FloatArray) -> FloatArray:

@@ -12,8 +12,8 @@ frame. The tip is ``T_last_tip`` after the last moved frame.
 What can collide is a set of capsules (`Bodies`): segments fixed in a link's frame, each with a
 radius. By default each link is one capsule, the paper's cylindrical envelope: from its joint's
 origin to where the next joint sits before that joint's own motion (the tip for the last link; a
-prismatic joint's travel is the slide itself, not a link). A URDF's sphere and cylinder collision
-elements, and the capsules fitted to its collision meshes, replace them link by link
+prismatic joint's travel is the slide itself, not a link). A URDF's sphere, cylinder and box
+collision elements, and the capsules fitted to its collision meshes, replace them link by link
 (`sidestep.robots.urdf`).
 """
 

@@ -5,13 +5,14 @@ transforms around them; revolute, continuous and prismatic joints become the cha
 their position limits (continuous: none) and speed limits (``<limit velocity>``, none if absent or
 0). Floating and planar joints, and mimic joints, are not supported.
 
-Collision geometry: every link's ``<collision>`` spheres, cylinders and meshes become capsules on
-the chain link whose frame carries it (a cylinder is read as the capsule that contains it: its
-axis segment with its radius; a ``<capsule>`` element, which URDF itself does not define but some
-tools write, is the same capsule; a mesh gets the capsule fitted around its scaled vertices,
-`sidestep.robots.urdf_meshes`). A chain link with none of these keeps the default segment with
-``link_radius``, and loading warns (`RobotModelWarning`, naming the URDF and the link); boxes are
-not used. Geometry on the base link (and links fixed to it) cannot move and is not modelled,
+Collision geometry: every link's ``<collision>`` spheres, cylinders, boxes and meshes become
+capsules on the chain link whose frame carries it (a cylinder is read as the capsule that contains
+it: its axis segment with its radius; a ``<capsule>`` element, which URDF itself does not define
+but some tools write, is the same capsule; a box gets the capsule along its longest edge,
+`sidestep.robots.capsule_fit.box_capsule`; a mesh gets the capsule fitted around its scaled
+vertices, `sidestep.robots.urdf_meshes`). A chain link with none of these keeps the default
+segment with ``link_radius``, and loading warns (`RobotModelWarning`, naming the URDF and the
+link). Geometry on the base link (and links fixed to it) cannot move and is not modelled,
 except on a `Rail`, whose carriage carries the base. Links fixed to a chain link off the base-tip
 path (a hand past the tip, a sensor on a side branch) ride that link's frame, their shapes
 included.
@@ -32,6 +33,7 @@ import numpy as np
 from sidestep.arrays import FloatArray
 from sidestep.errors import RobotModelError, RobotModelWarning, brief, brief_repr
 from sidestep.limits import MAX_URDF_BYTES
+from sidestep.robots.capsule_fit import Capsule, box_capsule
 from sidestep.robots.chain import PRISMATIC, REVOLUTE, Bodies, Chain, link_segments
 from sidestep.robots.urdf_check import check_urdf
 from sidestep.robots.urdf_meshes import mesh_capsule
@@ -200,8 +202,8 @@ def _origin(T: np.ndarray | None) -> FloatArray:
 
 
 def _capsules(link: Any, T_frame_link: FloatArray, urdf: Path) -> list[_Capsule]:
-    """The link's sphere, cylinder and mesh collision elements as (start, end, radius) in the
-    frame that carries the link (``T_frame_link``: that frame to the link's own); ``urdf`` is
+    """The link's sphere, cylinder, box and mesh collision elements as (start, end, radius) in
+    the frame that carries the link (``T_frame_link``: that frame to the link's own); ``urdf`` is
     the file, which mesh paths are found from."""
     out = []
     for k, collision in enumerate(link.collisions):
@@ -215,13 +217,17 @@ def _capsules(link: Any, T_frame_link: FloatArray, urdf: Path) -> list[_Capsule]
             half = 0.5 * float(geometry.cylinder.length) * T[:3, 2]
             radius = float(geometry.cylinder.radius)
             out.append((T[:3, 3] - half, T[:3, 3] + half, radius))
+        elif geometry.box is not None:
+            fit = box_capsule(np.asarray(geometry.box.size, dtype=float))
+            radius = fit.radius
+            out.append(_placed(fit, T))
         elif geometry.mesh is not None:
             where = f"link {brief_repr(link.name)} <collision> {k + 1}"
             scale = np.broadcast_to(1.0 if geometry.mesh.scale is None else geometry.mesh.scale, 3)
             sx, sy, sz = (float(v) for v in scale)
             fit = mesh_capsule(str(geometry.mesh.filename), (sx, sy, sz), urdf, where)
             radius = fit.radius
-            out.append((T[:3, :3] @ fit.start + T[:3, 3], T[:3, :3] @ fit.end + T[:3, 3], radius))
+            out.append(_placed(fit, T))
         else:
             continue
         if not (np.isfinite(radius) and radius >= 0):
@@ -231,15 +237,20 @@ def _capsules(link: Any, T_frame_link: FloatArray, urdf: Path) -> list[_Capsule]
     return out
 
 
+def _placed(capsule: Capsule, T: FloatArray) -> _Capsule:
+    """``capsule``, given in a shape's frame, in the frame ``T`` (shape (4, 4)) places it in."""
+    R, p = T[:3, :3], T[:3, 3]
+    return (R @ capsule.start + p, R @ capsule.end + p, capsule.radius)
+
+
 def _warn_bare_links(
-    robot: yourdfpy.URDF,
     frames: dict[str, tuple[int, FloatArray]],
     capsules: list[list[_Capsule]],
     urdf: Path,
     link_radius: float,
 ) -> None:
-    """A `RobotModelWarning` for each chain link that carries no shape sidestep reads: it is
-    named by the URDF link its joint moves, and gets the default segment."""
+    """A `RobotModelWarning` for each chain link that carries no collision shape: it is named by
+    the URDF link its joint moves, and gets the default segment."""
     carried: dict[int, list[str]] = {}
     for name, (index, _) in frames.items():
         carried.setdefault(index, []).append(name)
@@ -247,13 +258,9 @@ def _warn_bare_links(
         if shapes:
             continue
         names = carried[index]  # the link its joint moves first, then links fixed to it
-        boxes = any(
-            c.geometry.box is not None for name in names for c in robot.link_map[name].collisions
-        )
-        unread = " (its boxes are not read)" if boxes else ""
         warnings.warn(
             f"{urdf}: link {brief_repr(names[0])} has no collision sphere, "
-            f"cylinder, capsule or mesh{unread}: its default segment of radius "
+            f"cylinder, capsule, box or mesh: its default segment of radius "
             f"{link_radius:g} is used",
             RobotModelWarning,
             stacklevel=4,  # _warn_bare_links <- _urdf_capsules <- load_urdf <- its caller
@@ -274,7 +281,7 @@ def load_urdf(
         path: the URDF file (lengths in its unit, metres by the URDF convention).
         base_link, tip_link: link names; the tip is the origin of ``tip_link``.
         link_radius: radius of the default segment of a link without collision spheres,
-            cylinders or meshes (all links with ``collision="segments"``).
+            cylinders, boxes or meshes (all links with ``collision="segments"``).
         collision: ``"urdf"`` to use the file's collision elements, ``"segments"`` for the
             paper's segment envelope everywhere.
         rail: mount the base on a linear axis (a prismatic joint first in q).
@@ -434,7 +441,7 @@ def _urdf_capsules(
         else:
             shapes.base.extend(found)
             shapes.base_names.extend([name] * len(found))
-    _warn_bare_links(robot, frames, shapes.own, urdf, link_radius)
+    _warn_bare_links(frames, shapes.own, urdf, link_radius)
     return shapes
 
 

@@ -10,9 +10,9 @@
 
   Fixed joints sit before the first moving joint, between moving joints (one and two in a row)
   and after the last one; every fixed transform has a rotation. Collision shapes: spheres and
-  cylinders (some on links reached through fixed joints), a box (ignored by sidestep), a link
-  with a box only (fore: sidestep gives it its default segment), shapes on the root and on the
-  link fixed to it (static), and on the side branch.
+  cylinders (some on links reached through fixed joints), a box beside a cylinder (slider), a
+  link with a box only (fore), shapes on the root and on the link fixed to it (static), and on
+  the side branch.
 -->
 <robot name="folded">
   <link name="world">
