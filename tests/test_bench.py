@@ -12,7 +12,7 @@ import yaml
 
 import sidestep.bench.run as bench_run
 from sidestep.bench.report import aggregate, class_success, write_report
-from sidestep.bench.run import RUNS_FILE, run_bench
+from sidestep.bench.run import RUNS_FILE, recorded_digests, run_bench
 from sidestep.bench.tasks import collect_tasks
 from sidestep.cli import main
 from sidestep.errors import BenchError, ScenarioError
@@ -108,6 +108,119 @@ def test_an_interrupted_benchmark_resumes_without_redoing_runs(
     changed = collect_tasks([str(tmp_path / "s")], ["gp-wadv", "pinv"])
     run_bench(changed, out)
     assert planned == [changed[2].key, changed[3].key]
+
+
+def _validations(monkeypatch: pytest.MonkeyPatch) -> list[str]:
+    """The sources `collect_tasks` validates (builds a `Scenario` of), in order, from now on."""
+    import sidestep.bench.tasks as bench_tasks
+
+    validated: list[str] = []
+    real = bench_tasks.Scenario.from_dict
+
+    def counted(data: Any, source: str = "<dict>", folder: Any = None) -> Any:
+        validated.append(Path(source).name)
+        return real(data, source, folder)
+
+    monkeypatch.setattr(bench_tasks.Scenario, "from_dict", counted)
+    return validated
+
+
+def test_a_resume_builds_no_problem_for_recorded_scenarios(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A scenario whose runs are all recorded with its digest is neither validated nor built
+    again, and its tasks are those of a full collection; an edited scenario, or a changed
+    sidestep, is validated and planned again."""
+    import sidestep.bench.tasks as bench_tasks
+
+    suite = _suite(tmp_path / "s", 2)
+    out = tmp_path / "out"
+    methods = ["gp-wadv", "pinv"]
+    full = collect_tasks([str(suite)], methods)
+    run_bench(full, out)
+    validated = _validations(monkeypatch)
+    resumed = collect_tasks([str(suite)], methods, recorded=recorded_digests(out))
+    assert validated == []
+    assert resumed == full
+    # one run missing: its scenario is validated again
+    lines = (out / RUNS_FILE).read_text().splitlines()
+    (out / RUNS_FILE).write_text("\n".join(lines[:3]) + "\n")
+    assert collect_tasks([str(suite)], methods, recorded=recorded_digests(out)) == full
+    assert validated == ["small-1.yaml"]
+    run_bench(full, out)
+    # an edited scenario
+    validated.clear()
+    doc = yaml.safe_load((suite / "small-0.yaml").read_text())
+    doc["max_steps"] = 150
+    (suite / "small-0.yaml").write_text(yaml.safe_dump(doc))
+    edited = collect_tasks([str(suite)], methods, recorded=recorded_digests(out))
+    assert validated == ["small-0.yaml"]
+    planned = _counting(monkeypatch)
+    run_bench(edited, out)
+    assert planned == [edited[0].key, edited[1].key]
+    # a changed sidestep: every scenario validated and planned again
+    validated.clear()
+    planned.clear()
+    monkeypatch.setattr(bench_tasks, "code_fingerprint", lambda: "another version")
+    changed = collect_tasks([str(suite)], methods, recorded=recorded_digests(out))
+    assert validated == ["small-0.yaml", "small-1.yaml"]
+    run_bench(changed, out)
+    assert planned == [t.key for t in changed]
+
+
+def test_a_recorded_scenario_keeps_its_name_checked(tmp_path: Path) -> None:
+    """Two recorded scenarios of one suite with one name are still refused."""
+    suite = _suite(tmp_path / "s", 1)
+    out = tmp_path / "out"
+    run_bench(collect_tasks([str(suite)], ["pinv"]), out)
+    (suite / "zz-copy.yaml").write_text((suite / "small-0.yaml").read_text())
+    with pytest.raises(ScenarioError, match="also the name"):
+        collect_tasks([str(suite)], ["pinv"], recorded=recorded_digests(out))
+
+
+def test_a_no_op_bench_rewrites_nothing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A resume with nothing new leaves the tables byte-identical and the figures as drawn,
+    without drawing them; the figures kept are those a full redraw gives; a new run redraws."""
+    import sidestep.bench.figures as bench_figures
+
+    suite = _suite(tmp_path / "s", 2)
+    out = tmp_path / "out"
+    argv = ["bench", str(suite), "--methods", "gp-wadv,pinv", "-o", str(out), "-q"]
+    assert main(argv) == 0
+    names = ["summary.md", "summary.csv", "results.csv", "success_rate.png", "clearance.png"]
+    before = {name: (out / name).read_bytes() for name in names}
+    times = {name: (out / name).stat().st_mtime_ns for name in names}
+    drawn: list[str] = []
+    real = bench_figures.save_figure
+
+    def counted(figure: Any, path: Path) -> None:
+        drawn.append(path.name)
+        real(figure, path)
+
+    monkeypatch.setattr(bench_figures, "save_figure", counted)
+    assert main(argv) == 0
+    assert drawn == []
+    assert {name: (out / name).read_bytes() for name in names} == before
+    assert {name: (out / name).stat().st_mtime_ns for name in names} == times
+    # a full redraw gives the same files
+    (out / bench_figures.STAMP_FILE).unlink()
+    assert main(argv) == 0
+    assert drawn == ["success_rate.png", "clearance.png"]
+    assert {name: (out / name).read_bytes() for name in names} == before
+    # a figure removed or changed is drawn again
+    drawn.clear()
+    (out / "clearance.png").write_bytes(b"not a png")
+    assert main([*argv, "--no-figures"]) == 0
+    assert drawn == []
+    assert main(argv) == 0
+    assert drawn == ["success_rate.png", "clearance.png"]
+    assert (out / "clearance.png").read_bytes() == before["clearance.png"]
+    # a new run: the tables and figures follow
+    drawn.clear()
+    (suite / "small-2.yaml").write_text(yaml.safe_dump(dict(SMALL, name="small-2")))
+    assert main(argv) == 0
+    assert drawn == ["success_rate.png", "clearance.png"]
+    assert (out / "results.csv").read_bytes() != before["results.csv"]
 
 
 def test_local_pool_gives_the_same_records(tmp_path: Path) -> None:

@@ -371,14 +371,14 @@ def _check_available(methods: Sequence[str]) -> None:
 
 def _bench(args: argparse.Namespace) -> int:
     from sidestep.bench.report import markdown, write_report
-    from sidestep.bench.run import run_bench
+    from sidestep.bench.run import recorded_digests, run_bench
     from sidestep.bench.tasks import collect_tasks
 
     methods = list(args.methods)
     if (args.feasibility or args.global_samples) and "global" not in methods:
         methods.append("global")
     _check_available(methods)
-    tasks = collect_tasks(args.items, methods, args.global_samples)
+    tasks = collect_tasks(args.items, methods, args.global_samples, recorded_digests(args.out))
     bar = None
     if not args.quiet:
         from tqdm import tqdm

@@ -263,9 +263,21 @@ def markdown(records: Sequence[Record], reference: str = "gp-wadv") -> str:
     return "\n".join(lines) + "\n"
 
 
+def _write_unless_same(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically unless the file already holds exactly that."""
+    try:
+        if path.read_bytes() == data:
+            return
+    except OSError:
+        pass  # missing or unreadable: written anew
+    write_atomically(path, data)
+
+
 def write_report(records: Sequence[Record], out: Path, figures: bool = True) -> list[Path]:
     """Write results.csv, summary.csv, summary.md and (with ``figures``) success_rate.png and
-    clearance.png into ``out``, each atomically; return the paths.
+    clearance.png into ``out``, each atomically; return the paths. A table that already holds
+    the same text, and figures drawn from the same runs (`write_bench_figures`), are left as
+    they are, so a resume with nothing new rewrites nothing.
 
     Raises:
         OutputError: a file cannot be written (a full disk: "no space left writing ..."); the
@@ -278,7 +290,7 @@ def write_report(records: Sequence[Record], out: Path, figures: bool = True) -> 
         ("summary.md", markdown(records)),
     ):
         try:
-            write_atomically(out / name, text.encode())
+            _write_unless_same(out / name, text.encode())
         except OSError as error:
             raise OutputError.writing(out / name, error) from None
         written.append(out / name)

@@ -122,6 +122,46 @@ def run_task(task: BenchTask) -> Record:
     return record | {key: summary[key] for key in METRIC_KEYS}
 
 
+def _finished_lines(path: Path) -> Iterator[tuple[int, str, Record]]:
+    """``(line number, key, record)`` of every line of ``path`` (a ``runs.jsonl``) that could be
+    a finished run: a JSON object with a text key and a status other than ``error`` (a run that
+    raised, a method's bug, is run again). A line cut short by an interruption is left out.
+
+    Raises:
+        BenchError: the file cannot be read.
+    """
+    if not path.exists():
+        return
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError as error:
+        raise BenchError(f"{path}: cannot be read ({error.strerror})") from None
+    for number, line in enumerate(text.splitlines(), start=1):
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if not isinstance(record, dict) or not isinstance(record.get("key"), str):
+            continue
+        if record.get("status") != "error":
+            yield number, record["key"], record
+
+
+def recorded_digests(out: Path) -> dict[str, str]:
+    """The digest of every finished run in ``out/runs.jsonl`` (one `load_records` would keep if
+    its task's digest is the same), by key: what `sidestep.bench.tasks.collect_tasks` need not
+    validate again.
+
+    Raises:
+        BenchError: the file cannot be read.
+    """
+    return {
+        key: record["digest"]
+        for _, key, record in _finished_lines(out / RUNS_FILE)
+        if record_problem(record) is None
+    }
+
+
 def load_records(out: Path, tasks: Sequence[BenchTask]) -> dict[str, Record]:
     """The finished runs in ``out/runs.jsonl`` that belong to these tasks, by key.
 
@@ -134,29 +174,14 @@ def load_records(out: Path, tasks: Sequence[BenchTask]) -> dict[str, Record]:
         BenchError: the file cannot be read.
     """
     path = out / RUNS_FILE
-    if not path.exists():
-        return {}
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except OSError as error:
-        raise BenchError(f"{path}: cannot be read ({error.strerror})") from None
     wanted = {task.key: task.digest for task in tasks}
     records: dict[str, Record] = {}
-    for number, line in enumerate(text.splitlines(), start=1):
-        try:
-            record = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if not isinstance(record, dict):
-            continue
-        key = record.get("key")
-        current = isinstance(key, str) and key in wanted and record.get("digest") == wanted[key]
-        # a run that raised (a method's bug) is run again
-        if not current or record.get("status") == "error":
+    for number, key, record in _finished_lines(path):
+        if key not in wanted or record.get("digest") != wanted[key]:
             continue
         problem = record_problem(record)
         if problem is None:
-            records[str(key)] = record
+            records[key] = record
         else:
             warnings.warn(
                 OutputWarning(f"{path}: line {number}: {problem}; {key} is run again"),

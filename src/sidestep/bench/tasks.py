@@ -6,7 +6,7 @@ import dataclasses
 import functools
 import hashlib
 import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -52,7 +52,7 @@ class BenchTask:
     @property
     def label(self) -> str:
         """The method as the report names it: ``global@32`` for a resolution the benchmark set."""
-        return self.method if self.samples is None else f"{self.method}@{self.samples}"
+        return method_label(self.method, self.samples)
 
     @property
     def key(self) -> str:
@@ -70,6 +70,12 @@ class BenchTask:
             return problem
         params = dataclasses.replace(problem.params, global_samples=self.samples)
         return dataclasses.replace(problem, params=params)
+
+
+def method_label(method: str, samples: int | None) -> str:
+    """A task's method as the report names it: ``global@32`` at a resolution the benchmark set,
+    else the method's name."""
+    return method if samples is None else f"{method}@{samples}"
 
 
 def scenario_sources(items: Sequence[str]) -> list[tuple[str, str]]:
@@ -113,45 +119,89 @@ def _digest(document: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+def _task_methods(
+    methods: Sequence[str], global_samples: Sequence[int]
+) -> list[tuple[str, int | None]]:
+    """``(method, samples)`` of every task of one scenario, in order: a whole-path method once
+    per resolution of ``global_samples`` if given, every other method once."""
+    pairs: list[tuple[str, int | None]] = []
+    for method in methods:
+        resolutions: Sequence[int | None] = (None,)
+        if get_method(method).plans_whole_path and global_samples:
+            resolutions = global_samples
+        pairs += [(method, samples) for samples in resolutions]
+    return pairs
+
+
+def _check_shapes(scenario: Scenario, source: str, methods: Sequence[str]) -> None:
+    """Raise a `ScenarioError` naming ``source`` if a method cannot take its obstacles."""
+    for method in methods:
+        try:
+            check_shapes(scenario.problem.obstacles, method)
+        except ShapeUnsupportedError as error:
+            raise ScenarioError(source, "", f"method {method!r} {error.reason}") from None
+
+
+def _recorded_name(
+    data: Any, suite: str, digest: str, labels: Sequence[str], recorded: Mapping[str, str]
+) -> str | None:
+    """The scenario's name if every one of its tasks (``labels``) has a finished run with this
+    digest in ``recorded``, else None. Such a scenario was validated, with the same document and
+    the same sidestep (the digest covers both), before those runs were planned."""
+    name = data.get("name") if isinstance(data, dict) else None
+    if not isinstance(name, str) or not labels:
+        return None
+    if all(recorded.get(f"{suite}/{name}::{label}") == digest for label in labels):
+        return name
+    return None
+
+
 def collect_tasks(
-    items: Sequence[str], methods: Sequence[str], global_samples: Sequence[int] = ()
+    items: Sequence[str],
+    methods: Sequence[str],
+    global_samples: Sequence[int] = (),
+    recorded: Mapping[str, str] | None = None,
 ) -> list[BenchTask]:
-    """Every (scenario, method) task, scenario-major; each scenario validated here, up front.
+    """Every (scenario, method) task, scenario-major; each scenario validated here, up front
+    (but for one whose runs are all ``recorded``).
     A whole-path method (``global``) runs once per resolution of ``global_samples`` if given
     (samples per path point), else at the scenario's.
+
+    Args:
+        recorded: the digests of the runs a benchmark folder already holds, by key
+            (`sidestep.bench.run.recorded_digests`). A scenario whose every task is there with
+            its digest (its document and sidestep unchanged) is not validated again, nor its
+            problem built: a resume with nothing left to plan reads only the documents.
 
     Raises:
         ScenarioError: a scenario that does not load, two scenarios of one suite with the
             same name, or a scenario with boxes or planes for a method that cannot take them.
         KeyError: an unknown method.
     """
-    for method in methods:
-        get_method(method)
+    pairs = _task_methods(methods, global_samples)
+    labels = [method_label(method, samples) for method, samples in pairs]
     tasks: list[BenchTask] = []
     seen: dict[tuple[str, str], str] = {}
     for suite, source in scenario_sources(items):
         data, name, folder = read_document(source)
-        scenario = Scenario.from_dict(data, name, folder)
-        if (suite, scenario.name) in seen:
+        digest = _digest(data)
+        scenario_name = _recorded_name(data, suite, digest, labels, recorded or {})
+        scenario = None
+        if scenario_name is None:
+            scenario = Scenario.from_dict(data, name, folder)
+            scenario_name = scenario.name
+        if (suite, scenario_name) in seen:
             raise ScenarioError(
                 source,
                 "name",
-                f"{scenario.name!r} is also the name of {seen[suite, scenario.name]} "
+                f"{scenario_name!r} is also the name of {seen[suite, scenario_name]} "
                 f"in suite {suite!r}",
             )
-        seen[suite, scenario.name] = source
-        digest = _digest(data)
-        for method in methods:
-            try:
-                check_shapes(scenario.problem.obstacles, method)
-            except ShapeUnsupportedError as error:
-                raise ScenarioError(source, "", f"method {method!r} {error.reason}") from None
-        for method in methods:
-            resolutions: Sequence[int | None] = (None,)
-            if get_method(method).plans_whole_path and global_samples:
-                resolutions = global_samples
-            tasks += [
-                BenchTask(suite, scenario.name, name, data, str(folder), method, digest, samples)
-                for samples in resolutions
-            ]
+        seen[suite, scenario_name] = source
+        if scenario is not None:
+            _check_shapes(scenario, source, methods)
+        tasks += [
+            BenchTask(suite, scenario_name, name, data, str(folder), method, digest, samples)
+            for method, samples in pairs
+        ]
     return tasks
