@@ -111,7 +111,7 @@ def test_a_joint_brakes_in_time_for_its_position_limit() -> None:
     assert np.all(trajectory.q <= problem.chain.upper + 1e-12)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=300, deadline=None)
 @given(
     distance=st.floats(0.0, 3.0),
     acceleration=st.floats(0.5, 50.0),
@@ -121,13 +121,25 @@ def test_the_braking_speed_stops_short_of_the_limit(
     distance: float, acceleration: float, period: float
 ) -> None:
     """One cycle at the braking speed, then slowing by acceleration * period a cycle to rest,
-    covers no more than the distance; and it is no slower than one cycle's reach of the limit
-    needs (the bound only binds where braking, not the position limit, is the issue)."""
+    covers no more than the distance; the bound is the largest v with v T + v^2 / (2 a) = d (so
+    it is not trivially 0), never above the position limit's d / T, and consistent from cycle
+    to cycle: one cycle at v later, the bound is still within one acceleration step of v, so an
+    arm that keeps it can keep it (the joint box never has to choose between the two)."""
     speed = braking_speed(distance, acceleration, period)
     covered, v = 0.0, speed
     while v > 0.0:
         covered += v * period
         v -= acceleration * period
     assert covered <= distance * (1 + 1e-9) + 1e-15
-    assert speed >= 0.0
-    assert speed <= distance / period * (1 + 1e-9) + 1e-15
+    assert speed * period + speed**2 / (2 * acceleration) == pytest.approx(
+        distance, rel=1e-9, abs=1e-15
+    )
+    assert 0.0 <= speed <= distance / period * (1 + 1e-9) + 1e-15
+    later = braking_speed(max(0.0, distance - speed * period), acceleration, period)
+    assert later >= speed - acceleration * period - 1e-9
+
+
+def test_the_braking_speed_without_a_limit_and_past_one() -> None:
+    assert braking_speed(np.inf, 10.0, 0.04) == np.inf
+    assert braking_speed(0.0, 10.0, 0.04) == 0.0
+    assert braking_speed(-0.1, 10.0, 0.04) == 0.0

@@ -276,7 +276,12 @@ def test_nominal_points_are_one_step_apart_along_the_path(
     np.testing.assert_allclose(points[-1], path.points[-1], atol=1e-12)
     assert np.all(np.linalg.norm(np.diff(points, axis=0), axis=1) <= step * (1 + 1e-9))
     assert path.deviation(points).max() <= 1e-9
-    assert np.all(np.diff(targets) >= 0) and targets[-1] == path.n_waypoints
+    # a zero-length segment has no point of its own (the global planner finds a waypoint's point
+    # as the last one pursuing it or an earlier one), so the last point pursues the last
+    # waypoint of positive length
+    lengths = path.segment_lengths()
+    last = max((i + 1 for i, length in enumerate(lengths) if length > 0), default=1)
+    assert np.all(np.diff(targets) >= 0) and targets[-1] == last
     for k in range(1, path.n_waypoints + 1):  # every waypoint is a point, and ends its segment
         assert np.min(np.linalg.norm(points - path.points[k], axis=1)) <= 1e-9
     # no more points than a step at a time needs

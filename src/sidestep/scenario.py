@@ -417,9 +417,11 @@ def _check_avoidance_spec(spec: type[BaseModel]) -> None:
             f"{spec.__name__}'s fields {list(fields)} are not AvoidanceParams' {list(params)}"
         )
     for name, param in params.items():
-        required = param.default is dataclasses.MISSING
+        factory = param.default_factory
+        required = param.default is dataclasses.MISSING and factory is dataclasses.MISSING
+        default = param.default if factory is dataclasses.MISSING else factory()
         if fields[name].is_required() != required or (
-            not required and fields[name].default != param.default
+            not required and fields[name].get_default(call_default_factory=True) != default
         ):
             raise TypeError(f"{spec.__name__}.{name}'s default is not AvoidanceParams'")
 

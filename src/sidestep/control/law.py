@@ -569,12 +569,14 @@ def braking_speed(distance: float, acceleration: float, period: float) -> float:
     """The largest speed toward a limit ``distance`` away (rad or length; inf: none) that one
     cycle of ``period`` s at it and then slowing by ``acceleration`` * period a cycle still stops
     short of: v period + v^2 / (2 a) <= distance (the cycles' sum is at most that), so
-    v = a (sqrt(period^2 + 2 distance / a) - period). 0 at the limit or past it."""
+    v = a (sqrt(period^2 + 2 distance / a) - period), written 2 distance / (period + sqrt(...))
+    so that it keeps its digits where distance / a is far below period^2. 0 at the limit or past
+    it."""
     if not distance < np.inf:
         return np.inf
     if distance <= 0.0:
         return 0.0
-    return acceleration * (np.sqrt(period * period + 2.0 * distance / acceleration) - period)
+    return 2.0 * distance / (period + np.sqrt(period * period + 2.0 * distance / acceleration))
 
 
 @njit(cache=True)

@@ -424,9 +424,6 @@ class TipPath(KeepsArraysReadOnly):
             for f in fractions:
                 points.append(b.copy() if f == 1.0 else a + (b - a) * f)
                 targets.append(target)
-        # a zero-length segment has no point of its own: where the path ends in one (or more),
-        # the last point is already at their waypoints, and pursues the last
-        targets[-1] = self.n_waypoints
         return np.array(points), np.array(targets, dtype=np.int64)
 
     def nominal_rotations(self) -> FloatArray:
