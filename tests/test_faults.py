@@ -130,12 +130,18 @@ def test_a_full_disk_injected_in_run(
     assert _hidden(tmp_path) == []
 
 
+def _stale(table: Path) -> None:
+    """Make a bench table differ from what a resume would write, so that the resume writes it."""
+    table.write_text(table.read_text() + "stale,\n")
+
+
 def test_a_full_disk_in_bench_is_exit_2_and_the_old_report_stays(tmp_path: Path) -> None:
     suite = _suite(tmp_path / "s", 2)
     with _tmpfs(tmp_path / "disk", "1m") as disk:
         out = disk / "bench"
         argv = ["bench", str(suite), "--methods", "pinv", "--no-figures", "-q", "-o", str(out)]
         assert main(argv) == EXIT_OK
+        _stale(out / "results.csv")  # so the resume has a table to write (unchanged ones are not)
         old = _tree(out)
         _fill(disk)
         result = subprocess.run([*SIDESTEP, *argv], capture_output=True, text=True)
@@ -150,6 +156,7 @@ def test_a_full_disk_injected_in_bench(
 ) -> None:
     argv = ["bench", str(_suite(tmp_path / "s", 1)), "--methods", "pinv", "--no-figures", "-q"]
     assert main([*argv, "-o", str(tmp_path / "b")]) == EXIT_OK
+    _stale(tmp_path / "b" / "results.csv")
     old = _tree(tmp_path / "b")
 
     def full(path: Path, data: bytes) -> None:
