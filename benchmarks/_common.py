@@ -192,3 +192,10 @@ def measure_in_turns(
         Timing(n, tuple(w / n / 1e3 for w in wall), sum(cpu) / sum(wall))
         for n, wall, cpu in zip(calls, walls, cpus, strict=True)
     ]
+
+
+def report(text: str, out: Path | None) -> None:
+    """Print a benchmark's table ``text`` and, with ``out`` (--out), write it there too."""
+    print(text)
+    if out is not None:
+        out.write_text(text + "\n", encoding="utf-8")

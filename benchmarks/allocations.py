@@ -30,7 +30,7 @@ from pathlib import Path
 
 from numba.core.runtime import rtsys
 
-from _common import machine_info
+from _common import machine_info, report
 from dispatch import controller_and_arguments, runners
 from step_time import code_version
 
@@ -74,9 +74,7 @@ def main() -> None:
         ),
     ]
     text = "\n".join(lines)
-    print(text)
-    if args.out is not None:
-        args.out.write_text(text + "\n", encoding="utf-8")
+    report(text, args.out)
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ import sys
 import time
 from pathlib import Path
 
-from _common import generated_by, load_average, machine_info
+from _common import generated_by, load_average, machine_info, report
 
 METHODS = "pinv,gp-wadv"
 
@@ -95,9 +95,7 @@ def main() -> None:
             + " |"
         )
     text = "\n".join(lines)
-    print(text)
-    if args.out is not None:
-        args.out.write_text(text + "\n", encoding="utf-8")
+    report(text, args.out)
 
 
 if __name__ == "__main__":

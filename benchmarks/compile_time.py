@@ -30,7 +30,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-from _common import machine_info
+from _common import machine_info, report
 
 SIDESTEP = [sys.executable, "-m", "sidestep.cli"]
 CASE1 = ["run", "paper/case1"]
@@ -150,9 +150,7 @@ def main() -> None:
         *(f"| `{name}` | {seconds:.2f} |" for name, seconds in top),
     ]
     text = "\n".join(lines)
-    print(text)
-    if args.out is not None:
-        args.out.write_text(text + "\n", encoding="utf-8")
+    report(text, args.out)
     if args.json is not None:
         record = {"machine": info, "load": [load_before, load_after], "fresh": rows} | breakdown
         args.json.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")

@@ -40,7 +40,7 @@ import numpy as np
 from numba import njit
 
 import sidestep
-from _common import generated_by, machine_info
+from _common import generated_by, machine_info, report
 from peer_step import CENTERS, PARAMS, PERIOD, Q_READY, SPHERE_RADIUS, XD
 from sidestep.control import methods as methods_module
 from sidestep.control.law import joint_velocity_from_tuples
@@ -207,9 +207,7 @@ def main() -> None:
         f"{medians['trivial, same arguments']:.1f} µs.",
     ]
     text = "\n".join(lines)
-    print(text)
-    if args.out is not None:
-        args.out.write_text(text + "\n", encoding="utf-8")
+    report(text, args.out)
     if args.json is not None:
         record = {
             "machine": info,

@@ -28,7 +28,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from _common import generated_by, load_average, machine_info
+from _common import generated_by, load_average, machine_info, report
 from compile_time import timed
 from sidestep import Problem, Trajectory, load_scenario, plan
 from sidestep.planning.planner import plan_stepwise
@@ -142,9 +142,7 @@ def main() -> None:
     if args.compile:
         sections += ["", "## Cold compiles (fresh processes, one run each)", "", *cold_compiles()]
     text = "\n".join(sections)
-    print(text)
-    if args.out is not None:
-        args.out.write_text(text + "\n", encoding="utf-8")
+    report(text, args.out)
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from _common import generated_by, machine_info
+from _common import generated_by, machine_info, report
 from sidestep import builtin_scenarios, load_scenario, plan
 from sidestep.planning.batch import plan_many
 
@@ -117,9 +117,7 @@ def main() -> None:
             *throughput(),
         ]
     )
-    print(text)
-    if args.out is not None:
-        args.out.write_text(text + "\n", encoding="utf-8")
+    report(text, args.out)
 
 
 if __name__ == "__main__":
