@@ -56,8 +56,8 @@ class BenchTask:
 
     @property
     def key(self) -> str:
-        """Identifies the run within a benchmark: ``suite/scenario::label``."""
-        return f"{self.suite}/{self.scenario}::{self.label}"
+        """Identifies the run within a benchmark: ``suite/scenario::label`` (`task_key`)."""
+        return task_key(self.suite, self.scenario, self.label)
 
     def load(self) -> Scenario:
         """The validated scenario."""
@@ -70,6 +70,11 @@ class BenchTask:
             return problem
         params = dataclasses.replace(problem.params, global_samples=self.samples)
         return dataclasses.replace(problem, params=params)
+
+
+def task_key(suite: str, scenario: str, label: str) -> str:
+    """A run's key within a benchmark (runs.jsonl's ``key``): ``suite/scenario::label``."""
+    return f"{suite}/{scenario}::{label}"
 
 
 def method_label(method: str, samples: int | None) -> str:
@@ -151,7 +156,7 @@ def _recorded_name(
     name = data.get("name") if isinstance(data, dict) else None
     if not isinstance(name, str) or not labels:
         return None
-    if all(recorded.get(f"{suite}/{name}::{label}") == digest for label in labels):
+    if all(recorded.get(task_key(suite, name, label)) == digest for label in labels):
         return name
     return None
 
