@@ -53,6 +53,7 @@ def test_every_docs_page_in_the_docs_folder_is_in_the_navigation() -> None:
         "comparison/held3_rest_summary.md",
         "comparison/held4_summary.md",
         "comparison/held6_summary.md",
+        "comparison/held7_summary.md",
     }
     pages = {str(p.relative_to(DOCS)) for p in DOCS.rglob("*.md")} - bench_tables
     assert sorted(page for page in pages if f": {page}" not in nav) == []

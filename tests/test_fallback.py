@@ -125,7 +125,49 @@ def test_a_stall_the_global_planner_cannot_leave_stays_a_stall(
     )
     both = fallback.plan_with_fallback(problem)
     assert both.status == "stalled"
-    assert "the global planner from step 10: no chain at this resolution" in both.reason
+    # the handover, then the whole path again at 4 times the samples: the last attempt is named
+    assert "the global planner from step 0: no chain at this resolution" in both.reason
+
+
+def test_a_step_limit_is_handed_over_like_a_stall(monkeypatch: pytest.MonkeyPatch) -> None:
+    problem, stalled = _stalling()
+    crept = dataclasses.replace(stalled, status="step_limit", reason="step limit of 30 reached")
+    monkeypatch.setattr(fallback, "plan", lambda problem, method: crept)
+    both = fallback.plan_with_fallback(problem)
+    assert both.status == "reached", both.reason
+    assert both.segments == (("gp-wadv", 0), ("global", 10))
+
+
+def test_where_no_chain_is_found_the_whole_path_is_planned_again_with_more_samples(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    problem, stalled = _stalling()
+    monkeypatch.setattr(fallback, "plan", lambda problem, method: stalled)
+    real = fallback.plan_global
+    calls: list[tuple[int, float]] = []
+
+    def only_finer(rest: Problem, method: str, start_time: float, start_velocity: object):
+        samples = rest.params.global_samples
+        calls.append((samples, start_time))
+        if samples < 4 * problem.params.global_samples:
+            return dataclasses.replace(
+                stalled, status="no_plan", reason="no chain at this resolution"
+            )
+        return real(rest, method, start_time, start_velocity)
+
+    monkeypatch.setattr(fallback, "plan_global", only_finer)
+    both = fallback.plan_with_fallback(problem)
+    assert both.status == "reached", both.reason
+    samples = problem.params.global_samples
+    # the handover at the stall, halfway back, from the start; then from the start, finer
+    assert calls == [
+        (samples, stalled.t[10]),
+        (samples, stalled.t[5]),
+        (samples, 0.0),
+        (4 * samples, 0.0),
+    ]
+    assert both.segments == (("gp-wadv", 0), ("global", 0))
+    _assert_clear(problem, both)
 
 
 def test_where_gp_wadv_is_hit_the_global_planner_takes_over_before_the_hit() -> None:

@@ -172,7 +172,7 @@ def _method_list(text: str) -> list[str]:
 
 
 def _sample_list(text: str) -> tuple[int, ...]:
-    from sidestep.scenario import MAX_GLOBAL_SAMPLES
+    from sidestep.limits import MAX_GLOBAL_SAMPLES
 
     values = tuple(_positive_int(part.strip()) for part in text.split(",") if part.strip())
     if not values:

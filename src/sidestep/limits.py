@@ -24,6 +24,8 @@ MAX_SPHERES = 100_000
 MAX_SHAPES = 1_000
 #: Most planning steps a scenario may ask for (``max_steps``, ``stall_steps``).
 MAX_STEPS = 1_000_000_000
+#: The most samples per path point the global planner may keep (its arrays grow with it).
+MAX_GLOBAL_SAMPLES = 1024
 #: Longest scenario name: it names a folder (with a staging prefix and suffix beside it), and
 #: file systems allow 255 bytes.
 MAX_NAME_LENGTH = 128

@@ -36,6 +36,7 @@ from sidestep.geometry.self_pairs import least_self_clearance
 from sidestep.geometry.shapes import Box, Plane, Shape
 from sidestep.limits import (
     MAX_CLOUDS,
+    MAX_GLOBAL_SAMPLES,
     MAX_MAGNITUDE,
     MAX_NAME_LENGTH,
     MAX_SHAPES,
@@ -54,8 +55,6 @@ from sidestep.yamldoc import load_yaml, read_text
 Real = Annotated[float, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE)]
 Positive = Annotated[float, Field(gt=0.0, le=MAX_MAGNITUDE)]
 NonNegative = Annotated[float, Field(ge=0.0, le=MAX_MAGNITUDE)]
-#: The most samples per path point the global planner may keep (its arrays grow with it).
-MAX_GLOBAL_SAMPLES = 1024
 Vector = list[Real]
 
 
