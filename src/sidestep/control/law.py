@@ -78,6 +78,13 @@ from sidestep.robots.kinematics import (
 #: contact, so the discrete steps' second-order error cannot carry it across.
 DAMPER_MARGIN = 0.05
 
+#: The joint-limit damper stops a joint this fraction of its limit band short of the limit. The
+#: joint box keeps the limit itself hard (`joint_box`: the position within a period, braking in
+#: time), so this margin need not cover a discrete step's second-order error as a sphere's does;
+#: at `DAMPER_MARGIN` (0.029 rad on panda_joint1) a joint the path needed within that last
+#: 1.7 degrees stopped the arm there (docs/method-notes.md, "The limit damper's stopping distance").
+LIMIT_MARGIN = 0.005
+
 #: Where no slowed step keeps every pair's one-period bound, the check keeps static spheres out
 #: of this share of the damper's margin next to contact (`_damped_step`): a static sphere's bound
 #: may give a little for a moving one's, never its contact (at 0.5, two planar plans met the
@@ -253,7 +260,13 @@ def damper_floor(distance: float, contact: float, edge: float, speed: float) -> 
     so d_s is approached ever more slowly and never crossed; returns that least rate (< 0 while
     closing is allowed, > 0 inside d_s), in the distance's unit per second (``speed`` is one
     too)."""
-    stop = damper_stop(contact, edge)
+    return stopping_floor(distance, damper_stop(contact, edge), edge, speed)
+
+
+@njit(cache=True)
+def stopping_floor(distance: float, stop: float, edge: float, speed: float) -> float:
+    """`damper_floor` with its stopping distance ``stop`` given: -speed (distance - stop) /
+    (edge - stop), in the distance's unit per second."""
     return -speed * (distance - stop) / (edge - stop)
 
 
@@ -496,7 +509,7 @@ def _limit_rows(
     additional deviation velocity pushes it out at v (1 - delta / beta)^2 (added to the rest, so
     it fades in smoothly from the band's edge), and it may close in at most at
     v (delta - delta_s) / (beta - delta_s) (the damper's floor), with
-    v = min(speed limit, beta / limit_time) and delta_s = `DAMPER_MARGIN` beta.
+    v = min(speed limit, beta / limit_time) and delta_s = `LIMIT_MARGIN` beta.
 
     Returns:
         joints: the joints concerned, shape (p,); rows: shape (p, n); gradients: shape (p, n);
@@ -531,7 +544,7 @@ def _limit_rows(
         gradients[k, j] = sign[j] * scales[j]
         rows[k] = (sign[j] * scales[j]) * P[j]
         targets[k] = speed * (1.0 - delta[j] / band[j]) ** 2
-        floors[k] = damper_floor(delta[j], 0.0, band[j], speed)
+        floors[k] = stopping_floor(delta[j], LIMIT_MARGIN * band[j], band[j], speed)
     return active[:count], rows, gradients, targets, floors
 
 
