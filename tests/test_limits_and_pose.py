@@ -223,3 +223,25 @@ def test_a_joint_the_task_nearly_locks_is_not_pushed_into_a_limit_cycle() -> Non
     trajectory = plan(load_scenario(scenario).problem)
     chatter, _ = chatter_report(trajectory)
     assert chatter < 3
+
+
+def test_a_joint_the_path_needs_near_its_limit_may_go_there() -> None:
+    """Held-out seed 6's panda-cluttered-0048: the path turns the base to within 0.02 rad of
+    panda_joint1's limit (no sphere within 0.15 m there). With the limit damper stopping a joint
+    `DAMPER_MARGIN` of its band short of the limit (0.029 rad), the arm stopped 7 mm short of
+    waypoint 2 and stalled; stopping `LIMIT_MARGIN` short, it reaches, never past a limit."""
+    from pathlib import Path
+
+    from sidestep.control.law import DAMPER_MARGIN, LIMIT_MARGIN
+    from sidestep.scenario import load_scenario
+
+    scenario = Path(__file__).parent / "data" / "panda-cluttered-seed6-0048.yaml"
+    problem = load_scenario(scenario).problem
+    trajectory = plan(problem)
+    assert trajectory.reached and not trajectory.restart, trajectory.reason
+    chain = problem.chain
+    band = problem.params.limit_band * (chain.upper - chain.lower)
+    closest = np.min(np.minimum(trajectory.q - chain.lower, chain.upper - trajectory.q), axis=0)
+    assert np.all(closest >= 0.0)
+    assert closest[0] < DAMPER_MARGIN * band[0]  # where the old stop held it
+    assert closest[0] >= LIMIT_MARGIN * band[0] * (1 - 1e-6) - 1e-12
