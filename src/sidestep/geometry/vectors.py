@@ -16,3 +16,23 @@ def cross3(a: FloatArray, b: FloatArray) -> FloatArray:
     return np.array(
         [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
     )
+
+
+@njit(cache=True)
+def cross3_into(a: FloatArray, b: FloatArray, out: FloatArray) -> None:
+    """`cross3` written into ``out``, shape (3,) (which may be ``a`` or ``b``), allocating
+    nothing."""
+    x = a[1] * b[2] - a[2] * b[1]
+    y = a[2] * b[0] - a[0] * b[2]
+    z = a[0] * b[1] - a[1] * b[0]
+    out[0], out[1], out[2] = x, y, z
+
+
+@njit(cache=True)
+def sum_squares(v: FloatArray) -> float:
+    """The sum of v's squared elements, any shape, in storage order from 0: ``np.sum(v**2)`` to the
+    last bit, without its temporary array."""
+    total = 0.0
+    for x in v.flat:
+        total += x * x
+    return total

@@ -59,10 +59,28 @@ def joint_poses(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatArr
     rotations = np.empty((n + 1, 3, 3))
     origins = np.empty((n + 1, 3))
     axes = np.empty((n, 3))
-    R = np.eye(3)
-    p = np.zeros(3)
+    joint_poses_into(chain, q, rotations, origins, axes)
+    return rotations, origins, axes
+
+
+@njit(cache=True)
+def joint_poses_into(
+    chain: ChainArrays, q: FloatArray, rotations: FloatArray, origins: FloatArray, axes: FloatArray
+) -> None:
+    """`joint_poses` written into ``rotations`` (n + 1, 3, 3), ``origins`` (n + 1, 3) and
+    ``axes`` (n, 3), allocating nothing (n >= 1 joints)."""
+    n = q.shape[0]
+    # the base frame (identity, at the origin) waits in the tip's rows until the tip is placed
+    for r in range(3):
+        origins[n, r] = 0.0
+        for c in range(3):
+            rotations[n, r, c] = 1.0 if r == c else 0.0
+    parent = n
     for i in range(n):
-        _place(rotations[i], origins[i], R, p, chain.T_parent_joint[i])
+        _place(
+            rotations[i], origins[i], rotations[parent], origins[parent], chain.T_parent_joint[i]
+        )
+        parent = i
         R = rotations[i]
         p = origins[i]
         axis = chain.joint_axes[i]
@@ -73,8 +91,7 @@ def joint_poses(chain: ChainArrays, q: FloatArray) -> tuple[FloatArray, FloatArr
                 p[r] += axes[i, r] * q[i]
         else:
             _rotate_about(R, axis, q[i])
-    _place(rotations[n], origins[n], R, p, chain.T_last_tip)
-    return rotations, origins, axes
+    _place(rotations[n], origins[n], rotations[n - 1], origins[n - 1], chain.T_last_tip)
 
 
 @njit(cache=True)
@@ -93,7 +110,20 @@ def body_segments(
     k = chain.body_links.shape[0]
     starts = np.empty((k, 3))
     ends = np.empty((k, 3))
-    for b in range(k):
+    body_segments_into(chain, rotations, origins, starts, ends)
+    return starts, ends
+
+
+@njit(cache=True)
+def body_segments_into(
+    chain: ChainArrays,
+    rotations: FloatArray,
+    origins: FloatArray,
+    starts: FloatArray,
+    ends: FloatArray,
+) -> None:
+    """`body_segments` written into ``starts`` and ``ends``, shape (k, 3) each."""
+    for b in range(chain.body_links.shape[0]):
         link = chain.body_links[b]
         R = rotations[link]
         a = chain.body_starts[b]
@@ -102,7 +132,6 @@ def body_segments(
             o = origins[link, r]
             starts[b, r] = o + R[r, 0] * a[0] + R[r, 1] * a[1] + R[r, 2] * a[2]
             ends[b, r] = o + R[r, 0] * e[0] + R[r, 1] * e[1] + R[r, 2] * e[2]
-    return starts, ends
 
 
 @njit(cache=True)
@@ -168,17 +197,16 @@ def tip_jacobian(chain: ChainArrays, origins: FloatArray, axes: FloatArray) -> F
     """Task Jacobian of the tip, shape (m, n): the chain's task rows of the tip's 6-D Jacobian
     (linear velocity rows 0-2, then angular velocity rows 3-5, both in the base frame)."""
     n = axes.shape[0]
-    J3 = point_jacobian(chain.joint_types, origins, axes, n - 1, origins[n])
     m = chain.task_rows.shape[0]
     J = np.zeros((m, n))
-    for r in range(m):
-        row = chain.task_rows[r]
-        if row < 3:
-            J[r] = J3[row]
-        else:
-            for j in range(n):
-                if chain.joint_types[j] != PRISMATIC:
-                    J[r, j] = axes[j, row - 3]
+    for j in range(n):
+        column = _column(chain.joint_types, origins, axes, j, origins[n])  # linear, 3 rows
+        for r in range(m):
+            row = chain.task_rows[r]
+            if row < 3:
+                J[r, j] = column[row]
+            elif chain.joint_types[j] != PRISMATIC:
+                J[r, j] = axes[j, row - 3]
     return J
 
 
