@@ -65,12 +65,14 @@ from sidestep.control.pinv import pinv_and_projector
 from sidestep.control.unfold import add_unfolding
 from sidestep.geometry.distance import segment_distance
 from sidestep.geometry.obstacles import SphereArrays
-from sidestep.geometry.vectors import cross3
+from sidestep.geometry.vectors import cross3_into, sum_squares
 from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import (
     body_segments,
+    body_segments_into,
     distance_gradient,
     joint_poses,
+    joint_poses_into,
     scaled_tip_jacobian,
 )
 
@@ -309,34 +311,43 @@ def _project_row(gradient: FloatArray, P: FloatArray, gain: float, out: FloatArr
 
 
 @njit(cache=True)
-def _reachable_tangent(normal: FloatArray, reachable: FloatArray) -> FloatArray:
-    """The column of ``reachable`` (tip velocities per unit joint rate, shape (3, n)) with the
-    largest part orthogonal to the unit ``normal``: that part, shape (3,).
+def _reachable_tangent(normal: FloatArray, reachable: FloatArray, out: FloatArray) -> None:
+    """Write into ``out`` (3,) the column of ``reachable`` (tip velocities per unit joint rate,
+    shape (3, n)) with the largest part orthogonal to the unit ``normal``: that part.
 
     A head-on command gives no side to slide to; this one lies in the task space (the plane of a
     planar arm) and can be produced by the joints, unlike an arbitrary perpendicular. Where no
     column has such a part (a stretched arm), the task axis most nearly tangent; zero if none.
     """
-    best = np.zeros(3)
+    out[:] = 0.0
     best_norm = 0.0
     for j in range(reachable.shape[1]):
-        column = reachable[:, j]
-        part = column - np.sum(column * normal) * normal
-        size = np.sqrt(np.sum(part**2))
+        along = 0.0
+        for r in range(3):
+            along += reachable[r, j] * normal[r]
+        p0 = reachable[0, j] - along * normal[0]
+        p1 = reachable[1, j] - along * normal[1]
+        p2 = reachable[2, j] - along * normal[2]
+        size = np.sqrt(p0 * p0 + p1 * p1 + p2 * p2)
         if size > best_norm:
-            best, best_norm = part, size
-    if best_norm > 1e-9 * max(1.0, np.sqrt(np.sum(reachable**2))):
-        return best
+            out[0], out[1], out[2], best_norm = p0, p1, p2, size
+    if best_norm > 1e-9 * max(1.0, np.sqrt(sum_squares(reachable))):
+        return
     # a stretched arm whose tip can only move along the normal: any task-space perpendicular
+    part = np.empty(3)
     for axis in range(3):
-        if np.sum(np.abs(reachable[axis])) == 0.0:
+        spread = 0.0
+        for j in range(reachable.shape[1]):
+            spread += abs(reachable[axis, j])
+        if spread == 0.0:
             continue  # a direction outside the task (z of a planar arm)
-        part = -normal[axis] * normal
+        for r in range(3):
+            part[r] = -normal[axis] * normal[r]
         part[axis] += 1.0
-        size = np.sqrt(np.sum(part**2))
+        size = np.sqrt(sum_squares(part))
         if size > best_norm:
-            best, best_norm = part, size
-    return best
+            out[:] = part
+            best_norm = size
 
 
 @njit(cache=True)
@@ -347,8 +358,10 @@ def _slide(
     lam: float,
     axis: FloatArray,
     reachable: FloatArray,
+    tangent: FloatArray,
 ) -> None:
-    """Steer a command aimed into a zone round it instead, in place (3-D vectors, shape (3,)).
+    """Steer a command aimed into a zone round it instead, in place (3-D vectors, shape (3,);
+    ``tangent`` is scratch).
 
     The inward part of the command (``inward`` < 0 along the surface's unit ``normal``) is kept in
     proportion 1 - lambda and the rest of the command's speed goes along the surface, circulating
@@ -363,22 +376,31 @@ def _slide(
     and forth where the path runs through a centre (the circulation idea of circular-field
     controllers).
     """
-    speed = np.sqrt(np.sum(xd_cmd**2))
-    if np.isnan(axis[0]) or np.sum(cross3(axis, normal) ** 2) <= 1e-12:
-        tangent = xd_cmd - inward * normal
-        if np.sqrt(np.sum(tangent**2)) <= 1e-6 * speed:
-            tangent = _reachable_tangent(normal, reachable)
-        axis[:] = cross3(normal, tangent)
-        size = np.sqrt(np.sum(axis**2))
+    speed = np.sqrt(sum_squares(xd_cmd))
+    if np.isnan(axis[0]) or _cross_squared(axis, normal, tangent) <= 1e-12:
+        for r in range(3):
+            tangent[r] = xd_cmd[r] - inward * normal[r]
+        if np.sqrt(sum_squares(tangent)) <= 1e-6 * speed:
+            _reachable_tangent(normal, reachable, tangent)
+        cross3_into(normal, tangent, axis)
+        size = np.sqrt(sum_squares(axis))
         if size <= 0.0:
             axis[:] = np.nan
             return  # no way round to choose: leave the command as it is
         axis /= size
-    tangent = cross3(axis, normal)
-    tangent /= np.sqrt(np.sum(tangent**2))
+    cross3_into(axis, normal, tangent)
+    tangent /= np.sqrt(sum_squares(tangent))
     kept = (1.0 - lam) * inward
     along = np.sqrt(max(0.0, speed * speed - kept * kept))
-    xd_cmd[:] = kept * normal + along * tangent
+    for r in range(3):
+        xd_cmd[r] = kept * normal[r] + along * tangent[r]
+
+
+@njit(cache=True)
+def _cross_squared(a: FloatArray, b: FloatArray, scratch: FloatArray) -> float:
+    """|a x b|^2 of 3-vectors (the cross product is left in ``scratch``, shape (3,))."""
+    cross3_into(a, b, scratch)
+    return sum_squares(scratch)
 
 
 @njit(cache=True)
@@ -389,35 +411,47 @@ def _tip_zones(
     spheres: SphereArrays,
     params: LawParams,
     waypoint: FloatArray,
-) -> tuple[FloatArray, FloatArray, float]:
-    """The zones the tip (at ``tip``, shape (3,)) is in, as one surface (`_deviate_tip`): the sum
-    of their normals weighted by depth (eq 19's weights, not yet normalised; zero outside every
-    zone), the sum of their escape velocities lambda alpha v0 n (plus the approach speed with
-    feed-forward), both shape (3,), and the largest of their priorities."""
-    normal = np.zeros(3)
-    push = np.zeros(3)
+    normal: FloatArray,
+    push: FloatArray,
+) -> float:
+    """The zones the tip (at ``tip``, shape (3,)) is in, as one surface (`_deviate_tip`): writes
+    into ``normal`` the sum of their normals weighted by depth (eq 19's weights, not yet
+    normalised; zero outside every zone) and into ``push`` the sum of their escape velocities
+    lambda alpha v0 n (plus the approach speed with feed-forward), both shape (3,); returns the
+    largest of their priorities."""
+    normal[:] = 0.0
+    push[:] = 0.0
     lam = 0.0
     for j in range(spheres.centers.shape[0]):
-        offset = tip - zone_centers[j]
-        d = np.sqrt(np.sum(offset**2))
+        o0 = tip[0] - zone_centers[j, 0]
+        o1 = tip[1] - zone_centers[j, 1]
+        o2 = tip[2] - zone_centers[j, 2]
+        d = np.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
         d_safe = spheres.safety_radii[j] + tip_radius
         d_full = full_priority_radius(spheres, j, params) + tip_radius
         if not np.isnan(waypoint[0]):
-            to_waypoint = np.sqrt(np.sum((waypoint - zone_centers[j]) ** 2))
+            to_waypoint = _distance(waypoint, zone_centers[j])
             if to_waypoint < d_safe:
                 d_full *= to_waypoint / d_safe
                 d_safe = to_waypoint
         if d >= d_safe or d <= 0.0:
             continue
-        n_j = offset / d
-        normal += (d_safe - d) * n_j
+        n0, n1, n2 = o0 / d, o1 / d, o2 / d
+        depth = d_safe - d
+        normal[0] += depth * n0
+        normal[1] += depth * n1
+        normal[2] += depth * n2
         lam_j = priority(d, d_full, d_safe)
         lam = max(lam, lam_j)
         speed = lam_j * escape_gain(d, d_safe) * params.escape_speed
         if params.feedforward:
-            speed += max(0.0, np.sum(n_j * spheres.velocities[j]))
-        push += speed * n_j
-    return normal, push, lam
+            velocity = spheres.velocities[j]
+            approach = 0.0 + n0 * velocity[0] + n1 * velocity[1] + n2 * velocity[2]
+            speed += max(0.0, approach)
+        push[0] += speed * n0
+        push[1] += speed * n1
+        push[2] += speed * n2
+    return lam
 
 
 @njit(cache=True)
@@ -457,23 +491,24 @@ def _deviate_tip(
     was turned round a zone that held its target, away from it (seen: 0.36 m off).
     """
     rows = chain.task_rows
-    normal, push, lam = _tip_zones(chain.tip_radius, tip, zone_centers, spheres, params, waypoint)
-    norm = np.sqrt(np.sum(normal**2))
+    vectors = np.zeros((4, 3))  # the surface's normal, the zones' push, the command, scratch
+    normal, push, command = vectors[0], vectors[1], vectors[2]
+    lam = _tip_zones(chain.tip_radius, tip, zone_centers, spheres, params, waypoint, normal, push)
+    norm = np.sqrt(sum_squares(normal))
     if norm <= 0.0:
         slide_state[:GOING_ROUND] = np.nan
         slide_state[GOING_ROUND] = 0.0
         return False
     normal /= norm
-    command = np.zeros(3)
     reachable = np.zeros((3, J.shape[1]))
     for r in range(rows.shape[0]):
         if rows[r] < 3:
             command[rows[r]] = xd_cmd[r]
             reachable[rows[r]] = J[r]
-    inward = np.sum(normal * command)
-    speed = np.sqrt(np.sum(command**2))
+    inward = _dot(normal, command)
+    speed = np.sqrt(sum_squares(command))
     if inward < 0.0 or (slide_state[GOING_ROUND] == 1.0 and inward < SLIDE_EXIT * speed):
-        _slide(command, normal, inward, lam, slide_state[:GOING_ROUND], reachable)
+        _slide(command, normal, inward, lam, slide_state[:GOING_ROUND], reachable, vectors[3])
         slide_state[GOING_ROUND] = 1.0
     else:
         slide_state[GOING_ROUND] = 0.0
@@ -504,21 +539,11 @@ def _limit_rows(
     """
     n = q.shape[0]
     active = np.zeros(n, dtype=np.int64)
-    sign = np.zeros(n)
-    delta = np.zeros(n)
-    band = np.zeros(n)
     count = 0
     if params.limit_band > 0.0:
         for j in range(n):
-            span = chain.upper[j] - chain.lower[j]
-            if not np.isfinite(span) or span <= 0.0:
-                continue
-            band[j] = params.limit_band * span
-            to_lower = q[j] - chain.lower[j]
-            to_upper = chain.upper[j] - q[j]
-            sign[j] = 1.0 if to_lower < to_upper else -1.0
-            delta[j] = max(0.0, min(to_lower, to_upper))
-            if delta[j] < band[j]:
+            band, _, delta = _limit_band(chain, q, params, j)
+            if delta < band:
                 active[count] = j
                 count += 1
     rows = np.zeros((count, n))
@@ -527,12 +552,31 @@ def _limit_rows(
     floors = np.zeros(count)
     for k in range(count):
         j = active[k]
-        speed = min(chain.velocity_limits[j], band[j] / params.limit_time)
-        gradients[k, j] = sign[j] * scales[j]
-        rows[k] = (sign[j] * scales[j]) * P[j]
-        targets[k] = speed * (1.0 - delta[j] / band[j]) ** 2
-        floors[k] = damper_floor(delta[j], 0.0, band[j], speed)
+        band, sign, delta = _limit_band(chain, q, params, j)
+        speed = min(chain.velocity_limits[j], band / params.limit_time)
+        gradients[k, j] = sign * scales[j]
+        for i in range(n):
+            rows[k, i] = (sign * scales[j]) * P[j, i]
+        targets[k] = speed * (1.0 - delta / band) ** 2
+        floors[k] = damper_floor(delta, 0.0, band, speed)
     return active[:count], rows, gradients, targets, floors
+
+
+@njit(cache=True)
+def _limit_band(
+    chain: ChainArrays, q: FloatArray, params: LawParams, j: int
+) -> tuple[float, float, float]:
+    """Joint j's limit band (`_limit_rows`): its width beta (``limit_band`` of the range), the
+    sign of the way out (+1 from the lower limit, -1 from the upper) and the distance delta >= 0
+    to the nearer limit; (0, 0, 0), a band nothing is inside, where the range is not finite and
+    positive."""
+    span = chain.upper[j] - chain.lower[j]
+    if not np.isfinite(span) or span <= 0.0:
+        return 0.0, 0.0, 0.0
+    to_lower = q[j] - chain.lower[j]
+    to_upper = chain.upper[j] - q[j]
+    sign = 1.0 if to_lower < to_upper else -1.0
+    return params.limit_band * span, sign, max(0.0, min(to_lower, to_upper))
 
 
 @njit(cache=True)
@@ -732,11 +776,16 @@ def _binding_limit(
                 kind = VELOCITY_LIMIT if at_speed else POSITION_LIMIT
     scale = 1.0
     if joint >= 0:
-        wanted = _matvec(J, u)
-        got = _matvec(J, filtered)
-        size = _dot(wanted, wanted)
+        size, along = 0.0, 0.0  # |J u|^2 and (J filtered) . (J u)
+        for r in range(J.shape[0]):
+            wanted, got = 0.0, 0.0
+            for i in range(n):
+                wanted += J[r, i] * u[i]
+                got += J[r, i] * filtered[i]
+            size += wanted * wanted
+            along += got * wanted
         if size > 0.0:
-            scale = min(1.0, max(0.0, _dot(got, wanted) / size))
+            scale = min(1.0, max(0.0, along / size))
     return joint, kind, scale
 
 
@@ -794,89 +843,121 @@ def _damped_step(
     n_spheres = spheres.centers.shape[0]
     if params.period <= 0.0 or n_spheres == 0:
         return qd
-    bands = _damper_bands(chain, spheres, params, distances)
-    full = np.minimum(np.maximum(qd, low), high)
+    frames = _trial_frames(chain, q.shape[0])
+    sphere_moves = _sphere_moves(spheres, params.period)
+    step = np.empty(q.shape[0])  # the trial's step, and in the end the one returned
     static_short = False  # whether the full step falls short on a static sphere
-    kept, kept_slack = full, -np.inf  # the best trial that keeps static spheres off d_hard
-    best, best_static = full, -np.inf  # the trial that keeps them furthest off it
+    kept_scale, kept_slack = 1.0, -np.inf  # the best trial that keeps static spheres off d_hard
+    best_scale, best_static = 1.0, -np.inf  # the trial that keeps them furthest off it
     scale = 1.0
     for trial in range(6):
         if trial == 5:
             scale = 0.0
-        step = full if trial == 0 else np.minimum(np.maximum(scale * qd, low), high)
+        _clip_scaled(qd, scale, low, high, step)
         slack, static_slack, short_on_static = _trial_slack(
-            chain, q, step, spheres, params, starts, ends, distances, bands
+            chain, q, step, spheres, params, starts, ends, distances, sphere_moves, frames
         )
         if trial == 0:
             static_short = short_on_static
         if slack >= 0.0:
             return step
         if static_slack >= 0.0 and slack > kept_slack:
-            kept, kept_slack = step, slack
+            kept_scale, kept_slack = scale, slack
         if static_slack > best_static:
-            best, best_static = step, static_slack
+            best_scale, best_static = scale, static_slack
         scale *= 0.5
-    if not static_short:
-        return full
-    return kept if kept_slack > -np.inf else best
-
-
-class DamperBands(NamedTuple):
-    """Each (capsule, sphere) pair's distances for `_damped_step`, shape (k, s) each.
-
-    Fields:
-        d_safe: the zone's edge d_m (plus the capsule's radius).
-        d_stop: the damper's stopping distance d_s (`DAMPER_MARGIN` outside contact).
-        d_hard: a static sphere's floor (`STATIC_FLOOR`).
-        h_start: d - d_s at the start of the step.
-        gamma: the share of h the damper lets go in one period, v0 period / (d_m - d_s), <= 1.
-        give: how far short of the discrete damper a step may end, `DISCRETE_GIVE` (d_s - d_hard).
-        inside: the pair is inside its zone at the start.
-        sphere_moves: shape (s,), how far each sphere moves in one period.
-    """
-
-    d_safe: FloatArray
-    d_stop: FloatArray
-    d_hard: FloatArray
-    h_start: FloatArray
-    gamma: FloatArray
-    give: FloatArray
-    inside: NDArray[np.bool_]
-    sphere_moves: FloatArray
+    scale = (kept_scale if kept_slack > -np.inf else best_scale) if static_short else 1.0
+    _clip_scaled(qd, scale, low, high, step)
+    return step
 
 
 @njit(cache=True)
-def _damper_bands(
-    chain: ChainArrays, spheres: SphereArrays, params: LawParams, distances: FloatArray
-) -> DamperBands:
-    """The pairs' `DamperBands` from their centre-to-capsule distances at q, shape (k, s)."""
-    n_spheres = spheres.centers.shape[0]
-    n_bodies = chain.body_links.shape[0]
-    d_safe = np.empty((n_bodies, n_spheres))
-    d_stop = np.empty((n_bodies, n_spheres))
-    h_start = np.empty((n_bodies, n_spheres))
-    gamma = np.empty((n_bodies, n_spheres))
-    d_hard = np.empty((n_bodies, n_spheres))
-    give = np.empty((n_bodies, n_spheres))
-    inside = np.empty((n_bodies, n_spheres), dtype=np.bool_)
-    for b in range(n_bodies):
-        for j in range(n_spheres):
-            d_safe[b, j] = spheres.safety_radii[j] + chain.body_radii[b]
-            contact = spheres.radii[j] + chain.body_radii[b]
-            d_stop[b, j] = damper_stop(contact, d_safe[b, j])
-            d_hard[b, j] = contact + STATIC_FLOOR * DAMPER_MARGIN * (d_safe[b, j] - contact)
-            give[b, j] = DISCRETE_GIVE * (d_stop[b, j] - d_hard[b, j])
-            d = distances[b, j]
-            inside[b, j] = d < d_safe[b, j]
-            h_start[b, j] = d - d_stop[b, j]
-            band = d_safe[b, j] - d_stop[b, j]
-            gamma[b, j] = min(1.0, params.escape_speed * params.period / band)
-    sphere_moves = np.empty(n_spheres)
-    for j in range(n_spheres):
-        sphere_moves[j] = params.period * np.sqrt(
-            _dot(spheres.velocities[j], spheres.velocities[j])
-        )
-    return DamperBands(d_safe, d_stop, d_hard, h_start, gamma, give, inside, sphere_moves)
+def _sphere_moves(spheres: SphereArrays, period: float) -> FloatArray:
+    """How far each sphere moves in one ``period`` (s), shape (s,), in the length unit."""
+    moves = np.empty(spheres.centers.shape[0])
+    for j in range(moves.shape[0]):
+        moves[j] = period * np.sqrt(_dot(spheres.velocities[j], spheres.velocities[j]))
+    return moves
+
+
+@njit(cache=True)
+def _clip_scaled(
+    qd: FloatArray, scale: float, low: FloatArray, high: FloatArray, out: FloatArray
+) -> None:
+    """out = min(max(scale qd, low), high), elementwise (shape (n,), NaN kept as np.maximum
+    keeps it); scale 1 gives qd itself clipped."""
+    for i in range(qd.shape[0]):
+        out[i] = np.minimum(np.maximum(scale * qd[i], low[i]), high[i])
+
+
+class TrialFrames(NamedTuple):
+    """Scratch for the one-period check's kinematics at a trial configuration
+    (`_trial_slack`), allocated once per check (`_trial_frames`): n joints, k capsules.
+
+    Fields:
+        q: shape (n,); rotations: (n + 1, 3, 3); origins: (n + 1, 3); axes: (n, 3) (as
+        `joint_poses`'); starts, ends: (k, 3) (as `body_segments`'); center: (3,), a sphere's
+        centre at the trial's instant.
+    """
+
+    q: FloatArray
+    rotations: FloatArray
+    origins: FloatArray
+    axes: FloatArray
+    starts: FloatArray
+    ends: FloatArray
+    center: FloatArray
+
+
+@njit(cache=True)
+def _trial_frames(chain: ChainArrays, n: int) -> TrialFrames:
+    """Uninitialised `TrialFrames` for a chain of n joints, views of one allocation."""
+    k = chain.body_links.shape[0]
+    buffer = np.empty(n + 9 * (n + 1) + 3 * (n + 1) + 3 * n + 6 * k + 3)
+    rotations_at = n
+    origins_at = rotations_at + 9 * (n + 1)
+    axes_at = origins_at + 3 * (n + 1)
+    starts_at = axes_at + 3 * n
+    ends_at = starts_at + 3 * k
+    center_at = ends_at + 3 * k
+    return TrialFrames(
+        buffer[:rotations_at],
+        buffer[rotations_at:origins_at].reshape((n + 1, 3, 3)),
+        buffer[origins_at:axes_at].reshape((n + 1, 3)),
+        buffer[axes_at:starts_at].reshape((n, 3)),
+        buffer[starts_at:ends_at].reshape((k, 3)),
+        buffer[ends_at:center_at].reshape((k, 3)),
+        buffer[center_at:],
+    )
+
+
+@njit(cache=True)
+def _pair_band(
+    chain: ChainArrays, spheres: SphereArrays, params: LawParams, b: int, j: int, d: float
+) -> tuple[float, float, float, float, float]:
+    """Capsule b's and sphere j's distances for the one-period check (`_damped_step`), from
+    their distance d at q: the damper's stopping distance d_s (`DAMPER_MARGIN` outside
+    contact), a static sphere's floor d_hard (`STATIC_FLOOR`), how far short of the discrete
+    damper a step may end (`DISCRETE_GIVE` (d_s - d_hard)), h = d - d_s at the start of the step
+    and the share gamma of h the damper lets go in one period, v0 period / (d_m - d_s), <= 1."""
+    d_safe = spheres.safety_radii[j] + chain.body_radii[b]
+    contact = spheres.radii[j] + chain.body_radii[b]
+    d_stop = damper_stop(contact, d_safe)
+    d_hard = contact + STATIC_FLOOR * DAMPER_MARGIN * (d_safe - contact)
+    give = DISCRETE_GIVE * (d_stop - d_hard)
+    band = d_safe - d_stop
+    gamma = min(1.0, params.escape_speed * params.period / band)
+    return d_stop, d_hard, give, d - d_stop, gamma
+
+
+@njit(cache=True)
+def _distance(a: FloatArray, b: FloatArray) -> float:
+    """|a - b| for equal-length vectors (a loop: no temporary array)."""
+    total = 0.0
+    for i in range(a.shape[0]):
+        diff = a[i] - b[i]
+        total += diff * diff
+    return np.sqrt(total)
 
 
 @njit(cache=True)
@@ -889,39 +970,49 @@ def _trial_slack(
     starts: FloatArray,
     ends: FloatArray,
     distances: FloatArray,
-    bands: DamperBands,
+    sphere_moves: FloatArray,
+    frames: TrialFrames,
 ) -> tuple[float, float, bool]:
     """How a trial joint velocity ``step`` (n,) keeps the discrete damper over one period
     (`_damped_step`), at the middle and the end of the step: the least slack over the pairs
     that could be in their zone (>= 0: every bound kept), the least distance of a static
     sphere's pair above its floor ``d_hard``, and whether a static sphere's bound falls short.
-    ``starts``, ``ends`` (k, 3) and ``distances`` (k, s) are the capsules at q."""
+    ``starts``, ``ends`` (k, 3) and ``distances`` (k, s) are the capsules at q,
+    ``sphere_moves`` (s,) how far each sphere moves in one period; ``frames`` is scratch."""
     n_spheres = spheres.centers.shape[0]
     n_bodies = chain.body_links.shape[0]
+    center = frames.center
     slack = np.inf
     static_slack = np.inf
     static_short = False
     for part in (0.5, 1.0):  # the middle of the step as well: a fast turn can pass through
-        rotations, origins, _ = joint_poses(chain, q + (part * params.period) * step)
-        new_starts, new_ends = body_segments(chain, rotations, origins)
+        for i in range(q.shape[0]):
+            frames.q[i] = q[i] + (part * params.period) * step[i]
+        joint_poses_into(chain, frames.q, frames.rotations, frames.origins, frames.axes)
+        body_segments_into(chain, frames.rotations, frames.origins, frames.starts, frames.ends)
         for b in range(n_bodies):
-            moved = max(
-                np.sqrt(_dot(new_starts[b] - starts[b], new_starts[b] - starts[b])),
-                np.sqrt(_dot(new_ends[b] - ends[b], new_ends[b] - ends[b])),
-            )
+            start, end = frames.starts[b], frames.ends[b]
+            moved = max(_distance(start, starts[b]), _distance(end, ends[b]))
             for j in range(n_spheres):
-                reach_j = distances[b, j] - moved - part * bands.sphere_moves[j]
-                if not bands.inside[b, j] and reach_j >= bands.d_safe[b, j]:
+                d_safe = spheres.safety_radii[j] + chain.body_radii[b]
+                inside = distances[b, j] < d_safe
+                reach_j = distances[b, j] - moved - part * sphere_moves[j]
+                if not inside and reach_j >= d_safe:
                     continue  # cannot be in its zone at this point of the step
-                center = spheres.centers[j] + (part * params.period) * spheres.velocities[j]
-                d = segment_distance(new_starts[b], new_ends[b], center)[1]
-                if bands.inside[b, j] or d < bands.d_safe[b, j]:
-                    h = bands.h_start[b, j]
-                    allowed = (1.0 - part * bands.gamma[b, j]) * h if h > 0.0 else h
-                    short = d - bands.d_stop[b, j] - allowed + bands.give[b, j]
+                for r in range(3):
+                    center[r] = (
+                        spheres.centers[j, r] + (part * params.period) * spheres.velocities[j, r]
+                    )
+                d = segment_distance(start, end, center)[1]
+                if inside or d < d_safe:
+                    d_stop, d_hard, give, h, gamma = _pair_band(
+                        chain, spheres, params, b, j, distances[b, j]
+                    )
+                    allowed = (1.0 - part * gamma) * h if h > 0.0 else h
+                    short = d - d_stop - allowed + give
                     slack = min(slack, short)
-                    if bands.sphere_moves[j] == 0.0:
-                        static_slack = min(static_slack, d - bands.d_hard[b, j])
+                    if sphere_moves[j] == 0.0:
+                        static_slack = min(static_slack, d - d_hard)
                         if short < 0.0:
                             static_short = True
     return slack, static_slack, static_short
@@ -1045,8 +1136,8 @@ def _pair_rows(
     gradients = np.zeros((count, n))
     floors = np.zeros(count)
     targets = np.zeros(count)
-    x0 = np.empty(3)
-    n0 = np.empty(3)
+    point = np.empty((2, 3))  # the pair's closest point x0 and its normal n0
+    x0, n0 = point[0], point[1]
     for k in range(count):
         b = pairs.body[k]
         j = pairs.sphere[k]
