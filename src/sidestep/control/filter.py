@@ -83,20 +83,17 @@ def _cholesky_inverse(H: FloatArray) -> FloatArray:
     n = H.shape[0]
     L = _cholesky(H)
     inverse = np.zeros((n, n))
-    column = np.empty(n)
-    for c in range(n):
+    for c in range(n):  # column c, solved in place
         for i in range(n):  # forward: L y = e_c
             total = 1.0 if i == c else 0.0
             for k in range(i):
-                total -= L[i, k] * column[k]
-            column[i] = total / L[i, i]
+                total -= L[i, k] * inverse[k, c]
+            inverse[i, c] = total / L[i, i]
         for i in range(n - 1, -1, -1):  # back: L^T x = y
-            total = column[i]
+            total = inverse[i, c]
             for k in range(i + 1, n):
-                total -= L[k, i] * column[k]
-            column[i] = total / L[i, i]
-        for i in range(n):
-            inverse[i, c] = column[i]
+                total -= L[k, i] * inverse[k, c]
+            inverse[i, c] = total / L[i, i]
     return inverse
 
 
@@ -141,8 +138,10 @@ def safety_filter(
             u, mu, bound_mu = x, row_mu, solved_bound_mu
     # the bounds are hard: where the sweeps stop short of them (a stiff H makes the dual ascent
     # slow: seen with rho 10^4 / reach^2, 2.4 times a joint's acceleration step), the nearest
-    # velocity within them
-    return np.minimum(np.maximum(u, lo), hi), mu, bound_mu
+    # velocity within them (u is the solvers' own array: clipped in place)
+    for i in range(u.shape[0]):
+        u[i] = np.minimum(np.maximum(u[i], lo[i]), hi[i])
+    return u, mu, bound_mu
 
 
 @njit(cache=True)
@@ -224,7 +223,9 @@ def _dual_ascent(
                     change = max(change, abs(step) * Hinv[j, j])
         if change <= tolerance:
             break
-    return u, mu, mu_lo - mu_hi
+    for j in range(n):
+        mu_lo[j] -= mu_hi[j]  # the bounds' multipliers, signed
+    return u, mu, mu_lo
 
 
 @njit(cache=True)
@@ -245,12 +246,13 @@ def _polish(
     G, h, delta, lo, hi = qp.G, qp.h, qp.delta, qp.lo, qp.hi
     n = u.shape[0]
     p = G.shape[0]
-    K, rhs, rows = _active_set_kkt(qp, mu, bound_mu)
-    if rows.shape[0] == 0:  # nothing binds: u is u_ref, which meets every row (else a mu grew)
+    if not _anything_binds(mu, bound_mu):  # u is u_ref, which meets every row (else a mu grew)
         return u, mu, bound_mu, True
+    K, rhs, rows = _active_set_kkt(qp, mu, bound_mu)
     solution = np.linalg.solve(K, rhs)
-    if not np.all(np.isfinite(solution)):
-        return u, mu, bound_mu, False
+    for value in solution:
+        if not np.isfinite(value):
+            return u, mu, bound_mu, False
     polished = solution[:n].astype(np.float64)
     new_mu = np.zeros(p)
     new_bound = np.zeros(n)
@@ -273,6 +275,18 @@ def _polish(
         if polished[j] < lo[j] - tolerance or polished[j] > hi[j] + tolerance:
             return u, mu, bound_mu, False
     return polished, new_mu, new_bound, True
+
+
+@njit(cache=True)
+def _anything_binds(mu: FloatArray, bound_mu: FloatArray) -> bool:
+    """Whether a row (mu > 0, shape (p,)) or a bound (bound_mu != 0, shape (n,)) is active."""
+    for k in range(mu.shape[0]):
+        if mu[k] > 0.0:
+            return True
+    binds = False
+    for j in range(bound_mu.shape[0]):
+        binds = binds or bound_mu[j] != 0.0
+    return binds
 
 
 @njit(cache=True)

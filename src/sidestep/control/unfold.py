@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from sidestep.arrays import FloatArray
+from sidestep.geometry.vectors import sum_squares
 from sidestep.robots.chain import ChainArrays
 from sidestep.robots.kinematics import joint_poses, tip_jacobian
 
@@ -47,6 +48,15 @@ def _gradient_along(
 
 
 @njit(cache=True)
+def _residual(J: FloatArray, u: FloatArray, xd: FloatArray, r: int) -> float:
+    """Row r of the command left unserved, (xd - J u)[r], in xd's unit (J (m, n), u (n,))."""
+    total = xd[r]
+    for i in range(u.shape[0]):
+        total -= J[r, i] * u[i]
+    return total
+
+
+@njit(cache=True)
 def add_unfolding(
     chain: ChainArrays,
     q: FloatArray,
@@ -69,15 +79,18 @@ def add_unfolding(
             the fold is added in place.
     """
     m, n = J.shape
-    residual = xd.copy()
+    unserved = 0.0
     for r in range(m):
-        for i in range(n):
-            residual[r] -= J[r, i] * u[i]
-    unserved = np.sqrt(np.sum(residual * residual))
-    excess = unserved - UNSERVED * np.sqrt(np.sum(xd * xd))
-    norm_J = np.sqrt(np.sum(J * J))
+        part = _residual(J, u, xd, r)
+        unserved += part * part
+    unserved = np.sqrt(unserved)
+    excess = unserved - UNSERVED * np.sqrt(sum_squares(xd))
+    norm_J = np.sqrt(sum_squares(J))
     if excess <= 0.0 or norm_J <= 0.0:
         return  # served, or no joint moves the tip: nothing to fold toward
+    residual = np.empty(m)
+    for r in range(m):
+        residual[r] = _residual(J, u, xd, r)
     direction = residual / unserved
     # H[:, i]: the change of d(direction . tip)/du along u_i, by central differences.
     H = np.empty((n, n))
