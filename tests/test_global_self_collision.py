@@ -83,9 +83,11 @@ def test_gp_wadv_global_never_hands_back_a_self_colliding_plan(fold: Problem) ->
 
 
 def test_a_rest_planned_with_self_collision_on_keeps_the_pairs_apart() -> None:
-    """Fresh seed 2's panda-cluttered-0003 with self-collision turned on: gp-wadv stalls, the
-    global planner plans the rest from the handover, checking the pairs."""
-    problem = load_scenario(str(DATA / "panda-cluttered-seed2-0003.yaml")).problem
+    """Held-out seed 7's panda-start-near-0099 with self-collision turned on: gp-wadv stalls, the
+    global planner plans the rest from the handover, checking the pairs. (It was fresh seed 2's
+    panda-cluttered-0003 until gp-wadv reached that one alone, with the joint-limit damper's
+    smaller stopping distance.)"""
+    problem = load_scenario(str(DATA / "panda-start-near-seed7-0099.yaml")).problem
     problem = dataclasses.replace(problem, self_collision=self_collision(problem.chain))
     trajectory = plan(problem, "gp-wadv+global")
     assert trajectory.status == "reached", trajectory.reason
