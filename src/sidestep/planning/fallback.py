@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from sidestep.limits import MAX_GLOBAL_SAMPLES
-from sidestep.planning.global_plan import plan_global
+from sidestep.planning.global_plan import NO_CHAIN, plan_global
 from sidestep.planning.path import TipPath
 from sidestep.planning.planner import plan
 from sidestep.planning.problem import Problem
@@ -44,8 +44,6 @@ COLLISION_RETREATS = (0.75, 0.5, 0.0)
 #: once more with this many times the samples: of 45 held-out Panda tasks with no chain at 16
 #: samples (seeds 4 and 6), 15 have one at 64 (docs/global-plan.md, "The label's resolution").
 FINER = 4
-#: The message of a search that found no chain at its resolution (more samples may find one).
-NOT_FOUND = "no chain at this resolution"
 
 
 def plan_with_fallback(problem: Problem, method: str = "gp-wadv+global") -> Trajectory:
@@ -62,7 +60,7 @@ def plan_with_fallback(problem: Problem, method: str = "gp-wadv+global") -> Traj
         ahead = _plan_rest(problem, local, row)
         if ahead.reached:
             return _joined(problem, method, local, row, ahead)
-    finer = _finer(problem) if ahead.reason.startswith(NOT_FOUND) else None
+    finer = _finer(problem) if ahead.reason.startswith(NO_CHAIN) else None
     if finer is not None:  # the whole path again, from the start (the last retreat's row 0)
         row = 0
         ahead = _plan_rest(finer, local, row)

@@ -93,6 +93,8 @@ RELAXED_SHARES = (0.0, 0.5, 1.0)
 
 #: How the reason of a task shown infeasible whatever the resolution begins.
 PROVABLY_INFEASIBLE = "provably infeasible"
+#: How the reason of a search that found no chain at its resolution begins (more samples may).
+NO_CHAIN = "no chain at this resolution"
 
 #: Why a chain's rows stop short (`TimedRows.why`).
 STEP_LIMIT = "step limit"
@@ -533,7 +535,7 @@ def _outcome(
     if found.failure == FOUND:
         return "no_plan", f"a chain was found ({samples} samples per layer), but {timed.why}"
     reason = (
-        f"no chain at this resolution ({samples} samples per layer): path point "
+        f"{NO_CHAIN} ({samples} samples per layer): path point "
         f"{found.depth} of {len(pursued) - 1} (t = {times[found.depth]:.6g} s) has "
         f"{_WHY[found.failure]} (of {found.tried} candidates: {found.solved} on the path "
         f"within the limits, {found.clear} clear"
